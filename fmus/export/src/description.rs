@@ -53,6 +53,11 @@ impl ModelInfo {
                 if !start.is_finite() {
                     return Err(format!("variable `{}` has a non-finite start value", v.name));
                 }
+                if let Some((lo, hi)) = v.range {
+                    if !(lo <= hi) || (v.has_start() && !(lo <= *start && *start <= hi)) {
+                        return Err(format!("variable `{}`: start {start} outside [{lo}, {hi}]", v.name));
+                    }
+                }
             }
         }
         Ok(())
@@ -187,6 +192,10 @@ impl ModelInfo {
                         if let Some((_, _, Some((d, _)))) = crate::variables::unit(u) {
                             t.push_attribute(("displayUnit", *d));
                         }
+                    }
+                    if let Some((lo, hi)) = v.range {
+                        t.push_attribute(("min", fmt_f64(lo).as_str()));
+                        t.push_attribute(("max", fmt_f64(hi).as_str()));
                     }
                     fmt_f64(*start)
                 }

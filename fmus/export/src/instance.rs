@@ -449,6 +449,11 @@ impl<M: Model> Instance<M> {
             if matches!(var.kind, Kind::Real { .. }) && !x.is_finite() {
                 return refuse(format!("`{}` = {x} is not a finite number", var.name));
             }
+            if let Some((lo, hi)) = var.range {
+                if !(lo <= x && x <= hi) {
+                    return refuse(format!("`{}` = {x} is outside its range [{lo}, {hi}]", var.name));
+                }
+            }
         }
         for (&vr, &x) in vrs.iter().zip(vals) {
             self.values.v[vr as usize] = x;

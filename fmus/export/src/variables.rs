@@ -109,36 +109,45 @@ pub struct Variable {
     pub causality: Causality,
     /// Base type and start value.
     pub kind: Kind,
+    /// Allowed range of a Real (`min`/`max` in the XML); values outside are refused by
+    /// `fmi2SetReal` with a message.
+    pub range: Option<(f64, f64)>,
 }
 
 impl Variable {
     /// A Real parameter (fixed, initial exact).
     pub fn real_parameter(name: &'static str, start: f64, unit: Option<&'static str>, description: &'static str) -> Self {
-        Variable { name, description, causality: Causality::Parameter, kind: Kind::Real { start, unit } }
+        Variable { name, description, causality: Causality::Parameter, kind: Kind::Real { start, unit }, range: None }
     }
     /// A Real input (continuous, with a start value).
     pub fn real_input(name: &'static str, start: f64, unit: Option<&'static str>, description: &'static str) -> Self {
-        Variable { name, description, causality: Causality::Input, kind: Kind::Real { start, unit } }
+        Variable { name, description, causality: Causality::Input, kind: Kind::Real { start, unit }, range: None }
     }
     /// A Real output (continuous, initial calculated).
     pub fn real_output(name: &'static str, unit: Option<&'static str>, description: &'static str) -> Self {
-        Variable { name, description, causality: Causality::Output, kind: Kind::Real { start: 0.0, unit } }
+        Variable { name, description, causality: Causality::Output, kind: Kind::Real { start: 0.0, unit }, range: None }
     }
     /// A Boolean parameter.
     pub fn bool_parameter(name: &'static str, start: bool, description: &'static str) -> Self {
-        Variable { name, description, causality: Causality::Parameter, kind: Kind::Boolean { start } }
+        Variable { name, description, causality: Causality::Parameter, kind: Kind::Boolean { start }, range: None }
     }
     /// A Boolean input (discrete).
     pub fn bool_input(name: &'static str, start: bool, description: &'static str) -> Self {
-        Variable { name, description, causality: Causality::Input, kind: Kind::Boolean { start } }
+        Variable { name, description, causality: Causality::Input, kind: Kind::Boolean { start }, range: None }
     }
     /// A Boolean output (discrete, initial calculated).
     pub fn bool_output(name: &'static str, description: &'static str) -> Self {
-        Variable { name, description, causality: Causality::Output, kind: Kind::Boolean { start: false } }
+        Variable { name, description, causality: Causality::Output, kind: Kind::Boolean { start: false }, range: None }
     }
     /// An Integer parameter.
     pub fn int_parameter(name: &'static str, start: i32, description: &'static str) -> Self {
-        Variable { name, description, causality: Causality::Parameter, kind: Kind::Integer { start } }
+        Variable { name, description, causality: Causality::Parameter, kind: Kind::Integer { start }, range: None }
+    }
+
+    /// Declares the allowed range `[min, max]` of a Real variable.
+    pub fn with_range(mut self, min: f64, max: f64) -> Self {
+        self.range = Some((min, max));
+        self
     }
 
     /// Variability as FMI 2.0 requires it for this causality and type: parameters are

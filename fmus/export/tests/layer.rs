@@ -30,7 +30,7 @@ fn table() -> &'static ModelInfo {
         variables: vec![
             Variable::real_input("u", 0.0, None, "input"),
             Variable::real_output("y", None, "output"),
-            Variable::real_parameter("tau", 0.5, Some("s"), "time constant"),
+            Variable::real_parameter("tau", 0.5, Some("s"), "time constant").with_range(-10.0, 10.0),
             Variable::bool_output("flag", "y > 0.5"),
             Variable::int_parameter("n", 3, "an integer"),
             Variable::real_parameter("panic_at", 1e9, Some("s"), "the model panics after this time"),
@@ -216,6 +216,9 @@ fn bad_arguments_are_errors_and_change_nothing() {
     assert_eq!(set(&i, Y, 1.0), fmi2Status::Error, "output");
     assert_eq!(set(&i, TAU, 1.0), fmi2Status::Error, "fixed parameter after init");
     assert_eq!(set(&i, FLAG, 1.0), fmi2Status::Error, "Boolean through SetReal");
+    let j = instantiate();
+    assert_eq!(set(&j, TAU, 11.0), fmi2Status::Error, "outside declared range");
+    assert_eq!(set(&j, TAU, 9.0), fmi2Status::OK);
     // a batch with one bad value writes none of them
     let vrs = [U, TAU];
     let vals = [0.75, 2.0];
@@ -370,6 +373,7 @@ fn model_description_is_complete_and_guid_tracks_the_interface() {
         "<Unknown index=\"4\"/>",
         "name=\"logStatusError\"",
         "<Unit name=\"s\">",
+        "min=\"-10.0\" max=\"10.0\"",
     ] {
         assert!(xml.contains(needle), "missing {needle} in\n{xml}");
     }

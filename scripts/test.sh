@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The test command (README "Tests", called by .ci/run): builds the FMUs, runs the Rust
+# tests of every crate and the fmpy cross-validation in Python.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup-python.sh
+echo "== cargo fmu"
+cargo fmu
+echo "== cargo test"
+cargo test --workspace --quiet
+echo "== pytest (fmpy)"
+.venv/bin/python -m pytest -q tests/python

@@ -1,0 +1,104 @@
+"""Shared fixtures: where the built FMUs are, and a small driver around fmpy's FMU2Slave."""
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+ROOT = Path(__file__).resolve().parents[2]
+FMU_DIR = Path(os.environ.get("REACH_FMU_DIR", ROOT / "target" / "fmu"))
+SHIPPED = ["ArmPlant", "ReachLearner"]
+
+
+def fmu_path(name: str) -> Path:
+    p = FMU_DIR / f"{name}.fmu"
+    if not p.exists():
+        pytest.fail(f"{p} is missing: build the FMUs with `cargo fmu` first (scripts/test.sh does)")
+    return p
+
+
+class Driver:
+    """One extracted FMU; `new()` gives fresh FMU2Slave instances of it."""
+
+    def __init__(self, name: str):
+        self.name = name
+        self.path = fmu_path(name)
+        self.md = read_model_description(str(self.path))
+        self.dir = extract(str(self.path))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.var = {v.name: v for v in self.md.modelVariables}
+        self.instances = []
+
+    def new(self, instance_name="test"):
+        fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        fmu.instantiate()
+        self.instances.append(fmu)
+        return fmu
+
+    def initialized(self, start=None, instance_name="test"):
+        fmu = self.new(instance_name)
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        for k, v in (start or {}).items():
+            self.set(fmu, k, v)
+        fmu.exitInitializationMode()
+        return fmu
+
+    def set(self, fmu, name, value):
+        vr = [self.vr[name]]
+        t = self.var[name].type
+        if t == "Real":
+            fmu.setReal(vr, [float(value)])
+        elif t == "Boolean":
+            fmu.setBoolean(vr, [bool(value)])
+        else:
+            fmu.setInteger(vr, [int(value)])
+
+    def get(self, fmu, name):
+        vr = [self.vr[name]]
+        t = self.var[name].type
+        if t == "Real":
+            return fmu.getReal(vr)[0]
+        if t == "Boolean":
+            return fmu.getBoolean(vr)[0]
+        return fmu.getInteger(vr)[0]
+
+    def outputs(self):
+        return [v.name for v in self.md.modelVariables if v.causality == "output"]
+
+    def close(self):
+        for fmu in self.instances:
+            try:
+                fmu.freeInstance()
+            except Exception:
+                pass
+        self.instances.clear()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+@pytest.fixture
+def arm():
+    d = Driver("ArmPlant")
+    yield d
+    d.close()
+
+
+@pytest.fixture
+def learner():
+    d = Driver("ReachLearner")
+    yield d
+    d.close()
+
+
+@pytest.fixture
+def tmp(tmp_path):
+    return tmp_path
