@@ -509,7 +509,8 @@ pub fn instance_time<M: Model>(i: &Instance<M>) -> f64 {
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
-        mod __fmi2_exports {
+        /// The exported FMI 2.0 functions (callable from Rust too, e.g. in tests).
+        pub mod fmi2_exports {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
             use std::os::raw::c_char;
