@@ -25,6 +25,7 @@ pub mod description;
 pub mod ffi;
 pub mod instance;
 pub mod state;
+pub mod testing;
 pub mod types;
 pub mod variables;
 
