@@ -1,0 +1,137 @@
+//! Learner parameters ([`LearnerConfig`]) with the paper's defaults and their validation.
+
+use crate::LearnerError;
+
+/// All parameters of a learner. Angles are in radians; `noise_max` is in grid units.
+///
+/// The defaults are the paper's values (Sect. II-B, II-C): eta 0.06, gamma 0.99,
+/// lambda 0.94, sigma 0.05, N^max 10 grid units, initial actor weights 0.001, critic 0;
+/// shoulder 0..180 deg, elbow 0..160 deg. The gaze-map range (pan -60..60 deg,
+/// tilt -90..0 deg) is this crate's choice and should match the plant's gaze reflex.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnerConfig {
+    /// Learning rate eta of eqs. 5 and 6.
+    pub eta: f64,
+    /// Discount factor gamma of eq. 4.
+    pub gamma: f64,
+    /// Trace decay lambda of eqs. 5 and 6 (traces decay by gamma * lambda per step).
+    pub lambda: f64,
+    /// Noise-buffer update rate sigma of eq. 3.
+    pub sigma: f64,
+    /// Maximum noise amplitude N^max of eq. 3, in grid units.
+    pub noise_max: f64,
+    /// Initial value of every actor weight.
+    pub actor_weight_start: f64,
+    /// Initial value of every critic weight.
+    pub critic_weight_start: f64,
+    /// Seed of the noise generator (xoshiro256** seeded through SplitMix64).
+    pub seed: u64,
+    /// Lower end of the shoulder range (arm map and output map), rad.
+    pub shoulder_min: f64,
+    /// Upper end of the shoulder range, rad.
+    pub shoulder_max: f64,
+    /// Lower end of the elbow range, rad.
+    pub elbow_min: f64,
+    /// Upper end of the elbow range, rad.
+    pub elbow_max: f64,
+    /// Lower end of the gaze-pan range (gaze map), rad.
+    pub pan_min: f64,
+    /// Upper end of the gaze-pan range, rad.
+    pub pan_max: f64,
+    /// Lower end of the gaze-tilt range, rad.
+    pub tilt_min: f64,
+    /// Upper end of the gaze-tilt range, rad.
+    pub tilt_max: f64,
+    /// Hold the actor's output fixed at (`clamp_shoulder`, `clamp_elbow`) (the paper's Fig. 7 test).
+    pub clamp_desired: bool,
+    /// Shoulder angle of the clamped desired EP, rad.
+    pub clamp_shoulder: f64,
+    /// Elbow angle of the clamped desired EP, rad.
+    pub clamp_elbow: f64,
+    /// Use the plain dense reference implementation of the updates instead of the fast sparse one.
+    pub dense_updates: bool,
+    /// Population-code activations below this value are set to exactly 0 (in both
+    /// implementations, so that they compute the same model). 0 keeps every activation.
+    pub input_cutoff: f64,
+}
+
+impl Default for LearnerConfig {
+    fn default() -> Self {
+        let deg = std::f64::consts::PI / 180.0;
+        LearnerConfig {
+            eta: 0.06,
+            gamma: 0.99,
+            lambda: 0.94,
+            sigma: 0.05,
+            noise_max: 10.0,
+            actor_weight_start: 0.001,
+            critic_weight_start: 0.0,
+            seed: 1,
+            shoulder_min: 0.0,
+            shoulder_max: std::f64::consts::PI,
+            elbow_min: 0.0,
+            elbow_max: 160.0 * deg,
+            pan_min: -60.0 * deg,
+            pan_max: 60.0 * deg,
+            tilt_min: -90.0 * deg,
+            tilt_max: 0.0,
+            clamp_desired: false,
+            clamp_shoulder: 90.0 * deg,
+            clamp_elbow: 90.0 * deg,
+            dense_updates: false,
+            input_cutoff: 1e-3,
+        }
+    }
+}
+
+fn bad(field: &'static str, reason: impl Into<String>) -> LearnerError {
+    LearnerError::InvalidConfig { field, reason: reason.into() }
+}
+
+fn finite(field: &'static str, v: f64) -> Result<(), LearnerError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(bad(field, format!("must be finite, got {v}")))
+    }
+}
+
+fn in_range(field: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), LearnerError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(bad(field, format!("must lie in [{lo}, {hi}], got {v}")))
+    }
+}
+
+fn range(min_f: &'static str, min: f64, max_f: &'static str, max: f64) -> Result<(), LearnerError> {
+    finite(min_f, min)?;
+    finite(max_f, max)?;
+    if max.partial_cmp(&min) != Some(std::cmp::Ordering::Greater) || !(max - min).is_finite() {
+        return Err(bad(max_f, format!("must be greater than `{min_f}` ({min}), got {max}")));
+    }
+    Ok(())
+}
+
+impl LearnerConfig {
+    /// Check every field; the error names the first bad field.
+    pub fn validate(&self) -> Result<(), LearnerError> {
+        in_range("eta", self.eta, 0.0, 1e6)?;
+        in_range("gamma", self.gamma, 0.0, 1.0)?;
+        in_range("lambda", self.lambda, 0.0, 1.0)?;
+        in_range("sigma", self.sigma, 0.0, 1.0)?;
+        in_range("noise_max", self.noise_max, 0.0, 1e6)?;
+        in_range("actor_weight_start", self.actor_weight_start, -1e6, 1e6)?;
+        in_range("critic_weight_start", self.critic_weight_start, -1e6, 1e6)?;
+        range("shoulder_min", self.shoulder_min, "shoulder_max", self.shoulder_max)?;
+        range("elbow_min", self.elbow_min, "elbow_max", self.elbow_max)?;
+        range("pan_min", self.pan_min, "pan_max", self.pan_max)?;
+        range("tilt_min", self.tilt_min, "tilt_max", self.tilt_max)?;
+        finite("clamp_shoulder", self.clamp_shoulder)?;
+        finite("clamp_elbow", self.clamp_elbow)?;
+        if !(self.input_cutoff.is_finite() && self.input_cutoff >= 0.0 && self.input_cutoff < 1.0) {
+            return Err(bad("input_cutoff", format!("must lie in [0, 1), got {}", self.input_cutoff)));
+        }
+        Ok(())
+    }
+}
