@@ -1,1 +1,25 @@
-//! Placeholder: the plant models.
+//! `reach_models`: the physical plant of the reaching model (paper Sect. II-A), built on
+//! rapier3d and knowing nothing of FMI.
+//!
+//! - [`ArmPlant`]: a multibody arm (shoulder and elbow about the vertical axis) on a horizontal
+//!   table, gravity off, with a hand whose fingers are held open by stiff springs, a cup with a
+//!   handle anchored on the table, PD muscles (eq. 2), exact touch tests and an eye with the
+//!   foveation reflex (eq. 1).
+//! - [`analytic::AnalyticArm`]: the exact 2-link equations of the same arm (rigid hand), the
+//!   accuracy reference.
+//!
+//! Frames (DESIGN.md): shoulder joint at the origin, x right, y forward, z up; shoulder angle 0
+//! = upper arm along +x, elbow 0 = straight, both counter-clockwise seen from above. SI units,
+//! angles in rad. See `README.md` of this crate for every documented choice and the measured
+//! accuracy and costs.
+
+#![warn(missing_docs)]
+
+pub mod analytic;
+mod config;
+pub mod eye;
+mod plant;
+
+pub use config::*;
+pub use eye::{default_gaze_range, GazeRange};
+pub use plant::{ArmOutputs, ArmPlant, Joint};

@@ -1,0 +1,323 @@
+//! Plant parameters ([`ArmConfig`]), the fixed body geometry of the hand, joint ranges and
+//! the error type.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Lower end of the shoulder range, rad (0 deg: upper arm along +x).
+pub const SHOULDER_MIN: f64 = 0.0;
+/// Upper end of the shoulder range, rad (180 deg).
+pub const SHOULDER_MAX: f64 = PI;
+/// Lower end of the elbow range, rad (0 deg: forearm straight).
+pub const ELBOW_MIN: f64 = 0.0;
+/// Upper end of the elbow range, rad (160 deg).
+pub const ELBOW_MAX: f64 = 160.0 * PI / 180.0;
+
+/// The communication / physics step of the paper, s. `step(h)` runs `ceil(h / STEP)`
+/// equal physics steps.
+pub const STEP: f64 = 0.01;
+
+/// Upper arm: solid cylinder radius, m (paper).
+pub const UPPER_ARM_RADIUS: f64 = 0.02;
+/// Upper arm mass, kg (paper).
+pub const UPPER_ARM_MASS: f64 = 0.575;
+/// Forearm: solid cylinder radius, m (paper).
+pub const FOREARM_RADIUS: f64 = 0.015;
+/// Forearm mass, kg (paper).
+pub const FOREARM_MASS: f64 = 0.625;
+/// Wrist: solid sphere radius, m (paper), centred at the distal end of the forearm.
+pub const WRIST_RADIUS: f64 = 0.015;
+/// Wrist mass, kg (paper).
+pub const WRIST_MASS: f64 = 0.01;
+/// Palm (solid box) starts this far beyond the wrist centre along the forearm axis, m.
+pub const PALM_START: f64 = 0.015;
+/// Palm length along the forearm axis, m.
+pub const PALM_LENGTH: f64 = 0.07;
+/// Palm half width (across the fingers, in the table plane), m.
+pub const PALM_HALF_WIDTH: f64 = 0.03;
+/// Palm half thickness (vertical), m.
+pub const PALM_HALF_THICKNESS: f64 = 0.01;
+/// Palm mass, kg ("palm and fingers lighter": our choice).
+pub const PALM_MASS: f64 = 0.05;
+/// Finger length (solid capsule, base to tip), m.
+pub const FINGER_LENGTH: f64 = 0.06;
+/// Finger capsule radius, m.
+pub const FINGER_RADIUS: f64 = 0.007;
+/// Mass of one finger, kg.
+pub const FINGER_MASS: f64 = 0.01;
+/// Lateral offsets of the finger bases from the forearm axis, m, in the hand's left
+/// direction (CCW normal of the forearm axis): index, middle, ring, little (a right hand,
+/// palm down: the index is on the left). The thumb is not modelled.
+pub const FINGER_OFFSETS: [f64; 4] = [0.0225, 0.0075, -0.0075, -0.0225];
+/// Index of the ring finger in [`FINGER_OFFSETS`]; its tip is the reported fingertip.
+pub const RING_FINGER: usize = 2;
+/// Distance from the wrist centre to the finger bases along the forearm axis, m.
+pub const FINGER_BASE: f64 = PALM_START + PALM_LENGTH;
+/// Distance from the wrist centre to the fingertips along the forearm axis, m
+/// (hand straight).
+pub const HAND_LENGTH: f64 = FINGER_BASE + FINGER_LENGTH;
+
+/// Errors of the plant. Every message names what was wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A configuration field is out of its domain.
+    #[error("invalid ArmPlant parameter `{field}` = {value}: {reason}")]
+    InvalidConfig {
+        /// The field name (as in [`ArmConfig`] and the FMU variable table).
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What the field must satisfy.
+        reason: &'static str,
+    },
+    /// A step input (EP) is NaN or infinite; the plant state is unchanged.
+    #[error("non-finite input `{name}` = {value}: equilibrium points must be finite")]
+    NonFiniteInput {
+        /// The input name (`ep_shoulder` or `ep_elbow`).
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// The step size is not a finite positive number; the plant state is unchanged.
+    #[error("invalid step size h = {0}: it must be finite and > 0")]
+    InvalidStepSize(f64),
+    /// The bytes given to [`crate::ArmPlant::from_bytes`] are not a state of this plant.
+    #[error("cannot restore ArmPlant state: {0}")]
+    BadState(String),
+}
+
+/// Parameters of the plant. All SI (m, kg, s), angles in rad. `Default` is the documented
+/// default setup (see the crate README): paper values where the paper has them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ArmConfig {
+    /// Muscle stiffness Kp of eq. 2, N m / rad (paper: 800).
+    pub kp: f64,
+    /// Muscle damping Kd of eq. 2, N m s / rad (paper: 40).
+    pub kd: f64,
+    /// Shoulder-to-elbow length, m. Default 0.15: the paper's 7.5 cm read as a half-length
+    /// (iCub's upper arm segment is about 0.15 m).
+    pub upper_arm_length: f64,
+    /// Elbow-to-wrist length, m. Default 0.13: the paper's 6.5 cm read as a half-length.
+    pub forearm_length: f64,
+    /// Cup axis x, m (world frame, shoulder at the origin). Default 0.0.
+    pub cup_x: f64,
+    /// Cup axis y, m. Default 0.30.
+    pub cup_y: f64,
+    /// Cup (solid cylinder) radius, m. Default 0.04.
+    pub cup_radius: f64,
+    /// Handle radius, m: a sphere centred on the cup wall at (cup_x + cup_radius, cup_y, 0),
+    /// i.e. a half-sphere sticking out on the +x side. Default 0.02.
+    pub handle_radius: f64,
+    /// Cup height, m; the cup stands on the table (z from `table_z` to `table_z + cup_height`).
+    /// Default 0.10.
+    pub cup_height: f64,
+    /// Height of the table surface, m (the arm moves in the plane z = 0). Default -0.02
+    /// (the upper arm's radius: the arm slides just above the table).
+    pub table_z: f64,
+    /// Initial shoulder angle, rad, within 0..180 deg. Default 90 deg.
+    pub shoulder_start: f64,
+    /// Initial elbow angle, rad, within 0..160 deg. Default 90 deg.
+    pub elbow_start: f64,
+    /// Physics substeps per 0.01 s step (rapier pipeline steps of 0.01 / substeps s, touches
+    /// tested after each). Default 1 (see README for the measured accuracy).
+    pub substeps: u32,
+    /// Rigid hand: fingers welded to the palm (faster). Default false: each finger has one
+    /// compliant joint held open by a stiff PD spring.
+    pub rigid_hand: bool,
+    /// Finger joint spring stiffness, N m / rad (holds the hand open). Default 1.0.
+    pub finger_stiffness: f64,
+    /// Finger joint damping, N m s / rad. Default 0.01.
+    pub finger_damping: f64,
+    /// Natural frequency of the arm-vs-cup contact constraint, Hz (rapier's static contact
+    /// softness; larger = stiffer, less penetration). Default 240.
+    pub contact_frequency: f64,
+    /// Eye (camera centre) position, m. Default (0, 0.10, 0.25): 25 cm above the shoulder,
+    /// 10 cm forward.
+    pub eye_position: [f64; 3],
+    /// The point the gaze looks at when a trial starts (the centre of the working plane,
+    /// south of the cup), m. Default (0, 0.20, table_z).
+    pub gaze_start_target: [f64; 3],
+}
+
+impl Default for ArmConfig {
+    fn default() -> Self {
+        Self {
+            kp: 800.0,
+            kd: 40.0,
+            upper_arm_length: 0.15,
+            forearm_length: 0.13,
+            cup_x: 0.0,
+            cup_y: 0.30,
+            cup_radius: 0.04,
+            handle_radius: 0.02,
+            cup_height: 0.10,
+            table_z: -0.02,
+            shoulder_start: PI / 2.0,
+            elbow_start: PI / 2.0,
+            substeps: 1,
+            rigid_hand: false,
+            finger_stiffness: 1.0,
+            finger_damping: 0.01,
+            contact_frequency: 240.0,
+            eye_position: [0.0, 0.10, 0.25],
+            gaze_start_target: [0.0, 0.20, -0.02],
+        }
+    }
+}
+
+fn bad(field: &'static str, value: f64, reason: &'static str) -> ModelError {
+    ModelError::InvalidConfig { field, value, reason }
+}
+
+impl ArmConfig {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let finite: [(&'static str, f64); 19] = [
+            ("kp", self.kp),
+            ("kd", self.kd),
+            ("upper_arm_length", self.upper_arm_length),
+            ("forearm_length", self.forearm_length),
+            ("cup_x", self.cup_x),
+            ("cup_y", self.cup_y),
+            ("cup_radius", self.cup_radius),
+            ("handle_radius", self.handle_radius),
+            ("cup_height", self.cup_height),
+            ("table_z", self.table_z),
+            ("shoulder_start", self.shoulder_start),
+            ("elbow_start", self.elbow_start),
+            ("finger_stiffness", self.finger_stiffness),
+            ("finger_damping", self.finger_damping),
+            ("contact_frequency", self.contact_frequency),
+            ("eye_position[0]", self.eye_position[0]),
+            ("eye_position[1]", self.eye_position[1]),
+            ("eye_position[2]", self.eye_position[2]),
+            ("gaze_start_target[2]", self.gaze_start_target[2]),
+        ];
+        for (f, v) in finite {
+            if !v.is_finite() {
+                return Err(bad(f, v, "must be finite"));
+            }
+        }
+        for (f, v) in [
+            ("gaze_start_target[0]", self.gaze_start_target[0]),
+            ("gaze_start_target[1]", self.gaze_start_target[1]),
+        ] {
+            if !v.is_finite() {
+                return Err(bad(f, v, "must be finite"));
+            }
+        }
+        for (f, v) in [("kp", self.kp), ("kd", self.kd), ("finger_damping", self.finger_damping)] {
+            if v < 0.0 {
+                return Err(bad(f, v, "must be >= 0"));
+            }
+        }
+        for (f, v, max) in [
+            ("upper_arm_length", self.upper_arm_length, 2.0),
+            ("forearm_length", self.forearm_length, 2.0),
+            ("cup_radius", self.cup_radius, 1.0),
+            ("handle_radius", self.handle_radius, 1.0),
+            ("cup_height", self.cup_height, 2.0),
+            ("finger_stiffness", self.finger_stiffness, 1e6),
+            ("contact_frequency", self.contact_frequency, 1e5),
+        ] {
+            if v <= 0.0 {
+                return Err(bad(f, v, "must be > 0"));
+            }
+            if v > max {
+                return Err(bad(f, v, "is implausibly large for this plant"));
+            }
+        }
+        if self.upper_arm_length <= 2.0 * UPPER_ARM_RADIUS {
+            return Err(bad(
+                "upper_arm_length",
+                self.upper_arm_length,
+                "must exceed the upper arm's diameter (0.04 m)",
+            ));
+        }
+        if self.forearm_length <= 2.0 * FOREARM_RADIUS {
+            return Err(bad(
+                "forearm_length",
+                self.forearm_length,
+                "must exceed the forearm's diameter (0.03 m)",
+            ));
+        }
+        if !(SHOULDER_MIN..=SHOULDER_MAX).contains(&self.shoulder_start) {
+            return Err(bad("shoulder_start", self.shoulder_start, "must lie in 0..pi (0..180 deg)"));
+        }
+        if !(ELBOW_MIN..=ELBOW_MAX).contains(&self.elbow_start) {
+            return Err(bad("elbow_start", self.elbow_start, "must lie in 0..160 deg (0..2.7925 rad)"));
+        }
+        if self.substeps == 0 || self.substeps > 64 {
+            return Err(bad("substeps", self.substeps as f64, "must be in 1..=64"));
+        }
+        if self.table_z > -UPPER_ARM_RADIUS + 1e-12 || self.table_z < -1.0 {
+            return Err(bad(
+                "table_z",
+                self.table_z,
+                "must be at or below -0.02 (the arm, radius 2 cm, moves in z = 0) and above -1",
+            ));
+        }
+        if self.table_z + self.cup_height < UPPER_ARM_RADIUS {
+            return Err(bad("cup_height", self.cup_height, "the cup must reach above the arm (table_z + cup_height >= 0.02)"));
+        }
+        let reach = self.upper_arm_length + self.forearm_length + HAND_LENGTH;
+        let d = self.cup_x.hypot(self.cup_y);
+        if d - self.cup_radius < UPPER_ARM_RADIUS + 0.005 {
+            return Err(bad("cup_x", self.cup_x, "the cup must not contain the shoulder"));
+        }
+        if d > 4.0 * reach {
+            return Err(bad("cup_y", self.cup_y, "the cup is far outside the arm's reach"));
+        }
+        let e = self.eye_position;
+        let t = self.gaze_start_target;
+        if ((t[0] - e[0]).powi(2) + (t[1] - e[1]).powi(2) + (t[2] - e[2]).powi(2)).sqrt() < 1e-6 {
+            return Err(bad("gaze_start_target", t[0], "must differ from eye_position"));
+        }
+        Ok(())
+    }
+
+    /// Forward kinematics of the straight (undeflected) hand: the ring-finger tip in the world
+    /// frame for joint angles (`shoulder`, `elbow`), m.
+    pub fn fingertip_at(&self, shoulder: f64, elbow: f64) -> [f64; 3] {
+        let (l1, l2) = (self.upper_arm_length, self.forearm_length);
+        let a = shoulder + elbow;
+        let (ux, uy) = (a.cos(), a.sin());
+        let (nx, ny) = (-uy, ux);
+        let r = l2 + HAND_LENGTH;
+        let o = FINGER_OFFSETS[RING_FINGER];
+        [
+            l1 * shoulder.cos() + r * ux + o * nx,
+            l1 * shoulder.sin() + r * uy + o * ny,
+            0.0,
+        ]
+    }
+
+    /// Centre of the handle sphere, m.
+    pub fn handle_centre(&self) -> [f64; 3] {
+        [self.cup_x + self.cup_radius, self.cup_y, 0.0]
+    }
+}
+
+/// The 64 evaluation postures of DESIGN.md: 8 x 8 cell centres over the joint ranges,
+/// shoulder-major (`(shoulder, elbow)` in rad).
+pub fn evaluation_postures() -> Vec<(f64, f64)> {
+    let mut v = Vec::with_capacity(64);
+    for i in 0..8 {
+        let s = SHOULDER_MIN + (i as f64 + 0.5) * (SHOULDER_MAX - SHOULDER_MIN) / 8.0;
+        for j in 0..8 {
+            let e = ELBOW_MIN + (j as f64 + 0.5) * (ELBOW_MAX - ELBOW_MIN) / 8.0;
+            v.push((s, e));
+        }
+    }
+    v
+}
+
+/// Clamps an EP to the shoulder range.
+pub fn clamp_shoulder(x: f64) -> f64 {
+    x.clamp(SHOULDER_MIN, SHOULDER_MAX)
+}
+
+/// Clamps an EP to the elbow range.
+pub fn clamp_elbow(x: f64) -> f64 {
+    x.clamp(ELBOW_MIN, ELBOW_MAX)
+}

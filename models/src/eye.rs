@@ -1,0 +1,268 @@
+//! The eye: a pinhole camera and the foveation reflex of paper eq. 1.
+//!
+//! Conventions:
+//! - `pan` is a rotation about world +z. `pan = 0` looks along +y (forward); positive pan
+//!   turns the gaze to the left (counter-clockwise seen from above, towards -x).
+//! - `tilt` is the elevation of the gaze above the horizontal plane; negative looks down.
+//! - Gaze direction: `d = (-sin(pan) cos(tilt), cos(pan) cos(tilt), sin(tilt))`.
+//! - Image: 630 x 630 px, 120 x 120 deg field of view, pixel u to the right and v downwards,
+//!   centre C = (315, 315), focal length f = 315 / tan(60 deg) px; the camera's up vector is
+//!   the world-up component orthogonal to the gaze (no roll).
+//!
+//! The cup's pixels: the camera sees the cup *body* (a solid cylinder); its silhouette is
+//! the convex hull of the projections of its top and bottom rims (exact for a pinhole camera
+//! and a convex body in front of it), rims sampled as 64-gons. T is the area centroid of that
+//! silhouette polygon clipped to the image square: the limit of the pixel-mask centroid at
+//! infinite resolution, continuous in the gaze, so the reflex converges smoothly. The arm
+//! does not occlude the cup (occlusion is ignored; the camera looks down from above the
+//! shoulder) and the small handle is not counted. Since the cup is anchored, the gaze
+//! trajectory therefore depends only on the start gaze. A cup entirely outside the image
+//! gives no pixels and no eye movement.
+
+use std::f64::consts::PI;
+
+/// Image size, px (paper).
+pub const IMAGE_SIZE: f64 = 630.0;
+/// Field of view in each direction, rad (paper: 120 deg).
+pub const FIELD_OF_VIEW: f64 = 120.0 * PI / 180.0;
+/// Number of points sampled on each cup rim for the silhouette.
+pub const RIM_SAMPLES: usize = 64;
+
+/// Unit gaze direction for (`pan`, `tilt`).
+pub fn gaze_direction(pan: f64, tilt: f64) -> [f64; 3] {
+    [-pan.sin() * tilt.cos(), pan.cos() * tilt.cos(), tilt.sin()]
+}
+
+/// (pan, tilt) that look from `eye` exactly at `p`.
+pub fn look_at(eye: [f64; 3], p: [f64; 3]) -> (f64, f64) {
+    let d = [p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]];
+    let pan = (-d[0]).atan2(d[1]);
+    let tilt = d[2].atan2(d[0].hypot(d[1]));
+    (pan, tilt)
+}
+
+/// Focal length in px.
+pub fn focal_length() -> f64 {
+    (IMAGE_SIZE / 2.0) / (FIELD_OF_VIEW / 2.0).tan()
+}
+
+/// The cup as the eye sees it.
+#[derive(Clone, Debug)]
+pub struct Eye {
+    eye: [f64; 3],
+    rims: Vec<[f64; 3]>,
+    // scratch buffers (no per-step allocation)
+    pts: Vec<[f64; 2]>,
+    hull: Vec<[f64; 2]>,
+    clip_a: Vec<[f64; 2]>,
+    clip_b: Vec<[f64; 2]>,
+}
+
+impl Eye {
+    /// Camera at `eye`, cup cylinder of `radius` with axis through (`cx`, `cy`) from `z0` to `z1`.
+    pub fn new(eye: [f64; 3], cx: f64, cy: f64, radius: f64, z0: f64, z1: f64) -> Self {
+        let mut rims = Vec::with_capacity(2 * RIM_SAMPLES);
+        for z in [z0, z1] {
+            for k in 0..RIM_SAMPLES {
+                let a = 2.0 * PI * k as f64 / RIM_SAMPLES as f64;
+                rims.push([cx + radius * a.cos(), cy + radius * a.sin(), z]);
+            }
+        }
+        Self {
+            eye,
+            rims,
+            pts: Vec::with_capacity(2 * RIM_SAMPLES),
+            hull: Vec::with_capacity(2 * RIM_SAMPLES + 2),
+            clip_a: Vec::with_capacity(4 * RIM_SAMPLES),
+            clip_b: Vec::with_capacity(4 * RIM_SAMPLES),
+        }
+    }
+
+    /// Projects a world point to pixel coordinates (u right, v down) for the gaze (pan, tilt);
+    /// `None` when it is not in front of the camera.
+    pub fn project(&self, pan: f64, tilt: f64, p: [f64; 3]) -> Option<[f64; 2]> {
+        let (f, r, up) = basis(pan, tilt);
+        project_with(self.eye, f, r, up, p)
+    }
+
+    /// Centroid T (px) of the cup's pixels for the gaze (pan, tilt), `None` if the cup is
+    /// not in the image.
+    pub fn cup_centroid(&mut self, pan: f64, tilt: f64) -> Option<[f64; 2]> {
+        let (f, r, up) = basis(pan, tilt);
+        self.pts.clear();
+        for &p in &self.rims {
+            if let Some(q) = project_with(self.eye, f, r, up, p) {
+                self.pts.push(q);
+            }
+        }
+        if self.pts.len() < 3 {
+            return None;
+        }
+        convex_hull(&mut self.pts, &mut self.hull);
+        clip_to_square(&self.hull, IMAGE_SIZE, &mut self.clip_a, &mut self.clip_b);
+        polygon_centroid(&self.clip_a)
+    }
+
+    /// One application of eq. 1: returns the new (pan, tilt).
+    /// Δ = (T - C) / 630 · 120 deg, with the signs of the conventions above.
+    pub fn reflex(&mut self, pan: f64, tilt: f64) -> (f64, f64) {
+        match self.cup_centroid(pan, tilt) {
+            None => (pan, tilt),
+            Some(t) => {
+                let c = IMAGE_SIZE / 2.0;
+                let k = FIELD_OF_VIEW / IMAGE_SIZE;
+                (pan - (t[0] - c) * k, tilt - (t[1] - c) * k)
+            }
+        }
+    }
+}
+
+fn basis(pan: f64, tilt: f64) -> ([f64; 3], [f64; 3], [f64; 3]) {
+    let f = gaze_direction(pan, tilt);
+    let r = [pan.cos(), pan.sin(), 0.0];
+    // up = r x f
+    let up = [
+        r[1] * f[2] - r[2] * f[1],
+        r[2] * f[0] - r[0] * f[2],
+        r[0] * f[1] - r[1] * f[0],
+    ];
+    (f, r, up)
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn project_with(eye: [f64; 3], f: [f64; 3], r: [f64; 3], up: [f64; 3], p: [f64; 3]) -> Option<[f64; 2]> {
+    let d = [p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]];
+    let zc = dot(d, f);
+    if zc <= 1e-6 {
+        return None;
+    }
+    let fl = focal_length();
+    let c = IMAGE_SIZE / 2.0;
+    Some([c + fl * dot(d, r) / zc, c - fl * dot(d, up) / zc])
+}
+
+fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+/// Andrew's monotone chain; `hull` gets the CCW hull (in u-right/v-down coordinates).
+fn convex_hull(pts: &mut [[f64; 2]], hull: &mut Vec<[f64; 2]>) {
+    pts.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    hull.clear();
+    for &p in pts.iter() {
+        while hull.len() >= 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+            hull.pop();
+        }
+        hull.push(p);
+    }
+    let lower = hull.len() + 1;
+    for &p in pts.iter().rev().skip(1) {
+        while hull.len() >= lower && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+            hull.pop();
+        }
+        hull.push(p);
+    }
+    hull.pop();
+}
+
+/// Sutherland-Hodgman clip of a convex polygon to [0, s]^2; result in `out`.
+fn clip_to_square(poly: &[[f64; 2]], s: f64, out: &mut Vec<[f64; 2]>, tmp: &mut Vec<[f64; 2]>) {
+    out.clear();
+    out.extend_from_slice(poly);
+    // (axis, bound, keep-if-greater)
+    for (axis, bound, greater) in [(0usize, 0.0, true), (0, s, false), (1, 0.0, true), (1, s, false)] {
+        tmp.clear();
+        let n = out.len();
+        if n == 0 {
+            return;
+        }
+        let inside = |p: [f64; 2]| if greater { p[axis] >= bound } else { p[axis] <= bound };
+        for i in 0..n {
+            let a = out[i];
+            let b = out[(i + 1) % n];
+            let (ia, ib) = (inside(a), inside(b));
+            if ia {
+                tmp.push(a);
+            }
+            if ia != ib {
+                let t = (bound - a[axis]) / (b[axis] - a[axis]);
+                tmp.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+            }
+        }
+        std::mem::swap(out, tmp);
+    }
+}
+
+fn polygon_centroid(poly: &[[f64; 2]]) -> Option<[f64; 2]> {
+    let n = poly.len();
+    if n < 3 {
+        return None;
+    }
+    let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let p = poly[i];
+        let q = poly[(i + 1) % n];
+        let w = p[0] * q[1] - q[0] * p[1];
+        a2 += w;
+        cx += (p[0] + q[0]) * w;
+        cy += (p[1] + q[1]) * w;
+    }
+    if a2.abs() < 1e-12 {
+        return None;
+    }
+    Some([cx / (3.0 * a2), cy / (3.0 * a2)])
+}
+
+/// The range of gaze angles the learner's gaze map should cover (rad).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GazeRange {
+    /// Smallest pan, rad.
+    pub pan_min: f64,
+    /// Largest pan, rad.
+    pub pan_max: f64,
+    /// Smallest tilt, rad.
+    pub tilt_min: f64,
+    /// Largest tilt, rad.
+    pub tilt_max: f64,
+}
+
+/// The default gaze-map range for a configuration: the gaze angles that look from the eye at
+/// any point of the working area x in [-0.30, 0.30] m, y in [0.20, 0.45] m at the cup's
+/// mid-height (cups placed anywhere the hand can reach in front of the eye), together with the
+/// start gaze, padded by 2 deg. For the defaults: pan ±73.6 deg, tilt -71.8..-23.5 deg (see the
+/// README).
+pub fn default_gaze_range(cfg: &crate::ArmConfig) -> GazeRange {
+    let eye = cfg.eye_position;
+    let zc = cfg.table_z + cfg.cup_height / 2.0;
+    let mut r = GazeRange {
+        pan_min: f64::INFINITY,
+        pan_max: f64::NEG_INFINITY,
+        tilt_min: f64::INFINITY,
+        tilt_max: f64::NEG_INFINITY,
+    };
+    let mut add = |(p, t): (f64, f64)| {
+        r.pan_min = r.pan_min.min(p);
+        r.pan_max = r.pan_max.max(p);
+        r.tilt_min = r.tilt_min.min(t);
+        r.tilt_max = r.tilt_max.max(t);
+    };
+    let n = 60;
+    for i in 0..=n {
+        for j in 0..=n {
+            let x = -0.30 + 0.60 * i as f64 / n as f64;
+            let y = 0.20 + 0.25 * j as f64 / n as f64;
+            add(look_at(eye, [x, y, zc]));
+        }
+    }
+    add(look_at(eye, cfg.gaze_start_target));
+    let pad = 2.0_f64.to_radians();
+    GazeRange {
+        pan_min: r.pan_min - pad,
+        pan_max: r.pan_max + pad,
+        tilt_min: r.tilt_min - pad,
+        tilt_max: r.tilt_max + pad,
+    }
+}

@@ -1,0 +1,825 @@
+//! The rapier3d plant: arm, hand, cup, PD muscles, exact touch tests and the eye.
+
+use crate::config::*;
+use crate::eye::{look_at, Eye};
+use rapier3d::glamx::Quat;
+use rapier3d::parry::query::intersection_test;
+use rapier3d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use std::sync::Arc;
+
+/// Outputs of the plant after the last step (or at construction), world frame, SI, rad.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmOutputs {
+    /// Shoulder angle, rad (0 = upper arm along +x, CCW positive).
+    pub shoulder: f64,
+    /// Elbow angle, rad (0 = straight, CCW positive = flexion).
+    pub elbow: f64,
+    /// Shoulder angular velocity, rad/s.
+    pub shoulder_velocity: f64,
+    /// Elbow angular velocity, rad/s.
+    pub elbow_velocity: f64,
+    /// Gaze pan after the foveation reflex, rad (0 = along +y, positive = to the left).
+    pub gaze_pan: f64,
+    /// Gaze tilt (elevation), rad (negative = looking down).
+    pub gaze_tilt: f64,
+    /// Ring-finger tip, world frame, m.
+    pub fingertip: [f64; 3],
+    /// The hand (wrist, palm or a finger) intersected the handle after some physics
+    /// (sub)step of the last `step` call.
+    pub handle_contact: bool,
+    /// Some part of the arm or hand intersected the cup body after some physics (sub)step of
+    /// the last `step` call (at construction: the start posture intersects the cup).
+    pub cup_contact: bool,
+}
+
+/// Everything rapier needs to continue the simulation (the pipeline itself holds only
+/// scratch space and is recreated on clone / restore).
+#[derive(Clone, Serialize, Deserialize)]
+struct World {
+    params: IntegrationParameters,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+}
+
+/// Plant state outside rapier.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Extra {
+    pan: f64,
+    tilt: f64,
+    gaze_settled: bool,
+    handle_contact: bool,
+    cup_contact: bool,
+}
+
+/// Handles into the world (identical for every plant built from the same config).
+#[derive(Clone, Debug)]
+struct Handles {
+    upper: RigidBodyHandle,
+    forearm: RigidBodyHandle,
+    /// Ring finger body (compliant hand) or None (rigid hand: the tip is on the forearm).
+    ring: Option<RigidBodyHandle>,
+    shoulder_joint: MultibodyJointHandle,
+    elbow_joint: MultibodyJointHandle,
+    shoulder_link: usize,
+    elbow_link: usize,
+    shoulder_dof: usize,
+    elbow_dof: usize,
+    /// All arm and hand colliders (tested against the cup body).
+    arm_colliders: Vec<ColliderHandle>,
+    /// Wrist, palm and finger colliders (tested against the handle).
+    hand_colliders: Vec<ColliderHandle>,
+    cup: ColliderHandle,
+    handle: ColliderHandle,
+    n_bodies: usize,
+    n_colliders: usize,
+    n_links: usize,
+    /// A joint welded at its start angle ([`ArmPlant::new_single_joint`]).
+    locked: Option<(Joint, f64)>,
+}
+
+/// One of the two controlled joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Joint {
+    /// The shoulder (joint between the fixed base and the upper arm).
+    Shoulder,
+    /// The elbow (joint between the upper arm and the forearm).
+    Elbow,
+}
+
+/// The plant: a rapier3d multibody arm (shoulder and elbow about z) with a hand, the cup
+/// with its handle, two PD muscles and the eye with its foveation reflex.
+///
+/// Muscles: T = Kp (EP - q) - Kd q̇ per joint, realised as the multibody joint spring
+/// (stiffness Kp, rest EP, set every step) plus the multibody's per-DOF damping Kd; rapier
+/// integrates both implicitly (backward Euler in the generalized coordinates), which is
+/// stable at 0.01 s. EPs are clamped to the joint ranges; joint limits are on.
+///
+/// Substeps (`ArmConfig::substeps`) are rapier steps of 0.01 / substeps s with one solver
+/// iteration each; touches are tested after each. Measured max angle error vs the exact
+/// 2-link reference ([`crate::analytic::AnalyticArm`], RK4 at 1e-5 s) over 5 s of an EP random
+/// walk (`cargo run --release -p reach-models --example accuracy`): 1 substep 0.0130 rad,
+/// 2: 0.0067, 4: 0.0034, 8: 0.0017 (first order in dt, the backward-Euler lag; against the
+/// discrete backward-Euler recursion the plant matches to 3e-7 rad). A 0.5 rad EP step lags the
+/// closed-form response by at most 0.017 rad (3.4 %) with 1 substep. Default 1: under a
+/// degree, a tenth of the learner's map spacing (9 and 8 deg), at the per-step budget.
+pub struct ArmPlant {
+    cfg: ArmConfig,
+    world: World,
+    pipeline: PhysicsPipeline,
+    extra: Extra,
+    initial_world: Arc<World>,
+    initial_extra: Extra,
+    h: Arc<Handles>,
+    eye: Eye,
+}
+
+impl Clone for ArmPlant {
+    fn clone(&self) -> Self {
+        Self {
+            cfg: self.cfg.clone(),
+            world: self.world.clone(),
+            pipeline: new_pipeline(),
+            extra: self.extra,
+            initial_world: self.initial_world.clone(),
+            initial_extra: self.initial_extra,
+            h: self.h.clone(),
+            eye: self.eye.clone(),
+        }
+    }
+}
+
+fn new_pipeline() -> PhysicsPipeline {
+    let mut p = PhysicsPipeline::new();
+    p.counters.disable();
+    p
+}
+
+const ARM_GROUP: Group = Group::GROUP_1;
+const CUP_GROUP: Group = Group::GROUP_2;
+const STATE_MAGIC: &[u8; 8] = b"REACHARM";
+const STATE_VERSION: u32 = 1;
+
+fn arm_groups() -> InteractionGroups {
+    InteractionGroups::new(ARM_GROUP, CUP_GROUP, InteractionTestMode::And)
+}
+fn cup_groups() -> InteractionGroups {
+    InteractionGroups::new(CUP_GROUP, ARM_GROUP, InteractionTestMode::And)
+}
+
+/// An arm link along the body's local x from x0 to x0 + len: collision shape = capsule around
+/// that segment (rounded ends at the joints; rapier's contact manifolds for capsules are
+/// exact, its cylinder manifolds are polygonal approximations that stop bodies millimetres
+/// early), mass properties = the paper's solid cylinder of that radius and length.
+fn link_collider(x0: f64, len: f64, radius: f64, mass: f64) -> Collider {
+    let (r, l) = (radius, len);
+    let ia = mass * r * r / 2.0;
+    let it = mass * (3.0 * r * r + l * l) / 12.0;
+    ColliderBuilder::capsule_from_endpoints(Vector::new(x0 as f32, 0.0, 0.0), Vector::new((x0 + len) as f32, 0.0, 0.0), radius as f32)
+        .mass_properties(MassProperties::new(
+            Vector::new((x0 + len / 2.0) as f32, 0.0, 0.0),
+            mass as f32,
+            Vector::new(ia as f32, it as f32, it as f32),
+        ))
+        .collision_groups(arm_groups())
+        .build()
+}
+
+/// A finger capsule along local x from `x0` (base) to `x0 + FINGER_LENGTH` at lateral `y`.
+fn finger_capsule(x0: f64, y: f64) -> Collider {
+    ColliderBuilder::capsule_x((FINGER_LENGTH / 2.0 - FINGER_RADIUS) as f32, FINGER_RADIUS as f32)
+        .translation(Vector::new((x0 + FINGER_LENGTH / 2.0) as f32, y as f32, 0.0))
+        .mass(FINGER_MASS as f32)
+        .collision_groups(arm_groups())
+        .build()
+}
+
+impl ArmPlant {
+    /// Builds the plant at rest at the start posture (`shoulder_start`, `elbow_start`),
+    /// gaze on `gaze_start_target`; outputs are valid immediately.
+    pub fn new(cfg: &ArmConfig) -> Result<Self, ModelError> {
+        Self::build(cfg, None)
+    }
+
+    /// For tests and analysis: a plant whose joint `locked` is welded (a fixed multibody
+    /// joint) at its start angle, so the other joint moves as an exact 1-DOF system.
+    /// Everything else is as in [`Self::new`].
+    pub fn new_single_joint(cfg: &ArmConfig, locked: Joint) -> Result<Self, ModelError> {
+        Self::build(cfg, Some(locked))
+    }
+
+    fn build(cfg: &ArmConfig, lock: Option<Joint>) -> Result<Self, ModelError> {
+        cfg.validate()?;
+        let (world, h) = build_world(cfg, lock);
+        let eye = Eye::new(
+            cfg.eye_position,
+            cfg.cup_x,
+            cfg.cup_y,
+            cfg.cup_radius,
+            cfg.table_z,
+            cfg.table_z + cfg.cup_height,
+        );
+        let (pan, tilt) = look_at(cfg.eye_position, cfg.gaze_start_target);
+        let mut plant = Self {
+            cfg: cfg.clone(),
+            world: world.clone(),
+            pipeline: new_pipeline(),
+            extra: Extra { pan, tilt, gaze_settled: false, handle_contact: false, cup_contact: false },
+            initial_world: Arc::new(world),
+            initial_extra: Extra { pan, tilt, gaze_settled: false, handle_contact: false, cup_contact: false },
+            h: Arc::new(h),
+            eye,
+        };
+        let (hc, cc) = plant.touches();
+        plant.extra.handle_contact = hc;
+        plant.extra.cup_contact = cc;
+        plant.initial_extra = plant.extra;
+        Ok(plant)
+    }
+
+    /// The configuration this plant was built from.
+    pub fn config(&self) -> &ArmConfig {
+        &self.cfg
+    }
+
+    /// Advances the plant by `h` seconds with the muscles' EPs (rad, clamped to the joint
+    /// ranges): `ceil(h / 0.01 - 1e-9)` equal physics steps (each of `substeps` rapier steps),
+    /// one foveation-reflex update per physics step. Non-finite EPs or a bad `h` give an error
+    /// and leave the state unchanged.
+    pub fn step(&mut self, ep_shoulder: f64, ep_elbow: f64, h: f64) -> Result<(), ModelError> {
+        if !ep_shoulder.is_finite() {
+            return Err(ModelError::NonFiniteInput { name: "ep_shoulder", value: ep_shoulder });
+        }
+        if !ep_elbow.is_finite() {
+            return Err(ModelError::NonFiniteInput { name: "ep_elbow", value: ep_elbow });
+        }
+        if !(h.is_finite() && h > 0.0 && h <= 1.0e4) {
+            return Err(ModelError::InvalidStepSize(h));
+        }
+        let n = ((h / STEP - 1e-9).ceil() as usize).max(1);
+        let sub = self.cfg.substeps as usize;
+        let dt = h / n as f64 / sub as f64;
+        self.set_muscles(clamp_shoulder(ep_shoulder), clamp_elbow(ep_elbow));
+        self.world.params.dt = dt as f32;
+        let (mut hc, mut cc) = (false, false);
+        for _ in 0..n {
+            for _ in 0..sub {
+                let w = &mut self.world;
+                self.pipeline.step(
+                    Vector::ZERO,
+                    &w.params,
+                    &mut w.islands,
+                    &mut w.broad_phase,
+                    &mut w.narrow_phase,
+                    &mut w.bodies,
+                    &mut w.colliders,
+                    &mut w.impulse_joints,
+                    &mut w.multibody_joints,
+                    &mut w.soft_bodies,
+                    &mut w.ccd,
+                    &(),
+                    &(),
+                );
+                let (a, b) = self.touches();
+                hc |= a;
+                cc |= b;
+            }
+            self.gaze_step();
+        }
+        self.extra.handle_contact = hc;
+        self.extra.cup_contact = cc;
+        Ok(())
+    }
+
+    fn gaze_step(&mut self) {
+        if self.extra.gaze_settled {
+            return;
+        }
+        let (p, t) = self.eye.reflex(self.extra.pan, self.extra.tilt);
+        // Below 1e-12 rad the reflex has converged (the cup is anchored and not occluded, so
+        // nothing can change the centroid any more): stop evaluating it.
+        if (p - self.extra.pan).abs() < 1e-12 && (t - self.extra.tilt).abs() < 1e-12 {
+            self.extra.gaze_settled = true;
+        }
+        self.extra.pan = p;
+        self.extra.tilt = t;
+    }
+
+    fn set_muscles(&mut self, eps: f64, epe: f64) {
+        let kp = self.cfg.kp as f32;
+        let mbj = &mut self.world.multibody_joints;
+        if let Some((mb, id)) = mbj.get_mut(self.h.shoulder_joint) {
+            if let Some(l) = mb.link_mut(id) {
+                l.joint.set_spring(3, kp, eps as f32);
+            }
+        }
+        if let Some((mb, id)) = mbj.get_mut(self.h.elbow_joint) {
+            if let Some(l) = mb.link_mut(id) {
+                l.joint.set_spring(3, kp, epe as f32);
+            }
+        }
+    }
+
+    /// Exact touch tests on the current poses: (hand vs handle, arm/hand vs cup body).
+    fn touches(&self) -> (bool, bool) {
+        let w = &self.world;
+        let cup = &w.colliders[self.h.cup];
+        let handle = &w.colliders[self.h.handle];
+        let cup_pose = *cup.position();
+        let handle_pose = *handle.position();
+        let hc_centre = handle_pose.translation;
+        let handle_r = self.cfg.handle_radius as f32;
+        let (cx, cy, cr) = (self.cfg.cup_x as f32, self.cfg.cup_y as f32, self.cfg.cup_radius as f32);
+        let pose_of = |c: &Collider| -> Pose {
+            match (c.parent(), c.position_wrt_parent()) {
+                (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
+                _ => *c.position(),
+            }
+        };
+        let mut hand_touch = false;
+        for &ch in &self.h.hand_colliders {
+            let c = &w.colliders[ch];
+            let pose = pose_of(c);
+            let bs = c.shape().compute_local_bounding_sphere();
+            let centre = pose.transform_point(bs.center);
+            if (centre - hc_centre).length() > bs.radius + handle_r + 1e-3 {
+                continue;
+            }
+            if intersection_test(&pose, c.shape(), &handle_pose, handle.shape())
+                .map(|r| r.intersecting)
+                .unwrap_or(false)
+            {
+                hand_touch = true;
+                break;
+            }
+        }
+        let mut cup_touch = false;
+        for &ch in &self.h.arm_colliders {
+            let c = &w.colliders[ch];
+            let pose = pose_of(c);
+            let bs = c.shape().compute_local_bounding_sphere();
+            let centre = pose.transform_point(bs.center);
+            if (centre.x - cx).hypot(centre.y - cy) > bs.radius + cr + 1e-3 {
+                continue;
+            }
+            if intersection_test(&pose, c.shape(), &cup_pose, cup.shape())
+                .map(|r| r.intersecting)
+                .unwrap_or(false)
+            {
+                cup_touch = true;
+                break;
+            }
+        }
+        (hand_touch, cup_touch)
+    }
+
+    /// The current outputs.
+    pub fn outputs(&self) -> ArmOutputs {
+        let w = &self.world;
+        let (mut s, mut e, mut vs, mut ve) = (0.0, 0.0, 0.0, 0.0);
+        if let Some((mb, _)) = w.multibody_joints.get(self.h.shoulder_joint) {
+            if let Some(l) = mb.link(self.h.shoulder_link) {
+                s = l.joint().coords()[3] as f64;
+            }
+            if let Some(l) = mb.link(self.h.elbow_link) {
+                e = l.joint().coords()[3] as f64;
+            }
+            let v = mb.generalized_velocity();
+            let n = v.len();
+            match self.h.locked {
+                None if n > self.h.elbow_dof.max(self.h.shoulder_dof) => {
+                    vs = v[self.h.shoulder_dof] as f64;
+                    ve = v[self.h.elbow_dof] as f64;
+                }
+                Some((Joint::Shoulder, q)) if n > self.h.elbow_dof => {
+                    s = q;
+                    ve = v[self.h.elbow_dof] as f64;
+                }
+                Some((Joint::Elbow, q)) if n > self.h.shoulder_dof => {
+                    e = q;
+                    vs = v[self.h.shoulder_dof] as f64;
+                }
+                _ => {}
+            }
+        }
+        let tip = match self.h.ring {
+            Some(r) => w.bodies[r].position().transform_point(Vector::new(FINGER_LENGTH as f32, 0.0, 0.0)),
+            None => w.bodies[self.h.forearm].position().transform_point(Vector::new(
+                (self.cfg.forearm_length + HAND_LENGTH) as f32,
+                FINGER_OFFSETS[RING_FINGER] as f32,
+                0.0,
+            )),
+        };
+        ArmOutputs {
+            shoulder: s,
+            elbow: e,
+            shoulder_velocity: vs,
+            elbow_velocity: ve,
+            gaze_pan: self.extra.pan,
+            gaze_tilt: self.extra.tilt,
+            fingertip: [tip.x as f64, tip.y as f64, tip.z as f64],
+            handle_contact: self.extra.handle_contact,
+            cup_contact: self.extra.cup_contact,
+        }
+    }
+
+    /// Back to the state right after `new` with the same config: restores clones of all the
+    /// rapier sets (teleporting is not history-independent) and a fresh pipeline, so the
+    /// outputs are bit-identical to a fresh plant's.
+    pub fn reset(&mut self) {
+        self.world = (*self.initial_world).clone();
+        self.pipeline = new_pipeline();
+        self.extra = self.initial_extra;
+    }
+
+    /// Serializes the full dynamic state (rapier sets with bincode, gaze, contact flags) with a
+    /// header: magic, version, a fingerprint of the config, length and checksum.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let payload = bincode_opts()
+            .serialize(&(&self.world, &self.extra))
+            .expect("serializing the plant state cannot fail");
+        let mut out = Vec::with_capacity(payload.len() + 36);
+        out.extend_from_slice(STATE_MAGIC);
+        out.extend_from_slice(&STATE_VERSION.to_le_bytes());
+        out.extend_from_slice(&config_fingerprint(&self.cfg).to_le_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
+        out.extend_from_slice(&payload);
+        out
+    }
+
+    /// Restores a plant saved by [`Self::to_bytes`] of a plant with the same config. Stepping
+    /// the restored plant gives bit-identical outputs to stepping the original. Bytes that are
+    /// not such a state give an error (never a panic).
+    pub fn from_bytes(cfg: &ArmConfig, bytes: &[u8]) -> Result<Self, ModelError> {
+        let bad = |m: &str| ModelError::BadState(m.to_string());
+        if bytes.len() < 36 || &bytes[0..8] != STATE_MAGIC {
+            return Err(bad("not an ArmPlant state (bad magic)"));
+        }
+        let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
+        if version != STATE_VERSION {
+            return Err(ModelError::BadState(format!(
+                "state format version {version}, this build reads version {STATE_VERSION}"
+            )));
+        }
+        let fp = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
+        if fp != config_fingerprint(cfg) {
+            return Err(bad("the state was saved by a plant with a different configuration"));
+        }
+        let len = u64::from_le_bytes(bytes[20..28].try_into().unwrap());
+        let sum = u64::from_le_bytes(bytes[28..36].try_into().unwrap());
+        let payload = &bytes[36..];
+        if payload.len() as u64 != len {
+            return Err(bad("truncated or padded state (length mismatch)"));
+        }
+        if fnv1a(payload) != sum {
+            return Err(bad("corrupted state (checksum mismatch)"));
+        }
+        let mut plant = Self::new(cfg)?;
+        let decoded = std::panic::catch_unwind(|| {
+            bincode_opts().with_limit(len + 16).deserialize::<(World, Extra)>(payload)
+        });
+        let (world, extra) = match decoded {
+            Ok(Ok(x)) => x,
+            Ok(Err(e)) => return Err(ModelError::BadState(format!("undecodable state: {e}"))),
+            Err(_) => return Err(bad("undecodable state")),
+        };
+        // Structural check: same bodies, colliders and multibody as a fresh plant.
+        let h = &plant.h;
+        let ok = world.bodies.len() == h.n_bodies
+            && world.colliders.len() == h.n_colliders
+            && world.bodies.get(h.upper).is_some()
+            && world.bodies.get(h.forearm).is_some()
+            && h.ring.is_none_or(|r| world.bodies.get(r).is_some())
+            && h.arm_colliders.iter().chain(h.hand_colliders.iter()).all(|&c| world.colliders.get(c).is_some())
+            && world.colliders.get(h.cup).is_some()
+            && world.colliders.get(h.handle).is_some()
+            && world
+                .multibody_joints
+                .get(h.shoulder_joint)
+                .is_some_and(|(mb, _)| mb.num_links() == h.n_links && mb.ndofs() == plant_ndofs(cfg) - h.locked.is_some() as usize)
+            && world.multibody_joints.get(h.elbow_joint).is_some()
+            && extra.pan.is_finite()
+            && extra.tilt.is_finite();
+        if !ok {
+            return Err(bad("the state does not describe this plant's bodies"));
+        }
+        plant.world = world;
+        plant.extra = extra;
+        Ok(plant)
+    }
+
+    /// Diagnostics: for every arm/cup contact pair rapier's narrow phase holds, the collider
+    /// index in the arm list and the deepest manifold point's distance, m.
+    #[doc(hidden)]
+    pub fn debug_contacts(&self) -> Vec<(usize, f32)> {
+        let mut v = Vec::new();
+        for (i, &c) in self.h.arm_colliders.iter().enumerate() {
+            for other in [self.h.cup, self.h.handle] {
+                if let Some(pair) = self.world.narrow_phase.contact_pair(c, other) {
+                    for m in pair.manifolds() {
+                        for pt in &m.points {
+                            v.push((i + if other == self.h.handle { 100 } else { 0 }, pt.dist));
+                        }
+                    }
+                }
+            }
+        }
+        v
+    }
+
+    /// Resets to a new start posture (rad): equivalent to `new` with those start angles.
+    pub fn reset_to(&mut self, shoulder_start: f64, elbow_start: f64) -> Result<(), ModelError> {
+        let mut cfg = self.cfg.clone();
+        cfg.shoulder_start = shoulder_start;
+        cfg.elbow_start = elbow_start;
+        *self = Self::new(&cfg)?;
+        Ok(())
+    }
+
+    /// Finger joint deflections, rad (empty for the rigid hand); order of [`FINGER_OFFSETS`].
+    pub fn finger_deflections(&self) -> Vec<f64> {
+        let mut v = Vec::new();
+        if let Some((mb, _)) = self.world.multibody_joints.get(self.h.shoulder_joint) {
+            for l in mb.links().skip(3) {
+                v.push(l.joint().coords()[3] as f64);
+            }
+        }
+        v
+    }
+
+    /// Minimum distance, m, between the hand colliders (wrist, palm, fingers) and the handle
+    /// at the current poses (negative values are clamped to 0 by parry: intersecting).
+    pub fn hand_handle_distance(&self) -> f64 {
+        let w = &self.world;
+        let handle = &w.colliders[self.h.handle];
+        let mut d = f64::INFINITY;
+        for &ch in &self.h.hand_colliders {
+            let c = &w.colliders[ch];
+            let pose = match (c.parent(), c.position_wrt_parent()) {
+                (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
+                _ => *c.position(),
+            };
+            if let Ok(x) = rapier3d::parry::query::distance(&pose, c.shape(), handle.position(), handle.shape()) {
+                d = d.min(x.distance as f64);
+            }
+        }
+        d
+    }
+
+    /// World poses of every arm/hand collider as (shape, pose) pairs, for geometric checks.
+    pub fn arm_collider_poses(&self) -> Vec<(rapier3d::parry::shape::SharedShape, Pose)> {
+        let w = &self.world;
+        self.h
+            .arm_colliders
+            .iter()
+            .map(|&ch| {
+                let c = &w.colliders[ch];
+                let pose = match (c.parent(), c.position_wrt_parent()) {
+                    (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
+                    _ => *c.position(),
+                };
+                (c.shared_shape().clone(), pose)
+            })
+            .collect()
+    }
+}
+
+fn plant_ndofs(cfg: &ArmConfig) -> usize {
+    if cfg.rigid_hand {
+        2
+    } else {
+        2 + FINGER_OFFSETS.len()
+    }
+}
+
+fn bincode_opts() -> impl bincode::Options {
+    use bincode::Options;
+    bincode::DefaultOptions::new().with_fixint_encoding().with_little_endian()
+}
+use bincode::Options as _;
+
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x100_0000_01b3);
+    }
+    h
+}
+
+fn config_fingerprint(cfg: &ArmConfig) -> u64 {
+    fnv1a(&bincode_opts().serialize(cfg).expect("config serializes"))
+}
+
+fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let mut mbj = MultibodyJointSet::new();
+    let (l1, l2) = (cfg.upper_arm_length, cfg.forearm_length);
+
+    let base = bodies.insert(RigidBodyBuilder::fixed());
+    let upper = bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false));
+    let forearm = bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false));
+    let mut arm_colliders = Vec::new();
+    let mut hand_colliders = Vec::new();
+    arm_colliders.push(colliders.insert_with_parent(
+        link_collider(0.0, l1, UPPER_ARM_RADIUS, UPPER_ARM_MASS),
+        upper,
+        &mut bodies,
+    ));
+    arm_colliders.push(colliders.insert_with_parent(
+        link_collider(0.0, l2, FOREARM_RADIUS, FOREARM_MASS),
+        forearm,
+        &mut bodies,
+    ));
+    let wrist = colliders.insert_with_parent(
+        ColliderBuilder::ball(WRIST_RADIUS as f32)
+            .translation(Vector::new(l2 as f32, 0.0, 0.0))
+            .mass(WRIST_MASS as f32)
+            .collision_groups(arm_groups()),
+        forearm,
+        &mut bodies,
+    );
+    let palm = colliders.insert_with_parent(
+        ColliderBuilder::cuboid(
+            (PALM_LENGTH / 2.0) as f32,
+            PALM_HALF_WIDTH as f32,
+            PALM_HALF_THICKNESS as f32,
+        )
+        .translation(Vector::new((l2 + PALM_START + PALM_LENGTH / 2.0) as f32, 0.0, 0.0))
+        .mass(PALM_MASS as f32)
+        .collision_groups(arm_groups()),
+        forearm,
+        &mut bodies,
+    );
+    hand_colliders.push(wrist);
+    hand_colliders.push(palm);
+    let mut finger_bodies = Vec::new();
+    for &off in FINGER_OFFSETS.iter() {
+        let c = if cfg.rigid_hand {
+            colliders.insert_with_parent(finger_capsule(l2 + FINGER_BASE, off), forearm, &mut bodies)
+        } else {
+            let fb = bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false));
+            finger_bodies.push(fb);
+            colliders.insert_with_parent(finger_capsule(0.0, 0.0), fb, &mut bodies)
+        };
+        hand_colliders.push(c);
+    }
+    arm_colliders.extend_from_slice(&hand_colliders);
+
+    // Cup: fixed body at the cup axis; cylinder along z standing on the table, handle sphere
+    // centred on the +x wall at the arm's height.
+    let cup_body = bodies.insert(RigidBodyBuilder::fixed().translation(Vector::new(
+        cfg.cup_x as f32,
+        cfg.cup_y as f32,
+        0.0,
+    )));
+    // The physical cup: a vertical capsule of the cup's radius whose lower end is buried in
+    // the table; between the table and `top - radius` its cross-section is exactly the cup's
+    // disc, so for the arm (|z| <= 0.02) it is the cylinder, with exact contact manifolds.
+    let cup_r = cfg.cup_radius as f32;
+    let cup = colliders.insert_with_parent(
+        ColliderBuilder::capsule_from_endpoints(
+            Vector::new(0.0, 0.0, (cfg.table_z - 0.05) as f32),
+            Vector::new(0.0, 0.0, ((cfg.table_z + cfg.cup_height) as f32 - cup_r).max(0.021)),
+            cup_r,
+        )
+        .collision_groups(cup_groups()),
+        cup_body,
+        &mut bodies,
+    );
+    let handle = colliders.insert_with_parent(
+        ColliderBuilder::ball(cfg.handle_radius as f32)
+            .translation(Vector::new(cfg.cup_radius as f32, 0.0, 0.0))
+            .collision_groups(cup_groups()),
+        cup_body,
+        &mut bodies,
+    );
+
+    let rev = |a1: Vector| {
+        RevoluteJointBuilder::new(Vector::Z)
+            .local_anchor1(a1)
+            .local_anchor2(Vector::ZERO)
+            .contacts_enabled(false)
+    };
+    let weld = |a1: Vector, q: f64| -> GenericJoint {
+        FixedJointBuilder::new()
+            .local_frame1(Pose::from_parts(a1, Quat::from_rotation_z(q as f32)))
+            .local_frame2(Pose::IDENTITY)
+            .contacts_enabled(false)
+            .build()
+            .into()
+    };
+    let shoulder_data: GenericJoint = if lock == Some(Joint::Shoulder) {
+        weld(Vector::ZERO, cfg.shoulder_start)
+    } else {
+        rev(Vector::ZERO).limits([SHOULDER_MIN as f32, SHOULDER_MAX as f32]).build().into()
+    };
+    let elbow_a1 = Vector::new(l1 as f32, 0.0, 0.0);
+    let elbow_data: GenericJoint = if lock == Some(Joint::Elbow) {
+        weld(elbow_a1, cfg.elbow_start)
+    } else {
+        rev(elbow_a1).limits([ELBOW_MIN as f32, ELBOW_MAX as f32]).build().into()
+    };
+    let shoulder_joint = mbj.insert(base, upper, shoulder_data, true).expect("shoulder joint");
+    let elbow_joint = mbj.insert(upper, forearm, elbow_data, true).expect("elbow joint");
+    let mut finger_joints = Vec::new();
+    for (i, &fb) in finger_bodies.iter().enumerate() {
+        let a1 = Vector::new((l2 + FINGER_BASE) as f32, FINGER_OFFSETS[i] as f32, 0.0);
+        finger_joints.push(mbj.insert(forearm, fb, rev(a1), true).expect("finger joint"));
+    }
+
+    // Collapse the fixed root's DOFs, set the start posture, springs and damping.
+    let (shoulder_link, elbow_link, shoulder_dof, elbow_dof, n_links);
+    {
+        let sl = mbj.get(shoulder_joint).unwrap().1;
+        let el = mbj.get(elbow_joint).unwrap().1;
+        let fl: Vec<usize> = finger_joints.iter().map(|&j| mbj.get(j).unwrap().1).collect();
+        let (mb, _) = mbj.get_mut(shoulder_joint).unwrap();
+        mb.set_self_contacts_enabled(false);
+        mb.forward_kinematics(&bodies, true);
+        if lock != Some(Joint::Shoulder) {
+            mb.link_mut(sl).unwrap().joint.apply_displacement(&[cfg.shoulder_start as f32]);
+        }
+        if lock != Some(Joint::Elbow) {
+            mb.link_mut(el).unwrap().joint.apply_displacement(&[cfg.elbow_start as f32]);
+        }
+        mb.link_mut(sl).unwrap().joint.set_spring(3, cfg.kp as f32, cfg.shoulder_start as f32);
+        mb.link_mut(el).unwrap().joint.set_spring(3, cfg.kp as f32, cfg.elbow_start as f32);
+        for &f in &fl {
+            mb.link_mut(f).unwrap().joint.set_spring(3, cfg.finger_stiffness as f32, 0.0);
+        }
+        mb.forward_kinematics(&bodies, true);
+        mb.update_rigid_bodies(&mut bodies, true);
+        let dof_of = |mb: &Multibody, id: usize| -> usize { mb.links().take(id).map(|l| l.joint().ndofs()).sum() };
+        shoulder_dof = dof_of(mb, sl);
+        elbow_dof = dof_of(mb, el);
+        let fdofs: Vec<usize> = fl.iter().map(|&f| dof_of(mb, f)).collect();
+        let damping = mb.damping_mut();
+        if lock != Some(Joint::Shoulder) {
+            damping[shoulder_dof] = cfg.kd as f32;
+        }
+        if lock != Some(Joint::Elbow) {
+            damping[elbow_dof] = cfg.kd as f32;
+        }
+        for d in fdofs {
+            damping[d] = cfg.finger_damping as f32;
+        }
+        shoulder_link = sl;
+        elbow_link = el;
+        n_links = mb.num_links();
+    }
+
+    let mut params = IntegrationParameters {
+        num_solver_iterations: 1,
+        // Recycled contact pairs keep stale points for up to 5 cm of relative motion: at this
+        // scale that stops the hand centimetres early. Always recompute.
+        contact_recycling: false,
+        dt: 0.0,
+        ..IntegrationParameters::default()
+    };
+    params.static_contact_softness.natural_frequency = cfg.contact_frequency as f32;
+    let n_bodies = bodies.len();
+    let n_colliders = colliders.len();
+    let mut world = World {
+        params,
+        islands: IslandManager::new(),
+        broad_phase: BroadPhaseBvh::new(),
+        narrow_phase: NarrowPhase::new(),
+        bodies,
+        colliders,
+        impulse_joints: ImpulseJointSet::new(),
+        multibody_joints: mbj,
+        soft_bodies: SoftBodySet::new(),
+        ccd: CCDSolver::new(),
+    };
+    // A zero-dt step applies the user changes (collider poses, broad and narrow phase)
+    // without advancing time.
+    let mut pipeline = new_pipeline();
+    let w = &mut world;
+    pipeline.step(
+        Vector::ZERO,
+        &w.params,
+        &mut w.islands,
+        &mut w.broad_phase,
+        &mut w.narrow_phase,
+        &mut w.bodies,
+        &mut w.colliders,
+        &mut w.impulse_joints,
+        &mut w.multibody_joints,
+        &mut w.soft_bodies,
+        &mut w.ccd,
+        &(),
+        &(),
+    );
+    let ring = if cfg.rigid_hand { None } else { Some(finger_bodies[RING_FINGER]) };
+    let handles = Handles {
+        upper,
+        forearm,
+        ring,
+        shoulder_joint,
+        elbow_joint,
+        shoulder_link,
+        elbow_link,
+        shoulder_dof,
+        elbow_dof,
+        arm_colliders,
+        hand_colliders,
+        cup,
+        handle,
+        n_bodies,
+        n_colliders,
+        n_links,
+        locked: lock.map(|j| (j, if j == Joint::Shoulder { cfg.shoulder_start } else { cfg.elbow_start })),
+    };
+    (world, handles)
+}

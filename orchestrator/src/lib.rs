@@ -1,0 +1,14 @@
+//! `reach`: an FMI 2.0 co-simulation master for the reaching experiment.
+//!
+//! It drives FMUs only through FMI (the `fmi` crate): any plant FMU with the
+//! contract's variables can replace ArmPlant. See README.md.
+
+pub mod cosim;
+pub mod fmu;
+pub mod locate;
+pub mod logcap;
+pub mod results;
+pub mod simulate;
+pub mod ssp;
+pub mod system;
+pub mod train;

@@ -1,0 +1,405 @@
+//! The `reach` command line.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{anyhow, bail, Result};
+use clap::{Args, Parser, Subcommand};
+
+use reach::train::{self, RunConfig, Trainer};
+use reach::{cosim, locate, logcap, simulate};
+
+/// FMI 2.0 co-simulation master for the reaching experiment (Caligiore et al.):
+/// trains the ReachLearner FMU on the ArmPlant FMU (or any FMU with the same
+/// variables) through FMI only.
+#[derive(Parser, Debug)]
+#[command(name = "reach", version, about, long_about = None)]
+struct Cli {
+    #[command(flatten)]
+    common: Common,
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Options every run understands.
+#[derive(Args, Debug, Clone)]
+struct Common {
+    /// Training cycles of 0.01 s (the paper: 400,000)
+    #[arg(long, global = true, default_value_t = 400_000)]
+    cycles: u64,
+    /// Seed of the master RNG (start postures) and of the learner's noise (its `seed` parameter)
+    #[arg(long, global = true, default_value_t = 1)]
+    seed: u64,
+    /// Output folder (default: runs/<command>-<UTC time>)
+    #[arg(long, global = true, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// SSP system structure (default: systems/paper/SystemStructure.ssd of the repository)
+    #[arg(long, global = true, value_name = "FILE.ssd")]
+    system: Option<PathBuf>,
+    /// Replace the system's `plant` component by this FMU
+    #[arg(long, global = true, value_name = "FILE.fmu")]
+    plant: Option<PathBuf>,
+    /// Replace the system's `learner` component by this FMU
+    #[arg(long, global = true, value_name = "FILE.fmu")]
+    learner: Option<PathBuf>,
+    /// No progress bar and no messages except errors
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    /// More log output (-v: info, -vv: debug); RUST_LOG overrides
+    #[arg(long, short, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
+    /// Instantiate FMUs with loggingOn = true (their debug messages go to the log)
+    #[arg(long, global = true)]
+    fmu_log: bool,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// The paper's experiment: evaluation before learning, training with ability
+    /// 0.1 -> 0.9, evaluation after the third contact and after training
+    Train(TrainArgs),
+    /// The 64-trial evaluation of a saved learner state (learner_state.bin or checkpoint.bin)
+    Evaluate(EvaluateArgs),
+    /// Simulate one FMU from an input CSV to an output CSV (like `fmpy simulate`)
+    Simulate(SimulateArgs),
+    /// Plain co-simulation of an .ssd or .ssp (no trials) to a CSV
+    Run(RunArgs),
+    /// Measure the cost per master cycle, plant step and learner step
+    Bench(BenchArgs),
+    /// Write the system (FMUs, .ssd, .ssv with every parameter) as an .ssp archive
+    ExportSsp(ExportArgs),
+}
+
+#[derive(Args, Debug)]
+struct TrainArgs {
+    /// Continue the run in DIR from its last checkpoint (its settings are reused)
+    #[arg(long, value_name = "DIR")]
+    resume: Option<PathBuf>,
+    /// Fixed start postures instead of random ones: CSV with start_shoulder,start_elbow
+    /// (or shoulder,elbow) in degrees, used in order; training stops when they run out
+    #[arg(long, value_name = "FILE")]
+    postures: Option<PathBuf>,
+    /// Write a checkpoint at the first trial end after every N cycles
+    #[arg(long, value_name = "N", default_value_t = 20_000)]
+    checkpoint_every: u64,
+    /// Also write trace.csv: one line per training cycle (ability, reward, contacts)
+    #[arg(long)]
+    trace: bool,
+}
+
+#[derive(Args, Debug)]
+struct EvaluateArgs {
+    /// Learner state: learner_state.bin of a run, or its checkpoint.bin
+    #[arg(long, value_name = "FILE")]
+    state: PathBuf,
+    /// Ability during the evaluation
+    #[arg(long, default_value_t = 0.9)]
+    ability: f64,
+    /// Condition name in eval.json
+    #[arg(long, default_value = "trained")]
+    name: String,
+}
+
+#[derive(Args, Debug)]
+struct SimulateArgs {
+    /// The FMU
+    fmu: PathBuf,
+    /// Input CSV: time first, then columns named like the FMU's inputs
+    #[arg(long, value_name = "IN.csv")]
+    input: Option<PathBuf>,
+    /// Output CSV: time first, then the FMU's outputs (or --record)
+    #[arg(long, value_name = "OUT.csv")]
+    output: PathBuf,
+    /// Stop time, s
+    #[arg(long, value_name = "T")]
+    stop_time: f64,
+    /// Communication step (fmpy's output interval), s
+    #[arg(long, default_value_t = 0.01)]
+    step: f64,
+    /// Start time (default: the FMU's default experiment, else 0)
+    #[arg(long)]
+    start_time: Option<f64>,
+    /// Start value name=value (repeatable)
+    #[arg(long = "start", value_name = "NAME=VALUE")]
+    start: Vec<String>,
+    /// Record these variables instead of all outputs (repeatable)
+    #[arg(long, value_name = "NAME")]
+    record: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// SYSTEM.ssd or SYSTEM.ssp
+    system_file: PathBuf,
+    /// Stop time, s
+    #[arg(long, value_name = "T")]
+    stop_time: f64,
+    /// Output CSV: time, then every declared connector as component.connector
+    #[arg(long, value_name = "OUT.csv")]
+    output: PathBuf,
+    /// Communication step, s
+    #[arg(long, default_value_t = 0.01)]
+    step: f64,
+    /// Jacobi instead of Gauss-Seidel (all inputs from the previous step, like fmpy's SSP runner)
+    #[arg(long)]
+    jacobi: bool,
+    /// Compute what fmpy's SSP runner computes: Jacobi, every connector starting at 0,
+    /// input connectors showing their source's value, rows labelled with the time
+    /// before the step, no row for the start time
+    #[arg(long)]
+    fmpy_like: bool,
+}
+
+#[derive(Args, Debug)]
+struct BenchArgs {
+    /// One JSON object instead of the table
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
+struct ExportArgs {
+    /// The .ssp to write
+    output: PathBuf,
+    /// Also write the flat parameter set as this .ssv
+    #[arg(long, value_name = "FILE.ssv")]
+    ssv: Option<PathBuf>,
+}
+
+fn utc_stamp() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0) as i64;
+    let days = secs.div_euclid(86_400);
+    let rem = secs.rem_euclid(86_400);
+    // civil from days (H. Hinnant)
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let y = yoe + era * 400;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = if m <= 2 { y + 1 } else { y };
+    format!(
+        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
+        rem / 3600,
+        (rem / 60) % 60,
+        rem % 60
+    )
+}
+
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_owned())
+}
+
+fn config(c: &Common) -> RunConfig {
+    let mut cfg = RunConfig::paper(c.cycles, c.seed);
+    cfg.system = c.system.as_deref().map(absolute);
+    cfg.plant = c.plant.as_deref().map(absolute);
+    cfg.learner = c.learner.as_deref().map(absolute);
+    cfg.fmu_logging = c.fmu_log;
+    cfg
+}
+
+fn overrides(c: &Common) -> BTreeMap<String, PathBuf> {
+    let mut m = BTreeMap::new();
+    if let Some(p) = &c.plant {
+        m.insert("plant".to_owned(), p.clone());
+    }
+    if let Some(p) = &c.learner {
+        m.insert("learner".to_owned(), p.clone());
+    }
+    m
+}
+
+fn print_summary(s: &train::Summary, out: &Path) {
+    eprintln!(
+        "trained {} cycles in {} trials ({} contacts, {} invalid start postures redrawn) in {:.1} s ({:.1} s of it evaluating): {:.0} training cycles/s",
+        s.cycles, s.trials, s.contacts, s.invalid_draws, s.elapsed_s, s.evaluation_s, s.cycles_per_s
+    );
+    for e in &s.evaluations {
+        eprintln!(
+            "  {:<17} ability {:.3} at cycle {:>7}: mean time to reach {:.2} s, {} of {} valid postures hit the cup",
+            e.condition, e.ability, e.at_cycle, e.mean_time_s, e.cup_hits, e.valid_postures
+        );
+    }
+    if s.reward_without_handle_contact > 0 {
+        eprintln!(
+            "  warning: {} steps had reward != handle_contact",
+            s.reward_without_handle_contact
+        );
+    }
+    eprintln!("results in {}", out.display());
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let c = &cli.common;
+    match cli.command {
+        Command::Train(t) => {
+            if let Some(dir) = &t.resume {
+                if c.out.is_some() || t.postures.is_some() {
+                    bail!(
+                        "--resume continues a run with its own settings: drop --out and --postures"
+                    );
+                }
+                let trainer = Trainer::resume(dir, c.quiet)?;
+                if !c.quiet {
+                    eprintln!("resuming {}", dir.display());
+                }
+                let s = trainer.run()?;
+                if !c.quiet {
+                    print_summary(&s, dir);
+                }
+                return Ok(());
+            }
+            let mut cfg = config(c);
+            cfg.postures = t.postures.as_deref().map(absolute);
+            cfg.checkpoint_every = t.checkpoint_every;
+            cfg.trace = t.trace;
+            let out = c
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(format!("runs/train-{}", utc_stamp())));
+            if !c.quiet {
+                eprintln!(
+                    "reach train: {} cycles, seed {}, into {}",
+                    cfg.cycles,
+                    cfg.seed,
+                    out.display()
+                );
+            }
+            let trainer = Trainer::start(cfg, &out, c.quiet)?;
+            let s = trainer.run()?;
+            if !c.quiet {
+                print_summary(&s, &out);
+            }
+        }
+        Command::Evaluate(e) => {
+            let cfg = config(c);
+            let out = c
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(format!("runs/evaluate-{}", utc_stamp())));
+            let cond = train::evaluate_state(&cfg, &e.state, &out, e.ability, &e.name)?;
+            if !c.quiet {
+                eprintln!(
+                    "evaluation '{}' (ability {}): mean time to reach {:.2} s, {} cup hits, {} valid postures; results in {}",
+                    e.name,
+                    e.ability,
+                    cond.mean_time_s,
+                    cond.cup_hits,
+                    cond.valid_postures,
+                    out.display()
+                );
+            }
+        }
+        Command::Simulate(s) => {
+            let mut starts = Vec::new();
+            for kv in &s.start {
+                let (k, v) = kv
+                    .split_once('=')
+                    .ok_or_else(|| anyhow!("--start {kv}: expected NAME=VALUE"))?;
+                starts.push((k.trim().to_owned(), v.trim().to_owned()));
+            }
+            let rows = simulate::simulate(&simulate::SimulateArgs {
+                fmu: s.fmu,
+                input: s.input,
+                output: s.output.clone(),
+                stop_time: s.stop_time,
+                step: s.step,
+                start_time: s.start_time,
+                start_values: starts,
+                record: s.record,
+                logging_on: c.fmu_log,
+            })?;
+            if !c.quiet {
+                eprintln!("wrote {} rows to {}", rows, s.output.display());
+            }
+        }
+        Command::Run(r) => {
+            let rows = cosim::run(&cosim::RunArgs {
+                system: r.system_file,
+                stop_time: r.stop_time,
+                step: r.step,
+                output: r.output.clone(),
+                jacobi: r.jacobi,
+                fmpy_like: r.fmpy_like,
+                overrides: overrides(c),
+                logging_on: c.fmu_log,
+            })?;
+            if !c.quiet {
+                eprintln!("wrote {} rows to {}", rows, r.output.display());
+            }
+        }
+        Command::Bench(b) => {
+            let mut cfg = config(c);
+            // A benchmark needs no 400,000 cycles unless asked for.
+            let n = if std::env::args().any(|a| a == "--cycles" || a.starts_with("--cycles=")) {
+                c.cycles
+            } else {
+                20_000
+            };
+            cfg.cycles = n;
+            let r = train::bench(&cfg, n)?;
+            if b.json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("| measure | value |");
+                println!("| --- | --- |");
+                println!(
+                    "| master cycles (trials, resets, evaluation off) | {} |",
+                    r.cycles
+                );
+                println!("| cycles per second | {:.0} |", r.cycles_per_s);
+                println!("| time per cycle | {:.2} us |", r.cycle_us);
+                println!(
+                    "| plant step (set + doStep + get) | {:.2} us |",
+                    r.plant_step_us
+                );
+                println!(
+                    "| learner step (set + doStep + get) | {:.2} us |",
+                    r.learner_step_us
+                );
+                println!(
+                    "| plant reset + initialization | {:.2} us |",
+                    r.plant_reset_init_us
+                );
+                println!(
+                    "| master overhead per cycle | {:.3} us |",
+                    r.master_overhead_us
+                );
+            }
+        }
+        Command::ExportSsp(e) => {
+            let system = match &c.system {
+                Some(p) => p.clone(),
+                None => locate::default_system()?,
+            };
+            cosim::export_ssp(&system, &overrides(c), &e.output)?;
+            if let Some(ssv) = &e.ssv {
+                cosim::write_ssv(&system, ssv)?;
+            }
+            if !c.quiet {
+                eprintln!("wrote {}", e.output.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    logcap::init(cli.common.verbose);
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,178 @@
+//! Cross-checks against fmpy (if installed: `$REACH_PYTHON`, else `python3`, must
+//! `import fmpy`; otherwise these tests print a loud SKIPPED line and pass):
+//! - `reach simulate` of ArmPlant equals `fmpy simulate`;
+//! - `reach run --fmpy-like` of the exported default system equals fmpy's SSP runner
+//!   (Jacobi, connectors starting at 0, parameters from the exported .ssv).
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::*;
+
+fn python() -> Option<String> {
+    let py = std::env::var("REACH_PYTHON").unwrap_or_else(|_| "python3".into());
+    let ok = Command::new(&py)
+        .args(["-c", "import fmpy, numpy"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if ok {
+        Some(py)
+    } else {
+        eprintln!("\n*** SKIPPED: fmpy is not importable by {py} (set REACH_PYTHON to a Python with fmpy) ***\n");
+        None
+    }
+}
+
+const COMPARE: &str = r#"
+import sys, numpy as np
+a = np.genfromtxt(sys.argv[1], delimiter=',', names=True, deletechars='')
+b = np.genfromtxt(sys.argv[2], delimiter=',', names=True, deletechars='')
+n = min(len(a), len(b))
+assert abs(len(a) - len(b)) <= 1, (len(a), len(b))
+worst = 0.0
+for name in a.dtype.names:
+    assert name in b.dtype.names, name
+    d = float(np.max(np.abs(np.asarray(a[name][:n], float) - np.asarray(b[name][:n], float))))
+    worst = max(worst, d if name != 'time' else 0.0)
+    if name == 'time':
+        assert d < 1e-9, d
+print(worst)
+assert worst == 0.0, worst
+"#;
+
+fn compare(py: &str, a: &Path, b: &Path) {
+    let o = Command::new(py)
+        .args(["-c", COMPARE, a.to_str().unwrap(), b.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{} vs {}:\n{}{}",
+        a.display(),
+        b.display(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn simulate_matches_fmpy() {
+    let Some(py) = python() else { return };
+    let d = tempfile::tempdir().unwrap();
+    let inp = d.path().join("ArmPlant_in.csv");
+    let mut text = String::from("time,ep_shoulder,ep_elbow\n");
+    for k in 0..=200 {
+        let t = k as f64 * 0.01;
+        text.push_str(&format!(
+            "{t},{},{}\n",
+            1.2 + 0.5 * (2.0 * t).sin(),
+            0.8 + 0.4 * (3.0 * t).cos()
+        ));
+    }
+    std::fs::write(&inp, text).unwrap();
+    let plant = fmu("ArmPlant");
+    let ours = d.path().join("reach.csv");
+    let theirs = d.path().join("fmpy.csv");
+    let o = run(&[
+        "simulate",
+        plant.to_str().unwrap(),
+        "--input",
+        inp.to_str().unwrap(),
+        "--output",
+        ours.to_str().unwrap(),
+        "--stop-time",
+        "2",
+        "--start",
+        "shoulder_start=0.7",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = Command::new(&py)
+        .args([
+            "-m",
+            "fmpy",
+            "simulate",
+            plant.to_str().unwrap(),
+            "--input-file",
+            inp.to_str().unwrap(),
+            "--output-file",
+            theirs.to_str().unwrap(),
+            "--stop-time",
+            "2",
+            "--output-interval",
+            "0.01",
+            "--start-values",
+            "shoulder_start",
+            "0.7",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "fmpy: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    compare(&py, &theirs, &ours);
+}
+
+#[test]
+fn run_matches_fmpy_ssp_runner() {
+    let Some(py) = python() else { return };
+    let d = tempfile::tempdir().unwrap();
+    let ssp = d.path().join("paper.ssp");
+    let ssv = d.path().join("paper.ssv");
+    let o = run(&[
+        "export-ssp",
+        ssp.to_str().unwrap(),
+        "--ssv",
+        ssv.to_str().unwrap(),
+        "--plant",
+        fmu("ArmPlant").to_str().unwrap(),
+        "--learner",
+        fmu("ReachLearner").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let ours = d.path().join("reach.csv");
+    let theirs = d.path().join("fmpy.csv");
+    let o = run(&[
+        "run",
+        ssp.to_str().unwrap(),
+        "--stop-time",
+        "1",
+        "--fmpy-like",
+        "--output",
+        ours.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let script = r#"
+import sys
+from fmpy.ssp.ssd import read_ssv
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.util import write_csv
+r = simulate_ssp(sys.argv[1], stop_time=1.0, step_size=0.01, parameter_set=read_ssv(sys.argv[2]))
+import numpy as np
+names = r.dtype.names
+with open(sys.argv[3], 'w') as f:
+    f.write(','.join('"%s"' % n for n in names) + '\n')
+    for row in r:
+        f.write(','.join(repr(float(x)) for x in row) + '\n')
+"#;
+    let o = Command::new(&py)
+        .args([
+            "-c",
+            script,
+            ssp.to_str().unwrap(),
+            ssv.to_str().unwrap(),
+            theirs.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "fmpy: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    compare(&py, &theirs, &ours);
+}
