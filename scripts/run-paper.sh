@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The main job: the paper's experiment (400,000 training cycles, three evaluations) on the
+# default system (ArmPlant.fmu + ReachLearner.fmu). Installs libclang-dev if missing
+# (the fmi crate's bindgen needs it), builds the FMUs and `reach`, and runs
+# `reach train`. Extra arguments go to `reach train` (e.g. --cycles 50000 --seed 2).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! dpkg -s libclang-dev >/dev/null 2>&1; then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev
+fi
+cargo fmu
+cargo build --release -p reach --quiet
+out="${REACH_OUT:-runs/paper}"
+exec target/release/reach train --out "$out" "$@"
