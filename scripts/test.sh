@@ -6,6 +6,7 @@ cd "$(dirname "$0")/.."
 scripts/setup-python.sh
 echo "== cargo fmu"
 cargo fmu
+export REACH_PYTHON="$PWD/.venv/bin/python"
 echo "== cargo test"
 cargo test --workspace --quiet
 echo "== pytest (fmpy)"
