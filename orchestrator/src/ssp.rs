@@ -395,7 +395,12 @@ fn parse_parameter_set(path: &Path, set: &Node) -> Result<Vec<Parameter>, SspErr
 /// Read a `.ssv` parameter-values file.
 pub fn read_ssv(path: &Path) -> Result<Vec<Parameter>, SspError> {
     let text = read_text(path)?;
-    let root = parse_tree(path, &text)?;
+    parse_ssv(path, &text)
+}
+
+/// Parse the text of a `.ssv` parameter-values file (`path` is only used in messages).
+pub fn parse_ssv(path: &Path, text: &str) -> Result<Vec<Parameter>, SspError> {
+    let root = parse_tree(path, text)?;
     parse_parameter_set(path, &root)
 }
 

@@ -204,6 +204,17 @@ pub struct LogSink {
 unsafe impl Send for LogSink {}
 
 impl LogSink {
+    /// A sink without a logger (nothing is delivered), e.g. for tests.
+    pub fn silent() -> Self {
+        LogSink {
+            logger: None,
+            env: std::ptr::null_mut(),
+            name: CString::new("silent").unwrap(),
+            logging_on: false,
+            categories: [false; LOG_CATEGORIES.len()],
+        }
+    }
+
     fn enabled(&self, category: usize) -> bool {
         self.logger.is_some() && self.logging_on && self.categories[category]
     }

@@ -3,80 +3,12 @@
 
 use fmi2_export::ffi;
 use fmi2_export::types::*;
-use fmi2_export::{Logger, Model, ModelInfo, Values, Variable};
 use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
-use std::sync::{Mutex, OnceLock};
+use std::sync::Mutex;
 
-const U: u32 = 0;
-const Y: u32 = 1;
-const TAU: u32 = 2;
-const FLAG: u32 = 3;
-const N: u32 = 4;
-const PANIC_AT: u32 = 5;
-
-#[derive(Clone)]
-struct Lag {
-    y: f64,
-    tau: f64,
-}
-
-fn table() -> &'static ModelInfo {
-    static I: OnceLock<ModelInfo> = OnceLock::new();
-    I.get_or_init(|| ModelInfo {
-        model_identifier: "Lag",
-        description: "y' = (u - y) / tau",
-        version: "1",
-        variables: vec![
-            Variable::real_input("u", 0.0, None, "input"),
-            Variable::real_output("y", None, "output"),
-            Variable::real_parameter("tau", 0.5, Some("s"), "time constant").with_range(-10.0, 10.0),
-            Variable::bool_output("flag", "y > 0.5"),
-            Variable::int_parameter("n", 3, "an integer"),
-            Variable::real_parameter("panic_at", 1e9, Some("s"), "the model panics after this time"),
-        ],
-        default_stop_time: 1.0,
-        default_step_size: 0.01,
-        documentation: "Test model.",
-    })
-}
-
-impl Model for Lag {
-    fn info() -> &'static ModelInfo {
-        table()
-    }
-    fn initialize(v: &mut Values, _: &Logger) -> Result<Self, String> {
-        let tau = v.real(TAU);
-        if !(tau > 0.0) {
-            return Err(format!("tau = {tau} must be positive"));
-        }
-        v.set_real(Y, 0.0);
-        Ok(Lag { y: 0.0, tau })
-    }
-    fn do_step(&mut self, v: &mut Values, t: f64, h: f64, _: &Logger) -> Result<(), String> {
-        if t >= v.real(PANIC_AT) {
-            panic!("deliberate test panic");
-        }
-        let u = v.real(U);
-        self.y = u + (self.y - u) * (-h / self.tau).exp();
-        v.set_real(Y, self.y);
-        v.set_boolean(FLAG, self.y > 0.5);
-        Ok(())
-    }
-    fn serialize(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.y.to_le_bytes());
-        out.extend_from_slice(&self.tau.to_le_bytes());
-    }
-    fn deserialize(_: &Values, b: &[u8]) -> Result<Self, String> {
-        if b.len() != 16 {
-            return Err(format!("expected 16 bytes, got {}", b.len()));
-        }
-        Ok(Lag {
-            y: f64::from_le_bytes(b[0..8].try_into().unwrap()),
-            tau: f64::from_le_bytes(b[8..16].try_into().unwrap()),
-        })
-    }
-}
+mod common;
+use common::*;
 
 static LOG: Mutex<Vec<(i32, String, String)>> = Mutex::new(Vec::new());
 
