@@ -5,8 +5,10 @@
 //!   table, gravity off, with a hand whose fingers are held open by stiff springs, a cup with a
 //!   handle anchored on the table, PD muscles (eq. 2), exact touch tests and an eye with the
 //!   foveation reflex (eq. 1).
-//! - [`analytic::AnalyticArm`]: the exact 2-link equations of the same arm (rigid hand), the
-//!   accuracy reference.
+//! - [`ArmPlantAnalytic`]: the same arm as the Lagrangian 2-link equations (nalgebra, hand
+//!   lumped rigidly onto the forearm, RK4), with the same outputs, geometric touch tests
+//!   without collision response and the same eye; [`analytic::AnalyticArm`] is its bare
+//!   dynamics, the accuracy reference of the rapier plant.
 //!
 //! Frames (DESIGN.md): shoulder joint at the origin, x right, y forward, z up; shoulder angle 0
 //! = upper arm along +x, elbow 0 = straight, both counter-clockwise seen from above. SI units,
@@ -22,4 +24,5 @@ mod plant;
 
 pub use config::*;
 pub use eye::{default_gaze_range, GazeRange};
+pub use analytic::ArmPlantAnalytic;
 pub use plant::{ArmOutputs, ArmPlant, Joint};

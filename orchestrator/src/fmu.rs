@@ -216,6 +216,7 @@ impl Fmu {
             return Err(LoadError::Missing(path.to_owned()));
         }
         let file = path.display().to_string();
+        crate::archive::check_fmu_archive(path).map_err(|e| bad(path, e))?;
         // Version first, for a clear message on FMI 1.0/3.0 files.
         let min = fmi::import::peek_descr_path(path)
             .map_err(|e| bad(path, format!("not a readable FMU: {}", flat(&e))))?;
@@ -277,6 +278,24 @@ impl Fmu {
             });
         }
 
+        // Aliases (same type and value reference) are legal FMI, but not between interface
+        // variables: an input aliased to an output, or two outputs that are one, would
+        // silently break the wiring.
+        {
+            let mut seen: HashMap<(String, u32), &str> = HashMap::new();
+            for v in vars.iter().filter(|v| !matches!(v.causality, Causality::Local)) {
+                if let Some(other) = seen.insert((format!("{:?}", v.ty), v.vr), &v.name) {
+                    return Err(bad(
+                        path,
+                        format!(
+                            "variables '{other}' and '{}' share value reference {} ({:?}): aliased interface variables are not supported",
+                            v.name, v.vr, v.ty
+                        ),
+                    ));
+                }
+            }
+        }
+
         // The shared library and its symbols.
         let lib_rel = import
             .shared_lib_path(&model_identifier)
@@ -291,6 +310,8 @@ impl Fmu {
                 ),
             ));
         }
+        // pythonfmu FMUs need libpython loaded globally first (see pyfmu.rs).
+        crate::pyfmu::prepare(import.archive_path()).map_err(|e| bad(path, e))?;
         let mut missing_state_symbols = Vec::new();
         {
             // SAFETY: loading the FMU's own library, as the fmi crate does next.

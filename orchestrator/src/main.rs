@@ -8,7 +8,7 @@ use anyhow::{anyhow, bail, Result};
 use clap::{Args, Parser, Subcommand};
 
 use reach::train::{self, RunConfig, Trainer};
-use reach::{cosim, locate, logcap, simulate};
+use reach::{cosim, locate, logcap, report, simulate, sweep};
 
 /// FMI 2.0 co-simulation master for the reaching experiment (Caligiore et al.):
 /// trains the ReachLearner FMU on the ArmPlant FMU (or any FMU with the same
@@ -69,6 +69,14 @@ enum Command {
     Bench(BenchArgs),
     /// Write the system (FMUs, .ssd, .ssv with every parameter) as an .ssp archive
     ExportSsp(ExportArgs),
+    /// Regenerate the figures (PNG, SVG, CSV) and report.md/report.html of a train run
+    Report(ReportArgs),
+}
+
+#[derive(Args, Debug)]
+struct ReportArgs {
+    /// The run folder (written by `reach train`)
+    dir: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -83,9 +91,19 @@ struct TrainArgs {
     /// Write a checkpoint at the first trial end after every N cycles
     #[arg(long, value_name = "N", default_value_t = 20_000)]
     checkpoint_every: u64,
-    /// Also write trace.csv: one line per training cycle (ability, reward, contacts)
+    /// Also write trace.csv: one line per training cycle (ability, reward, contacts, EPs)
     #[arg(long)]
     trace: bool,
+    /// Run N seeds (--seed, --seed + 1, ...) in parallel, one per core, each into
+    /// OUT/seed-<s>/, and report the mean and 95% confidence interval per condition
+    #[arg(long, value_name = "N")]
+    seeds: Option<u64>,
+    /// With --seeds: at most this many seeds at a time (default: one per core)
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    threads: usize,
+    /// Skip the figures and the report
+    #[arg(long)]
+    no_report: bool,
 }
 
 #[derive(Args, Debug)]
@@ -237,6 +255,15 @@ fn print_summary(s: &train::Summary, out: &Path) {
     eprintln!("results in {}", out.display());
 }
 
+fn print_report(md: &Path, html: &Path, quiet: bool) {
+    if !quiet {
+        eprintln!("report: {} (and {})", md.display(), html.display());
+    } else {
+        // The one line a quiet run prints: where the report is.
+        println!("{}", md.display());
+    }
+}
+
 fn run(cli: Cli) -> Result<()> {
     let c = &cli.common;
     match cli.command {
@@ -255,12 +282,26 @@ fn run(cli: Cli) -> Result<()> {
                 if !c.quiet {
                     print_summary(&s, dir);
                 }
+                if !t.no_report {
+                    let cfg = report::run_config(dir)?;
+                    let r = report::write_report(&cfg, dir)?;
+                    print_report(&r.markdown, &r.html, c.quiet);
+                }
                 return Ok(());
             }
             let mut cfg = config(c);
             cfg.postures = t.postures.as_deref().map(absolute);
             cfg.checkpoint_every = t.checkpoint_every;
             cfg.trace = t.trace;
+            if let Some(n) = t.seeds {
+                let out = c
+                    .out
+                    .clone()
+                    .unwrap_or_else(|| PathBuf::from(format!("runs/sweep-{}", utc_stamp())));
+                let r = sweep::run(&cfg, n, &out, t.threads, c.quiet)?;
+                print_report(&r.markdown, &r.html, c.quiet);
+                return Ok(());
+            }
             let out = c
                 .out
                 .clone()
@@ -273,10 +314,17 @@ fn run(cli: Cli) -> Result<()> {
                     out.display()
                 );
             }
-            let trainer = Trainer::start(cfg, &out, c.quiet)?;
+            let trainer = Trainer::start(cfg.clone(), &out, c.quiet)?;
             let s = trainer.run()?;
             if !c.quiet {
                 print_summary(&s, &out);
+            }
+            if !t.no_report {
+                if !c.quiet {
+                    eprintln!("drawing the figures (and the Fig. 7/8 co-simulations) ...");
+                }
+                let r = report::write_report(&cfg, &out)?;
+                print_report(&r.markdown, &r.html, c.quiet);
             }
         }
         Command::Evaluate(e) => {
@@ -374,6 +422,11 @@ fn run(cli: Cli) -> Result<()> {
                     r.master_overhead_us
                 );
             }
+        }
+        Command::Report(r) => {
+            let cfg = report::run_config(&r.dir)?;
+            let out = report::write_report(&cfg, &r.dir)?;
+            print_report(&out.markdown, &out.html, c.quiet);
         }
         Command::ExportSsp(e) => {
             let system = match &c.system {

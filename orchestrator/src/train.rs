@@ -166,6 +166,12 @@ pub fn check_contract(role: &str, f: &Fmu) -> Result<()> {
 impl Rig {
     /// Load the system, check both FMUs, wire them and initialize the learner.
     pub fn new(cfg: &RunConfig) -> Result<Rig> {
+        Rig::new_with(cfg, &[])
+    }
+
+    /// [`Rig::new`] with extra learner parameters set at its initialization (after the
+    /// system's), e.g. `clamp_desired` for the Fig. 7 exploration test.
+    pub fn new_with(cfg: &RunConfig, learner_extra: &[(&str, Value)]) -> Result<Rig> {
         let ssd = match &cfg.system {
             Some(p) => p.clone(),
             None => locate::default_system()?,
@@ -295,6 +301,7 @@ impl Rig {
                 ));
             }
         }
+        extra.extend(learner_extra.iter().cloned());
         rig.sys.initialize(l, 0.0, &extra)?;
         Ok(rig)
     }
@@ -311,7 +318,7 @@ impl Rig {
 
     /// Reset and initialize the plant at a posture. Returns false if the posture is
     /// invalid (cup or handle contact right after initialization).
-    fn start_plant(&mut self, shoulder: f64, elbow: f64) -> Result<bool> {
+    pub fn start_plant(&mut self, shoulder: f64, elbow: f64) -> Result<bool> {
         let p = self.io.plant;
         let extra = [
             ("shoulder_start", Value::Real(shoulder)),
@@ -328,8 +335,9 @@ impl Rig {
             && self.sys.real[self.io.reward] < 0.5)
     }
 
+    /// The plant's current outputs as trajectory row `k` (EPs not yet known: NaN).
     #[inline]
-    fn sample(&self, k: u32) -> TrajRow {
+    pub fn sample(&self, k: u32) -> TrajRow {
         let s = &self.sys;
         TrajRow {
             time: k as f64 * DT,
@@ -425,13 +433,15 @@ impl Rig {
             if let Some((w, trial)) = trace.as_mut() {
                 writeln!(
                     w,
-                    "{},{},{},{},{},{}",
+                    "{},{},{},{},{},{},{},{}",
                     *cycles_done,
                     trial,
                     ability,
                     self.sys.real[self.io.reward],
                     handle as u8,
-                    cup as u8
+                    cup as u8,
+                    self.sys.real[self.io.ep[0]],
+                    self.sys.real[self.io.ep[1]]
                 )?;
             }
             if record {
@@ -449,6 +459,54 @@ impl Rig {
             reached,
             cup_hit,
         })
+    }
+
+    /// Run learner and plant from an initialized plant for up to `max_cycles` cycles
+    /// with learning off at a fixed `ability`, recording every sample (as in the
+    /// evaluation trajectories). With `stop_on_reward` the run ends like a trial
+    /// (the learner sees the rewarded step); otherwise contacts are ignored and it
+    /// runs all cycles (the Fig. 7 exploration test).
+    pub fn run_open(
+        &mut self,
+        ability: f64,
+        max_cycles: u32,
+        stop_on_reward: bool,
+    ) -> Result<Vec<TrajRow>> {
+        let (p, l) = (self.io.plant, self.io.learner);
+        let mut rows = Vec::with_capacity(max_cycles as usize + 1);
+        rows.push(self.sample(0));
+        let mut reached = false;
+        let mut k: u32 = 0;
+        loop {
+            if !reached && k >= max_cycles {
+                break;
+            }
+            let tl = self.learner_steps as f64 * DT;
+            {
+                let f = &mut self.sys.comps[l];
+                f.set_real(&[self.io.l_ability], &[ability], tl)?;
+                f.set_boolean(&self.io.l_flags, &[(k == 0) as i32, 0], tl)?;
+            }
+            self.sys.step(l, tl, DT)?;
+            self.learner_steps += 1;
+            if let Some(last) = rows.last_mut() {
+                last.ep = [self.sys.real[self.io.ep[0]], self.sys.real[self.io.ep[1]]];
+                last.ep_desired = [
+                    self.sys.real[self.io.ep_desired[0]],
+                    self.sys.real[self.io.ep_desired[1]],
+                ];
+            }
+            if reached {
+                break;
+            }
+            self.sys.step(p, k as f64 * DT, DT)?;
+            k += 1;
+            rows.push(self.sample(k));
+            if stop_on_reward && self.sys.real[self.io.reward] > 0.5 {
+                reached = true;
+            }
+        }
+        Ok(rows)
     }
 
     /// The evaluation grid: cell centres, shoulder-major (rad).
@@ -679,7 +737,8 @@ pub struct Trainer {
 }
 
 const TRIALS_HEADER: &str = "trial,start_shoulder,start_elbow,cycles,reached,cup_hit\n";
-const TRACE_HEADER: &str = "cycle,trial,ability,reward,handle_contact,cup_contact\n";
+const TRACE_HEADER: &str =
+    "cycle,trial,ability,reward,handle_contact,cup_contact,ep_shoulder,ep_elbow\n";
 
 impl Trainer {
     /// A fresh run into `out` (created; must be empty or absent).
@@ -868,6 +927,21 @@ impl Trainer {
             .rig
             .evaluate(ability, self.cfg.timeout_cycles, Some(&traj))?;
         self.eval_time += t0.elapsed().as_secs_f64();
+        if name != "trained" {
+            // The learner at this moment, for the report's 3 x 3 grid figures
+            // (Fig. 3b, Fig. 6a); the trained one is learner_state.bin.
+            let state = self.rig.learner_state()?;
+            results::write_atomic(&self.out.join(format!("learner_{name}.bin")), &state)?;
+            let side = serde_json::json!({
+                "learner_guid": self.rig.learner().guid,
+                "learner_steps": self.rig.learner_steps,
+                "time_s": self.rig.learner_time(),
+            });
+            results::write_atomic(
+                &self.out.join(format!("learner_{name}.json")),
+                serde_json::to_string_pretty(&side)?.as_bytes(),
+            )?;
+        }
         self.prog
             .evaluations
             .push((name.to_owned(), ability, self.prog.cycles_done));

@@ -69,7 +69,7 @@ fn not_a_zip() {
     let p = d.path().join("Garbage.fmu");
     std::fs::write(&p, b"this is not a zip archive").unwrap();
     let o = train_with_plant(&p, &d.path().join("o"));
-    assert_fails(&o, &["Garbage.fmu", "not a readable FMU"]);
+    assert_fails(&o, &["Garbage.fmu", "not a zip archive"]);
 }
 
 #[test]

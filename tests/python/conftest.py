@@ -11,7 +11,7 @@ from fmpy.fmi2 import FMU2Slave
 
 ROOT = Path(__file__).resolve().parents[2]
 FMU_DIR = Path(os.environ.get("REACH_FMU_DIR", ROOT / "target" / "fmu"))
-SHIPPED = ["ArmPlant", "ReachLearner"]
+SHIPPED = ["ArmPlant", "ReachLearner", "ArmPlantAnalytic"]
 
 
 def fmu_path(name: str) -> Path:

@@ -26,7 +26,7 @@ def host(tmp_path_factory):
     return exe
 
 
-@pytest.mark.parametrize("name,steps", [("ArmPlant", 10), ("ReachLearner", 10)])
+@pytest.mark.parametrize("name,steps", [("ArmPlant", 10), ("ReachLearner", 10), ("ArmPlantAnalytic", 10)])
 def test_no_leaks_under_valgrind(host, name, steps):
     md = read_model_description(str(fmu_path(name)))
     d = extract(str(fmu_path(name)))

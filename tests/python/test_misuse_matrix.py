@@ -34,6 +34,7 @@ ALLOWED = {
 POISON = {
     "ArmPlant": {"upper_arm_length": -1.0},
     "ReachLearner": {"shoulder_min": 2.0, "shoulder_max": 1.0},
+    "ArmPlantAnalytic": {"upper_arm_length": -1.0},
 }
 
 

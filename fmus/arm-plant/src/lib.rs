@@ -150,6 +150,22 @@ impl Model for ArmPlantFmu {
         Ok(m)
     }
 
+    /// Same structural parameters (everything but the start posture): the plant is reset to
+    /// the new posture with [`ArmPlant::reset_to`], bit-identical to a new plant.
+    fn reinitialize(&mut self, values: &mut Values, log: &Logger) -> Result<(), String> {
+        let cfg = config(values);
+        let mut same = cfg.clone();
+        same.shoulder_start = self.plant.config().shoulder_start;
+        same.elbow_start = self.plant.config().elbow_start;
+        if values.integer(vr::SUBSTEPS) < 1 || same != *self.plant.config() {
+            *self = Self::initialize(values, log)?;
+            return Ok(());
+        }
+        self.plant.reset_to(cfg.shoulder_start, cfg.elbow_start).map_err(|e| e.to_string())?;
+        self.write(values);
+        Ok(())
+    }
+
     fn do_step(&mut self, values: &mut Values, _time: f64, h: f64, log: &Logger) -> Result<(), String> {
         self.plant
             .step(values.real(vr::EP_SHOULDER), values.real(vr::EP_ELBOW), h)

@@ -98,6 +98,15 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// outputs. Called at `fmi2ExitInitializationMode`, and in initialization mode when an
     /// output is read after a parameter changed. An `Err` names what was wrong.
     fn initialize(values: &mut Values, log: &Logger) -> Result<Self, String>;
+    /// Rebuilds an existing model (of this instance, from before `fmi2Reset` or from an
+    /// earlier initialization) from the current values, as [`Model::initialize`] would:
+    /// the result must be indistinguishable from a freshly initialized model (bit-identical
+    /// outputs and continuations). Models override it when they can reuse structure, e.g.
+    /// when only start values changed. The default builds a new model.
+    fn reinitialize(&mut self, values: &mut Values, log: &Logger) -> Result<(), String> {
+        *self = Self::initialize(values, log)?;
+        Ok(())
+    }
     /// Advances from `time` by `h` seconds reading inputs from and writing outputs to
     /// `values`. On `Err` the instance enters the error state.
     fn do_step(&mut self, values: &mut Values, time: f64, h: f64, log: &Logger) -> Result<(), String>;
@@ -242,6 +251,9 @@ pub struct Instance<M: Model> {
     pub(crate) time: f64,
     pub(crate) values: Values,
     pub(crate) model: Option<M>,
+    /// The model of before the last `fmi2Reset`, kept for [`Model::reinitialize`] (it only
+    /// saves work: it is never stepped or read).
+    pub(crate) spare: Option<M>,
     /// A parameter or input changed since `model` was built (initialization mode).
     pub(crate) dirty: bool,
     /// The last error message (for diagnostics and tests).
@@ -265,6 +277,7 @@ impl<M: Model> Instance<M> {
             time: 0.0,
             values: Values::start(M::info()),
             model: None,
+            spare: None,
             dirty: true,
             last_error: String::new(),
         }
@@ -319,7 +332,13 @@ impl<M: Model> Instance<M> {
     fn ensure_model(&mut self) -> Op<()> {
         if self.model.is_none() || self.dirty {
             let mut values = self.values.clone();
-            match M::initialize(&mut values, &Logger { sink: &self.sink }) {
+            let old = self.model.take().or_else(|| self.spare.take());
+            let log = Logger { sink: &self.sink };
+            let built = match old {
+                Some(mut m) => m.reinitialize(&mut values, &log).map(|()| m),
+                None => M::initialize(&mut values, &log),
+            };
+            match built {
                 Ok(m) => {
                     self.model = Some(m);
                     self.values = values;
@@ -400,7 +419,9 @@ impl<M: Model> Instance<M> {
         self.fsm = FsmState::Instantiated;
         self.time = 0.0;
         self.values = Values::start(M::info());
-        self.model = None;
+        if let Some(m) = self.model.take() {
+            self.spare = Some(m);
+        }
         self.dirty = true;
         Ok(fmi2Status::OK)
     }

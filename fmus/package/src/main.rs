@@ -19,6 +19,7 @@ use std::process::Command;
 /// The FMUs of this workspace: (cargo package, library file stem, model identifier).
 const FMUS: &[(&str, &str, &str)] = &[
     ("arm-plant-fmu", "arm_plant_fmu", "ArmPlant"),
+    ("arm-plant-analytic-fmu", "arm_plant_analytic_fmu", "ArmPlantAnalytic"),
     ("reach-learner-fmu", "reach_learner_fmu", "ReachLearner"),
 ];
 

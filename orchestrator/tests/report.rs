@@ -1,0 +1,249 @@
+//! The figures, their data files and the report after a short run, and the seed sweep
+//! (through the built FMUs, see tests/common).
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use common::*;
+
+fn csv_rows(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .unwrap_or_else(|| panic!("{} is empty", p.display()))
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows: Vec<Vec<String>> = lines
+        .filter(|l| !l.is_empty())
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    for r in &rows {
+        assert_eq!(r.len(), head.len(), "{}: ragged row {r:?}", p.display());
+    }
+    (head, rows)
+}
+
+fn col(head: &[String], name: &str) -> usize {
+    head.iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {head:?}"))
+}
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+fn train(out: &Path, extra: &[&str]) -> std::process::Output {
+    let plant = fmu("ArmPlant");
+    let learner = fmu("ReachLearner");
+    let mut args = vec![
+        "train",
+        "--quiet",
+        "--plant",
+        plant.to_str().unwrap(),
+        "--learner",
+        learner.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert!(o.status.success(), "reach train failed:\n{}", stderr(&o));
+    o
+}
+
+#[test]
+fn short_run_writes_every_figure_its_data_and_the_report() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("run");
+    let o = train(&out, &["--cycles", "3000", "--seed", "3"]);
+    // a quiet run prints one line: where the report is
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.trim().ends_with("report.md"), "stdout: {stdout}");
+
+    for stem in ["fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "learning_curve", "workspace"] {
+        for ext in ["png", "svg"] {
+            let p = out.join(format!("{stem}.{ext}"));
+            let len = std::fs::metadata(&p)
+                .unwrap_or_else(|_| panic!("{} missing", p.display()))
+                .len();
+            assert!(len > 1000, "{} is only {len} bytes", p.display());
+        }
+        let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    }
+    let eval = json(&out.join("eval.json"));
+    let trained = &eval["conditions"]["trained"];
+    let valid = trained["valid_postures"].as_u64().unwrap() as usize;
+
+    // Fig. 3a: the three conditions with the paper's numbers beside ours
+    let (h, rows) = csv_rows(&out.join("fig3a.csv"));
+    let names: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert!(names.contains(&"before") && names.contains(&"trained"), "{names:?}");
+    let paper: Vec<f64> = rows.iter().map(|r| r[col(&h, "paper_mean_time_s")].parse().unwrap()).collect();
+    assert!(paper.contains(&1.79) && paper.contains(&0.47));
+
+    // Fig. 4: one trajectory per valid grid posture, split by cup hit as in eval.json
+    let (h, rows) = csv_rows(&out.join("fig4.csv"));
+    let mut per: BTreeMap<usize, (u8, usize)> = BTreeMap::new();
+    for r in &rows {
+        let k: usize = r[col(&h, "trial")].parse().unwrap();
+        let hit: u8 = r[col(&h, "cup_hit")].parse().unwrap();
+        let e = per.entry(k).or_insert((hit, 0));
+        assert_eq!(e.0, hit);
+        e.1 += 1;
+    }
+    assert_eq!(per.len(), valid, "fig4 trajectories vs valid postures");
+    let hits = per.values().filter(|v| v.0 == 1).count() as u64;
+    assert_eq!(hits, trained["cup_hits"].as_u64().unwrap());
+    for (k, (_, n)) in &per {
+        let c = trained["trials"][*k]["cycles"].as_u64().unwrap() as usize;
+        assert_eq!(*n, c + 1, "trial {k}: samples = cycles + 1");
+    }
+
+    // Fig. 5: EP dots for every step of the trained trials, a density, one trial
+    let (_, rows) = csv_rows(&out.join("fig5.csv"));
+    let steps: u64 = trained["trials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|t| t["valid"].as_bool().unwrap())
+        .map(|t| t["cycles"].as_u64().unwrap())
+        .sum();
+    assert!(rows.len() as u64 >= steps, "{} EPs for {steps} steps", rows.len());
+    let (h, rows) = csv_rows(&out.join("fig5b_density.csv"));
+    let total: u64 = rows.iter().map(|r| r[col(&h, "count")].parse::<u64>().unwrap()).sum();
+    assert!(total > 0);
+    let (_, rows) = csv_rows(&out.join("fig5c.csv"));
+    assert!(rows.len() >= 2);
+
+    // Fig. 3b / 6: the 3 x 3 grid
+    let (h, rows) = csv_rows(&out.join("fig6.csv"));
+    for c in ["before", "trained"] {
+        assert_eq!(rows.iter().filter(|r| r[col(&h, "condition")] == c).count(), 9);
+    }
+    let (h, rows) = csv_rows(&out.join("fig6b.csv"));
+    let trials: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[col(&h, "trial")].as_str()).collect();
+    assert!(!trials.is_empty() && trials.len() <= 9);
+    assert!(out.join("fig3b.csv").is_file());
+
+    // Fig. 7: four panels of 3000 points, exploration shrinking as A rises
+    let (h, rows) = csv_rows(&out.join("fig7.csv"));
+    let mut by_a: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for r in &rows {
+        by_a.entry(r[col(&h, "ability")].clone()).or_default().push((
+            r[col(&h, "fingertip_x")].parse().unwrap(),
+            r[col(&h, "fingertip_y")].parse().unwrap(),
+        ));
+    }
+    assert_eq!(by_a.keys().cloned().collect::<Vec<_>>(), ["0.1", "0.3", "0.6", "0.9"]);
+    for v in by_a.values() {
+        assert_eq!(v.len(), 3000);
+    }
+    let spread = |p: &[(f64, f64)]| reach::analysis::rms_spread(p);
+    let s: Vec<f64> = ["0.1", "0.3", "0.6", "0.9"].iter().map(|a| spread(&by_a[*a])).collect();
+    assert!(s[3] < 0.25 * s[0], "spread at A = 0.9 ({}) not well below A = 0.1 ({})", s[3], s[0]);
+    assert!(s[0] > s[1] && s[1] > s[2] && s[2] > s[3], "spreads {s:?}");
+    let (h, rows) = csv_rows(&out.join("fig7_spread.csv"));
+    assert_eq!(rows.len(), 4);
+    let rs: Vec<f64> = rows.iter().map(|r| r[col(&h, "rms_spread_m")].parse().unwrap()).collect();
+    for (a, b) in rs.iter().zip(&s) {
+        assert!((a - b).abs() < 1e-9);
+    }
+
+    // Fig. 8: one trial from 90/90 deg, and its lead computed by analysis::lead_time
+    let (h, rows) = csv_rows(&out.join("fig8.csv"));
+    assert!(rows.len() >= 2);
+    let first_s: f64 = rows[0][col(&h, "shoulder_deg")].parse().unwrap();
+    let first_e: f64 = rows[0][col(&h, "elbow_deg")].parse().unwrap();
+    assert!((first_s - 90.0).abs() < 0.5 && (first_e - 90.0).abs() < 0.5);
+    let lead = json(&out.join("fig8_lead.json"));
+    assert!(lead["method"].as_str().unwrap().contains("cross-correlation"));
+    assert!(lead.get("inversion_lead_shoulder_s").is_some() && lead.get("inversion_lead_elbow_s").is_some());
+    let get = |c: &str| -> Vec<f64> {
+        rows.iter()
+            .filter_map(|r| r[col(&h, c)].parse::<f64>().ok())
+            .map(f64::to_radians)
+            .collect()
+    };
+    let (ep, j) = (get("ep_desired_shoulder_deg"), get("shoulder_deg"));
+    let n = ep.len();
+    let l = reach::analysis::lead_time(&ep, &j[..n], 0.01, 30);
+    match (l, lead["shoulder"].as_object()) {
+        (Some(l), Some(o)) => assert_eq!(Some(l.shift), o["shift"].as_i64()),
+        (None, None) => {}
+        (a, b) => panic!("lead mismatch {a:?} vs {b:?}"),
+    }
+
+    // learning curve and workspace
+    let (_, rows) = csv_rows(&out.join("learning_curve.csv"));
+    assert!(!rows.is_empty());
+    let (h, rows) = csv_rows(&out.join("workspace.csv"));
+    for kind in ["edge", "arm", "eye", "cup", "handle"] {
+        assert!(rows.iter().any(|r| r[col(&h, "kind")] == kind), "workspace.csv lacks {kind}");
+    }
+    let g = json(&out.join("geometry.json"));
+    assert!(g["fk_check_residual_m"].as_f64().unwrap() < 2e-3, "{g}");
+
+    // the report: paper vs this run, every figure, in Markdown and HTML
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for needle in ["1.79", "1.40", "0.47", "13 of 64", "GUID", "seed 3", "Fig. 8 lead"] {
+        assert!(md.contains(needle), "report.md lacks {needle:?}");
+    }
+    for stem in ["fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "learning_curve", "workspace"] {
+        assert!(md.contains(&format!("({stem}.png)")), "report.md lacks {stem}");
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<img src=\"fig7.png\""));
+    // no absolute path of this machine in the report
+    assert!(!md.contains(d.path().to_str().unwrap()));
+
+    // `reach report DIR` regenerates the same data
+    let before = std::fs::read(out.join("fig7.csv")).unwrap();
+    std::fs::remove_file(out.join("fig7.csv")).unwrap();
+    let o = run(&["report", "--quiet", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read(out.join("fig7.csv")).unwrap(), before);
+}
+
+#[test]
+fn seed_sweep_of_two_short_seeds_gives_a_ci_table() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("sweep");
+    let o = train(&out, &["--cycles", "1500", "--seed", "5", "--seeds", "2"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.trim().ends_with("report.md"), "stdout: {stdout}");
+    for s in ["seed-5", "seed-6"] {
+        assert!(out.join(s).join("eval.json").is_file());
+        assert!(out.join(s).join("report.md").is_file());
+    }
+    let (h, rows) = csv_rows(&out.join("sweep_ci.csv"));
+    let names: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(names, ["before", "after_3_contacts", "trained"]);
+    for r in &rows {
+        if r[0] == "after_3_contacts" {
+            continue; // a short run may have no third contact
+        }
+        let n: usize = r[col(&h, "seeds")].parse().unwrap();
+        let m: f64 = r[col(&h, "mean_time_s")].parse().unwrap();
+        let lo: f64 = r[col(&h, "ci95_lo_s")].parse().unwrap();
+        let hi: f64 = r[col(&h, "ci95_hi_s")].parse().unwrap();
+        assert_eq!(n, 2);
+        assert!(lo <= m && m <= hi, "{r:?}");
+        // the mean is the mean of the two seeds' eval.json
+        let per: Vec<f64> = ["seed-5", "seed-6"]
+            .iter()
+            .map(|s| json(&out.join(s).join("eval.json"))["conditions"][&r[0]]["mean_time_s"].as_f64().unwrap())
+            .collect();
+        assert!((m - (per[0] + per[1]) / 2.0).abs() < 1e-9);
+    }
+    let (_, rows) = csv_rows(&out.join("sweep.csv"));
+    assert!(rows.len() >= 4);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("95%") && md.contains("mean time [95% CI]"), "{md}");
+    assert!(out.join("sweep_fig3a.png").is_file() && out.join("report.html").is_file());
+}
