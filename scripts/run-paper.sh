@@ -12,5 +12,8 @@ if ! dpkg -s libclang-dev >/dev/null 2>&1; then
 fi
 cargo fmu
 cargo build --release -p reach --quiet
-out="${REACH_OUT:-runs/paper}"
-exec target/release/reach train --out "$out" "$@"
+# Results go to runs/train-<UTC time>/ (or $REACH_OUT); the last line printed is the report.
+if [ -n "${REACH_OUT:-}" ]; then
+  exec target/release/reach train --out "$REACH_OUT" "$@"
+fi
+exec target/release/reach train "$@"
