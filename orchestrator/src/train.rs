@@ -642,6 +642,84 @@ struct CheckpointHeader {
     progress: Progress,
 }
 
+/// Decode and check one checkpoint file of run folder `dir`.
+fn read_checkpoint(dir: &Path, ck: &Path) -> Result<(CheckpointHeader, Vec<u8>)> {
+    let (json, state) = results::decode_checkpoint(ck)?;
+    let header: CheckpointHeader = serde_json::from_value(json)
+        .with_context(|| format!("{}: unreadable checkpoint header", ck.display()))?;
+    if header.format != CHECKPOINT_FORMAT {
+        bail!(
+            "{}: checkpoint format {} is not supported",
+            ck.display(),
+            header.format
+        );
+    }
+    // Resume cuts the result files back to these lengths: they must be at least as long.
+    let mut files = vec![("trials.csv", header.progress.trials_csv_len)];
+    if header.config.trace {
+        files.push(("trace.csv", header.progress.trace_len));
+    }
+    for (name, len) in files {
+        let p = dir.join(name);
+        let have = std::fs::metadata(&p)
+            .with_context(|| format!("cannot read {} (needed by {})", p.display(), ck.display()))?
+            .len();
+        if have < len {
+            bail!(
+                "{} records {} bytes of {name}, but {} has only {have}",
+                ck.display(),
+                len,
+                p.display()
+            );
+        }
+    }
+    Ok((header, state))
+}
+
+/// The checkpoint to resume from: `checkpoint.bin`, or, if it is missing, truncated or
+/// corrupt, `checkpoint.prev.bin` (with a warning on stderr naming the file and fault).
+fn load_checkpoint(dir: &Path) -> Result<(PathBuf, CheckpointHeader, Vec<u8>)> {
+    let cur = dir.join(results::CHECKPOINT);
+    let prev = dir.join(results::CHECKPOINT_PREV);
+    if !cur.exists() && !prev.exists() {
+        bail!(
+            "{}: no {} (nor {}) to resume from",
+            dir.display(),
+            results::CHECKPOINT,
+            results::CHECKPOINT_PREV
+        );
+    }
+    let mut faults = Vec::new();
+    for ck in [&cur, &prev] {
+        if !ck.exists() {
+            eprintln!("warning: {} is missing", ck.display());
+            faults.push(format!("{} is missing", ck.display()));
+            continue;
+        }
+        match read_checkpoint(dir, ck) {
+            Ok((h, state)) => {
+                if !faults.is_empty() {
+                    eprintln!(
+                        "warning: resuming from the previous checkpoint {} (cycle {}) instead",
+                        ck.display(),
+                        h.progress.cycles_done
+                    );
+                }
+                return Ok((ck.clone(), h, state));
+            }
+            Err(e) => {
+                eprintln!("warning: {e:#}");
+                faults.push(format!("{e:#}"));
+            }
+        }
+    }
+    bail!(
+        "cannot resume {}: no usable checkpoint:\n  - {}",
+        dir.display(),
+        faults.join("\n  - ")
+    )
+}
+
 /// Read a postures file: CSV with columns `start_shoulder,start_elbow` or
 /// `shoulder,elbow`, in degrees.
 pub fn read_postures(path: &Path) -> Result<Vec<(f64, f64)>> {
@@ -797,7 +875,7 @@ impl Trainer {
             after_3_contacts: None,
             evaluations: Vec::new(),
         };
-        Ok(Trainer {
+        let mut t = Trainer {
             rig,
             cfg,
             out: out.to_owned(),
@@ -808,25 +886,16 @@ impl Trainer {
             trace,
             quiet,
             eval_time: 0.0,
-        })
+        };
+        // A checkpoint at cycle 0, so that a run killed during its first evaluation
+        // can be resumed too.
+        t.checkpoint()?;
+        Ok(t)
     }
 
     /// Continue the run in `dir` from its checkpoint.
     pub fn resume(dir: &Path, quiet: bool) -> Result<Trainer> {
-        let ck = dir.join("checkpoint.bin");
-        if !ck.is_file() {
-            bail!("{}: no checkpoint.bin to resume from", dir.display());
-        }
-        let (json, state) = results::decode_checkpoint(&ck)?;
-        let header: CheckpointHeader = serde_json::from_value(json)
-            .with_context(|| format!("{}: unreadable checkpoint header", ck.display()))?;
-        if header.format != CHECKPOINT_FORMAT {
-            bail!(
-                "{}: checkpoint format {} is not supported",
-                ck.display(),
-                header.format
-            );
-        }
+        let (ck, header, state) = load_checkpoint(dir)?;
         let cfg = header.config.clone();
         let postures = match &cfg.postures {
             Some(p) => Some(read_postures(p)?),
@@ -897,10 +966,13 @@ impl Trainer {
     }
 
     fn checkpoint(&mut self) -> Result<()> {
+        // The files whose lengths the checkpoint records reach the disk before it.
         self.trials_csv.flush()?;
+        self.trials_csv.get_ref().sync_data()?;
         self.prog.trials_csv_len = self.trials_csv.get_ref().metadata()?.len();
         if let Some(t) = self.trace.as_mut() {
             t.flush()?;
+            t.get_ref().sync_data()?;
             self.prog.trace_len = t.get_ref().metadata()?.len();
         }
         self.prog.learner_steps = self.rig.learner_steps;
@@ -915,7 +987,7 @@ impl Trainer {
             progress: self.prog.clone(),
         };
         let bytes = results::encode_checkpoint(&serde_json::to_value(&header)?, &state);
-        results::write_atomic(&self.out.join("checkpoint.bin"), &bytes)?;
+        results::write_checkpoint(&self.out, &bytes)?;
         log::info!("checkpoint at cycle {}", self.prog.cycles_done);
         Ok(())
     }
