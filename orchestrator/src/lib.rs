@@ -5,6 +5,7 @@
 
 pub mod analysis;
 pub mod archive;
+pub mod bench;
 pub mod cosim;
 pub mod figures;
 pub mod fmu;

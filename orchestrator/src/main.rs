@@ -8,7 +8,7 @@ use anyhow::{anyhow, bail, Result};
 use clap::{Args, Parser, Subcommand};
 
 use reach::train::{self, RunConfig, Trainer};
-use reach::{cosim, locate, logcap, report, simulate, sweep};
+use reach::{bench, cosim, locate, logcap, report, simulate, sweep};
 
 /// FMI 2.0 co-simulation master for the reaching experiment (Caligiore et al.):
 /// trains the ReachLearner FMU on the ArmPlant FMU (or any FMU with the same
@@ -65,7 +65,9 @@ enum Command {
     Simulate(SimulateArgs),
     /// Plain co-simulation of an .ssd or .ssp (no trials) to a CSV
     Run(RunArgs),
-    /// Measure the cost per master cycle, plant step and learner step
+    /// Measure the cost per master cycle, plant step and learner step (fast and dense),
+    /// peak memory, the speedup over the NumPy+fmpy reference loop and (--scaling) the
+    /// multi-seed scaling
     Bench(BenchArgs),
     /// Write the system (FMUs, .ssd, .ssv with every parameter) as an .ssp archive
     ExportSsp(ExportArgs),
@@ -174,6 +176,24 @@ struct BenchArgs {
     /// One JSON object instead of the table
     #[arg(long)]
     json: bool,
+    /// Skip the NumPy+fmpy reference loop (benches/reference/numpy_loop.py)
+    #[arg(long)]
+    no_reference: bool,
+    /// Cycles of the reference loop (it takes a few milliseconds per cycle)
+    #[arg(long, value_name = "N", default_value_t = 2_000)]
+    reference_cycles: u64,
+    /// Python for the reference loop, with fmpy and NumPy (default: $REACH_PYTHON, else
+    /// the repository's .venv/bin/python, else python3)
+    #[arg(long, value_name = "PYTHON")]
+    python: Option<PathBuf>,
+    /// Also measure multi-seed scaling: --seeds seeds of --cycles cycles each (the closed
+    /// training loop with its own FMU instances per seed, no evaluations), with 1 thread
+    /// and then with every core
+    #[arg(long)]
+    scaling: bool,
+    /// Seeds per thread count for --scaling (implies it; default: one per core, at least 2)
+    #[arg(long, value_name = "N")]
+    seeds: Option<u64>,
 }
 
 #[derive(Args, Debug)]
@@ -393,34 +413,32 @@ fn run(cli: Cli) -> Result<()> {
                 20_000
             };
             cfg.cycles = n;
-            let r = train::bench(&cfg, n)?;
+            let cores = std::thread::available_parallelism()
+                .map(|c| c.get())
+                .unwrap_or(1);
+            let scaling = (b.scaling || b.seeds.is_some()).then(|| bench::ScalingOptions {
+                seeds: b.seeds.unwrap_or(cores.max(2) as u64),
+                threads: bench::default_thread_counts(cores),
+            });
+            let opts = bench::Options {
+                cycles: n,
+                reference: (!b.no_reference).then(|| bench::ReferenceOptions {
+                    cycles: b.reference_cycles,
+                    python: b.python.clone(),
+                }),
+                scaling,
+                verbose: !c.quiet,
+            };
+            let r = bench::run(&cfg, &opts)?;
+            if let Some(why) = &r.reference_missing {
+                if !c.quiet && !b.no_reference {
+                    eprintln!("reference loop not measured: {why}");
+                }
+            }
             if b.json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
-                println!("| measure | value |");
-                println!("| --- | --- |");
-                println!(
-                    "| master cycles (trials, resets, evaluation off) | {} |",
-                    r.cycles
-                );
-                println!("| cycles per second | {:.0} |", r.cycles_per_s);
-                println!("| time per cycle | {:.2} us |", r.cycle_us);
-                println!(
-                    "| plant step (set + doStep + get) | {:.2} us |",
-                    r.plant_step_us
-                );
-                println!(
-                    "| learner step (set + doStep + get) | {:.2} us |",
-                    r.learner_step_us
-                );
-                println!(
-                    "| plant reset + initialization | {:.2} us |",
-                    r.plant_reset_init_us
-                );
-                println!(
-                    "| master overhead per cycle | {:.3} us |",
-                    r.master_overhead_us
-                );
+                print!("{}", r.table());
             }
         }
         Command::Report(r) => {

@@ -90,7 +90,7 @@ struct Io {
 }
 
 #[derive(Debug, Clone, Copy)]
-enum Mode {
+pub(crate) enum Mode {
     Train,
     Eval { ability: f64 },
 }
@@ -359,7 +359,7 @@ impl Rig {
     /// One trial from an initialized plant. `budget`: training cycles still allowed;
     /// `ability(c)` for training is the schedule at global cycle `c`.
     #[allow(clippy::too_many_arguments)]
-    fn run_trial(
+    pub(crate) fn run_trial(
         &mut self,
         mode: Mode,
         timeout: u32,
@@ -1304,90 +1304,4 @@ pub fn evaluate_state(
     )?;
     rig.terminate()?;
     Ok(c)
-}
-
-/// `reach bench`: cost per master cycle, per plant step and per learner step.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Bench {
-    pub cycles: u64,
-    pub trials: u64,
-    pub cycles_per_s: f64,
-    pub cycle_us: f64,
-    pub plant_step_us: f64,
-    pub learner_step_us: f64,
-    pub master_overhead_us: f64,
-    pub plant_reset_init_us: f64,
-}
-
-pub fn bench(cfg: &RunConfig, cycles: u64) -> Result<Bench> {
-    let mut rig = Rig::new(cfg)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-    let (s0, s1) = rig.ranges.shoulder;
-    let (e0, e1) = rig.ranges.elbow;
-    let schedule = (cfg.ability_start, cfg.ability_end, cycles.max(1));
-    let mut done = 0u64;
-    let mut trials = 0u64;
-    let t = Instant::now();
-    while done < cycles {
-        let u: f64 = rng.random();
-        let v: f64 = rng.random();
-        if !rig.start_plant(s0 + u * (s1 - s0), e0 + v * (e1 - e0))? {
-            continue;
-        }
-        rig.run_trial(
-            Mode::Train,
-            cfg.timeout_cycles,
-            &mut done,
-            cycles,
-            schedule,
-            false,
-            None,
-        )?;
-        trials += 1;
-    }
-    let total = t.elapsed().as_secs_f64();
-    let m = cycles.clamp(100, 20_000);
-    // Plant alone (inputs: the learner's last EPs), restarted every timeout.
-    let (p, l) = (rig.io.plant, rig.io.learner);
-    let mid = ((s0 + s1) / 2.0, (e0 + e1) / 2.0);
-    let tr = Instant::now();
-    let resets = 50;
-    for _ in 0..resets {
-        rig.start_plant(mid.0, mid.1)?;
-    }
-    let reset_us = tr.elapsed().as_secs_f64() * 1e6 / resets as f64;
-    rig.start_plant(mid.0, mid.1)?;
-    let tp = Instant::now();
-    let mut k = 0u64;
-    for _ in 0..m {
-        if k == cfg.timeout_cycles as u64 {
-            rig.start_plant(mid.0, mid.1)?;
-            k = 0;
-        }
-        rig.sys.step(p, k as f64 * DT, DT)?;
-        k += 1;
-    }
-    let plant_us = (tp.elapsed().as_secs_f64() * 1e6
-        - reset_us * (m / cfg.timeout_cycles as u64) as f64)
-        / m as f64;
-    let tl = Instant::now();
-    for _ in 0..m {
-        let t = rig.learner_time();
-        rig.sys.step(l, t, DT)?;
-        rig.learner_steps += 1;
-    }
-    let learner_us = tl.elapsed().as_secs_f64() * 1e6 / m as f64;
-    let cycle_us = total * 1e6 / cycles as f64;
-    let per_trial_reset = reset_us * trials as f64 / cycles as f64;
-    rig.terminate()?;
-    Ok(Bench {
-        cycles,
-        trials,
-        cycles_per_s: cycles as f64 / total,
-        cycle_us,
-        plant_step_us: plant_us,
-        learner_step_us: learner_us,
-        master_overhead_us: cycle_us - plant_us - learner_us - per_trial_reset,
-        plant_reset_init_us: reset_us,
-    })
 }
