@@ -60,12 +60,12 @@ fn main() {
     let seq = eps(20_000);
     println!("ArmPlant: microseconds per 0.01 s step (EP random walk incl. cup contacts, best of 5; wall and thread CPU time)");
     for sub in [1u32, 2, 4] {
-        for rigid in [false, true] {
-            let cfg = ArmConfig { substeps: sub, rigid_hand: rigid, ..ArmConfig::default() };
+        for joints in [1u32, 4, 0] {
+            let cfg = ArmConfig { substeps: sub, finger_joints: joints, ..ArmConfig::default() };
             let (us, cpu) = bench(&cfg, &seq);
             println!(
                 "  {:<28} substeps {sub}: {us:7.2} us/step wall, {cpu:7.2} us/step cpu",
-                if rigid { "rigid hand" } else { "default hand (4 finger DOFs)" }
+                match joints { 0 => "rigid hand", 1 => "default hand (1 finger joint)", _ => "4 finger joints" }
             );
         }
     }

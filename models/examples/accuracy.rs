@@ -28,11 +28,11 @@ fn walk(n: usize, seed: u64) -> Vec<(f64, f64)> {
 fn main() {
     let eps = walk(500, 7);
     println!("max |q - q_exact| over 5 s, EP random walk (rad)");
-    for rigid in [true, false] {
+    for joints in [0u32, 1, 4] {
         for sub in [1u32, 2, 4, 8] {
             let cfg = ArmConfig {
                 substeps: sub,
-                rigid_hand: rigid,
+                finger_joints: joints,
                 cup_x: 0.0,
                 cup_y: -1.0,
                 shoulder_start: 1.2,
@@ -50,8 +50,7 @@ fn main() {
                 ee = ee.max((o.elbow - a.q[1]).abs());
             }
             println!(
-                "{} hand, substeps {sub}: shoulder {es:.5}  elbow {ee:.5}  max {:.5}",
-                if rigid { "rigid    " } else { "compliant" },
+                "finger_joints {joints}, substeps {sub}: shoulder {es:.5}  elbow {ee:.5}  max {:.5}",
                 es.max(ee)
             );
         }

@@ -13,7 +13,7 @@ fn main() {
         x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     };
-    let mut cfg = ArmConfig { rigid_hand: rigid, ..ArmConfig::default() };
+    let mut cfg = ArmConfig { finger_joints: if rigid { 0 } else { 1 }, ..ArmConfig::default() };
     if free {
         cfg.cup_y = -1.0;
     }

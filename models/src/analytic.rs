@@ -319,7 +319,7 @@ const PAYLOAD_LEN: usize = 6 * 8 + 3;
 impl ArmPlantAnalytic {
     /// Builds the plant at rest at the start posture (`shoulder_start`, `elbow_start`),
     /// gaze on `gaze_start_target`; outputs are valid immediately. The config's `substeps`
-    /// and `rigid_hand` are ignored (the hand is always rigid; see `internal_steps`).
+    /// and `finger_joints` are ignored (the hand is always rigid; see `internal_steps`).
     pub fn new(cfg: &ArmConfig) -> Result<Self, ModelError> {
         cfg.validate()?;
         let dynamics = Dynamics::new(cfg);

@@ -121,12 +121,21 @@ pub struct ArmConfig {
     /// Physics substeps per 0.01 s step (rapier pipeline steps of 0.01 / substeps s, touches
     /// tested after each). Default 1 (see README for the measured accuracy).
     pub substeps: u32,
-    /// Rigid hand: fingers welded to the palm (faster). Default false: each finger has one
-    /// compliant joint held open by a stiff PD spring.
-    pub rigid_hand: bool,
-    /// Finger joint spring stiffness, N m / rad (holds the hand open). Default 1.0.
+    /// How the four fingers are jointed to the palm (all joints revolute about z at the
+    /// knuckles, held open by a stiff implicit spring, not controlled):
+    /// - 0: rigid hand, fingers welded to the palm;
+    /// - 1 (default): one compliant joint carrying all four fingers (a mitten: the fingers
+    ///   deflect together under inertia and contact);
+    /// - 4: one compliant joint per finger.
+    ///
+    /// Every finger collides in all three. Each extra joint is a multibody DOF; on the
+    /// bench machine 1 joint costs about 9 us per step and 4 joints about 20 us (rigid: 8).
+    pub finger_joints: u32,
+    /// Spring stiffness per finger, N m / rad (holds the hand open; a joint carrying n
+    /// fingers gets n times this). Default 1.0.
     pub finger_stiffness: f64,
-    /// Finger joint damping, N m s / rad. Default 0.01.
+    /// Damping per finger, N m s / rad (n times this on a joint carrying n fingers).
+    /// Default 0.01.
     pub finger_damping: f64,
     /// Natural frequency of the arm-vs-cup contact constraint, Hz (rapier's static contact
     /// softness; larger = stiffer, less penetration). Default 240.
@@ -155,7 +164,7 @@ impl Default for ArmConfig {
             shoulder_start: PI / 2.0,
             elbow_start: PI / 2.0,
             substeps: 1,
-            rigid_hand: false,
+            finger_joints: 1,
             finger_stiffness: 1.0,
             finger_damping: 0.01,
             contact_frequency: 240.0,
@@ -246,6 +255,9 @@ impl ArmConfig {
         }
         if !(ELBOW_MIN..=ELBOW_MAX).contains(&self.elbow_start) {
             return Err(bad("elbow_start", self.elbow_start, "must lie in 0..160 deg (0..2.7925 rad)"));
+        }
+        if !matches!(self.finger_joints, 0 | 1 | 4) {
+            return Err(bad("finger_joints", self.finger_joints as f64, "must be 0 (rigid hand), 1 (one joint for all fingers) or 4 (one per finger)"));
         }
         if self.substeps == 0 || self.substeps > 64 {
             return Err(bad("substeps", self.substeps as f64, "must be in 1..=64"));

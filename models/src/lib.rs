@@ -21,6 +21,7 @@ pub mod analytic;
 mod config;
 pub mod eye;
 mod plant;
+mod touch;
 
 pub use config::*;
 pub use eye::{default_gaze_range, GazeRange};

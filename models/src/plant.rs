@@ -3,7 +3,6 @@
 use crate::config::*;
 use crate::eye::{look_at, Eye};
 use rapier3d::glamx::Quat;
-use rapier3d::parry::query::intersection_test;
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -65,8 +64,9 @@ struct Extra {
 struct Handles {
     upper: RigidBodyHandle,
     forearm: RigidBodyHandle,
-    /// Ring finger body (compliant hand) or None (rigid hand: the tip is on the forearm).
-    ring: Option<RigidBodyHandle>,
+    /// The body carrying the ring finger and the finger's lateral offset in that body's frame
+    /// (compliant hand), or None (rigid hand: the tip is on the forearm).
+    ring: Option<(RigidBodyHandle, f64)>,
     shoulder_joint: MultibodyJointHandle,
     elbow_joint: MultibodyJointHandle,
     shoulder_link: usize,
@@ -333,10 +333,7 @@ impl ArmPlant {
             if (centre - hc_centre).length() > bs.radius + handle_r + 1e-3 {
                 continue;
             }
-            if intersection_test(&pose, c.shape(), &handle_pose, handle.shape())
-                .map(|r| r.intersecting)
-                .unwrap_or(false)
-            {
+            if crate::touch::intersects(&pose, c.shape(), &handle_pose, handle.shape()) {
                 hand_touch = true;
                 break;
             }
@@ -350,10 +347,7 @@ impl ArmPlant {
             if (centre.x - cx).hypot(centre.y - cy) > bs.radius + cr + 1e-3 {
                 continue;
             }
-            if intersection_test(&pose, c.shape(), &cup_pose, cup.shape())
-                .map(|r| r.intersecting)
-                .unwrap_or(false)
-            {
+            if crate::touch::intersects(&pose, c.shape(), &cup_pose, cup.shape()) {
                 cup_touch = true;
                 break;
             }
@@ -391,7 +385,7 @@ impl ArmPlant {
             }
         }
         let tip = match self.h.ring {
-            Some(r) => w.bodies[r].position().transform_point(Vector::new(FINGER_LENGTH as f32, 0.0, 0.0)),
+            Some((r, y)) => w.bodies[r].position().transform_point(Vector::new(FINGER_LENGTH as f32, y as f32, 0.0)),
             None => w.bodies[self.h.forearm].position().transform_point(Vector::new(
                 (self.cfg.forearm_length + HAND_LENGTH) as f32,
                 FINGER_OFFSETS[RING_FINGER] as f32,
@@ -478,7 +472,7 @@ impl ArmPlant {
             && world.colliders.len() == h.n_colliders
             && world.bodies.get(h.upper).is_some()
             && world.bodies.get(h.forearm).is_some()
-            && h.ring.is_none_or(|r| world.bodies.get(r).is_some())
+            && h.ring.is_none_or(|(r, _)| world.bodies.get(r).is_some())
             && h.arm_colliders.iter().chain(h.hand_colliders.iter()).all(|&c| world.colliders.get(c).is_some())
             && world.colliders.get(h.cup).is_some()
             && world.colliders.get(h.handle).is_some()
@@ -574,11 +568,7 @@ impl ArmPlant {
 }
 
 fn plant_ndofs(cfg: &ArmConfig) -> usize {
-    if cfg.rigid_hand {
-        2
-    } else {
-        2 + FINGER_OFFSETS.len()
-    }
+    2 + cfg.finger_joints as usize
 }
 
 fn bincode_opts() -> impl bincode::Options {
@@ -643,15 +633,32 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
     );
     hand_colliders.push(wrist);
     hand_colliders.push(palm);
-    let mut finger_bodies = Vec::new();
-    for &off in FINGER_OFFSETS.iter() {
-        let c = if cfg.rigid_hand {
-            colliders.insert_with_parent(finger_capsule(l2 + FINGER_BASE, off), forearm, &mut bodies)
-        } else {
-            let fb = bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false));
-            finger_bodies.push(fb);
-            colliders.insert_with_parent(finger_capsule(0.0, 0.0), fb, &mut bodies)
+    // Finger bodies, each with its joint's anchor on the forearm (local y of the knuckle)
+    // and the number of fingers it carries. Finger colliders sit in their body's frame,
+    // whose origin is the anchor.
+    let mut finger_bodies: Vec<(RigidBodyHandle, f64, usize)> = Vec::new();
+    let mut ring = None;
+    for (k, &off) in FINGER_OFFSETS.iter().enumerate() {
+        let c = match cfg.finger_joints {
+            0 => colliders.insert_with_parent(finger_capsule(l2 + FINGER_BASE, off), forearm, &mut bodies),
+            1 => {
+                if finger_bodies.is_empty() {
+                    finger_bodies.push((bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false)), 0.0, 0));
+                }
+                finger_bodies[0].2 += 1;
+                colliders.insert_with_parent(finger_capsule(0.0, off), finger_bodies[0].0, &mut bodies)
+            }
+            _ => {
+                let fb = bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false));
+                finger_bodies.push((fb, off, 1));
+                colliders.insert_with_parent(finger_capsule(0.0, 0.0), fb, &mut bodies)
+            }
         };
+        if k == RING_FINGER {
+            if let Some(&(fb, anchor_y, _)) = finger_bodies.last() {
+                ring = Some((fb, off - anchor_y));
+            }
+        }
         hand_colliders.push(c);
     }
     arm_colliders.extend_from_slice(&hand_colliders);
@@ -713,8 +720,8 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
     let shoulder_joint = mbj.insert(base, upper, shoulder_data, true).expect("shoulder joint");
     let elbow_joint = mbj.insert(upper, forearm, elbow_data, true).expect("elbow joint");
     let mut finger_joints = Vec::new();
-    for (i, &fb) in finger_bodies.iter().enumerate() {
-        let a1 = Vector::new((l2 + FINGER_BASE) as f32, FINGER_OFFSETS[i] as f32, 0.0);
+    for &(fb, anchor_y, _) in &finger_bodies {
+        let a1 = Vector::new((l2 + FINGER_BASE) as f32, anchor_y as f32, 0.0);
         finger_joints.push(mbj.insert(forearm, fb, rev(a1), true).expect("finger joint"));
     }
 
@@ -735,8 +742,8 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         }
         mb.link_mut(sl).unwrap().joint.set_spring(3, cfg.kp as f32, cfg.shoulder_start as f32);
         mb.link_mut(el).unwrap().joint.set_spring(3, cfg.kp as f32, cfg.elbow_start as f32);
-        for &f in &fl {
-            mb.link_mut(f).unwrap().joint.set_spring(3, cfg.finger_stiffness as f32, 0.0);
+        for (&f, &(_, _, n)) in fl.iter().zip(&finger_bodies) {
+            mb.link_mut(f).unwrap().joint.set_spring(3, (cfg.finger_stiffness * n as f64) as f32, 0.0);
         }
         mb.forward_kinematics(&bodies, true);
         mb.update_rigid_bodies(&mut bodies, true);
@@ -751,8 +758,8 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         if lock != Some(Joint::Elbow) {
             damping[elbow_dof] = cfg.kd as f32;
         }
-        for d in fdofs {
-            damping[d] = cfg.finger_damping as f32;
+        for (d, &(_, _, n)) in fdofs.into_iter().zip(&finger_bodies) {
+            damping[d] = (cfg.finger_damping * n as f64) as f32;
         }
         shoulder_link = sl;
         elbow_link = el;
@@ -801,7 +808,7 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         &(),
         &(),
     );
-    let ring = if cfg.rigid_hand { None } else { Some(finger_bodies[RING_FINGER]) };
+
     let handles = Handles {
         upper,
         forearm,

@@ -130,7 +130,7 @@ fn rapier_rigid_hand_agrees_with_analytic_on_contact_free_sequences() {
         let mut worst = 0.0f64;
         for eps in &seqs {
             let cfg = ArmConfig {
-                rigid_hand: true,
+                finger_joints: 0,
                 substeps: sub,
                 shoulder_start: 1.2,
                 elbow_start: 1.0,
@@ -194,7 +194,7 @@ fn touch_geometry_matches_rapier_plant() {
             let cfg = ArmConfig {
                 shoulder_start: s,
                 elbow_start: e,
-                rigid_hand: true,
+                finger_joints: 0,
                 ..ArmConfig::default()
             };
             let r = ArmPlant::new(&cfg).unwrap().outputs();

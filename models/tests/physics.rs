@@ -64,7 +64,7 @@ fn step_response(locked: Joint, substeps: u32) -> (f64, f64, f64) {
     // returns (max error vs closed form, max error vs backward Euler, step size)
     let (s0, e0) = (1.2, 0.8);
     let cfg = ArmConfig {
-        rigid_hand: true,
+        finger_joints: 0,
         substeps,
         shoulder_start: s0,
         elbow_start: e0,
@@ -123,7 +123,7 @@ fn single_joint_step_response_matches_closed_form() {
 #[test]
 fn two_link_dynamics_match_analytic_reference() {
     for (sub, tol) in [(1u32, 0.05), (4, 0.015)] {
-        let cfg = ArmConfig { rigid_hand: true, substeps: sub, shoulder_start: 1.0, elbow_start: 1.2, ..free_cfg() };
+        let cfg = ArmConfig { finger_joints: 0, substeps: sub, shoulder_start: 1.0, elbow_start: 1.2, ..free_cfg() };
         let mut p = ArmPlant::new(&cfg).unwrap();
         let mut a = analytic::AnalyticArm::new(&cfg, 1e-5);
         let mut err = 0.0f64;
@@ -141,8 +141,8 @@ fn two_link_dynamics_match_analytic_reference() {
 
 #[test]
 fn starts_at_rest_at_start_posture_with_fk_fingertip() {
-    for rigid in [false, true] {
-        let cfg = ArmConfig { shoulder_start: 0.7, elbow_start: 1.1, rigid_hand: rigid, ..free_cfg() };
+    for joints in [1u32, 4, 0] {
+        let cfg = ArmConfig { shoulder_start: 0.7, elbow_start: 1.1, finger_joints: joints, ..free_cfg() };
         let o = ArmPlant::new(&cfg).unwrap().outputs();
         assert!((o.shoulder - 0.7).abs() < 1e-6 && (o.elbow - 1.1).abs() < 1e-6, "{o:?}");
         assert_eq!((o.shoulder_velocity, o.elbow_velocity), (0.0, 0.0));
@@ -156,8 +156,8 @@ fn starts_at_rest_at_start_posture_with_fk_fingertip() {
 
 #[test]
 fn hold_still_at_ep_equal_q() {
-    for rigid in [false, true] {
-        let cfg = ArmConfig { shoulder_start: 0.4, elbow_start: 1.3, rigid_hand: rigid, ..ArmConfig::default() };
+    for joints in [1u32, 4, 0] {
+        let cfg = ArmConfig { shoulder_start: 0.4, elbow_start: 1.3, finger_joints: joints, ..ArmConfig::default() };
         let mut p = ArmPlant::new(&cfg).unwrap();
         let o0 = p.outputs();
         assert!(!o0.cup_contact);
@@ -221,9 +221,9 @@ fn penetration(p: &ArmPlant, cfg: &ArmConfig) -> f64 {
 /// with bounded penetration, and `cup_contact` reports it.
 #[test]
 fn hand_stopped_by_cup() {
-    for rigid in [false, true] {
+    for joints in [1u32, 4, 0] {
         // start on the left of the cup, EP sweeps the hand through the cup to the right
-        let cfg = ArmConfig { shoulder_start: 1.5, elbow_start: 1.0, rigid_hand: rigid, ..ArmConfig::default() };
+        let cfg = ArmConfig { shoulder_start: 1.5, elbow_start: 1.0, finger_joints: joints, ..ArmConfig::default() };
         let mut p = ArmPlant::new(&cfg).unwrap();
         assert!(!p.outputs().cup_contact);
         let (mut max_pen, mut contacts) = (0.0f64, 0);
@@ -233,7 +233,7 @@ fn hand_stopped_by_cup() {
             contacts += p.outputs().cup_contact as usize;
         }
         let o = p.outputs();
-        eprintln!("rigid {rigid}: max penetration {:.2} mm, {contacts} contact steps, final shoulder {:.3}", max_pen * 1e3, o.shoulder);
+        eprintln!("finger_joints {joints}: max penetration {:.2} mm, {contacts} contact steps, final shoulder {:.3}", max_pen * 1e3, o.shoulder);
         assert!(contacts > 50, "the hand should rest on the cup");
         assert!(o.cup_contact);
         assert!(o.shoulder > 0.5 + 0.2, "the cup must stop the arm: shoulder {}", o.shoulder);
@@ -269,10 +269,20 @@ fn hand_handle_distance(cfg: &ArmConfig, s: f64, e: f64, fingers: &[f64]) -> f64
     let box_d = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt();
     // (the handle centre is never inside the palm in this test)
     d = d.min(box_d - cfg.handle_radius);
+    // Finger joints: none (rigid), one at the middle of the knuckle line carrying all four
+    // fingers, or one at each finger's base.
     for (k, off) in [0.0225, 0.0075, -0.0075, -0.0225].into_iter().enumerate() {
-        let base = at(0.085, off);
-        let fa = a + fingers.get(k).copied().unwrap_or(0.0);
+        let (pivot_y, defl) = match fingers.len() {
+            0 => (off, 0.0),
+            1 => (0.0, fingers[0]),
+            _ => (off, fingers[k]),
+        };
+        let fa = a + defl;
         let fu = [fa.cos(), fa.sin(), 0.0];
+        let fnrm = [-fa.sin(), fa.cos(), 0.0];
+        let pivot = at(0.085, pivot_y);
+        let lat = off - pivot_y;
+        let base = [pivot[0] + lat * fnrm[0], pivot[1] + lat * fnrm[1], 0.0];
         let p0 = [base[0] + 0.007 * fu[0], base[1] + 0.007 * fu[1], 0.0];
         let p1 = [base[0] + 0.053 * fu[0], base[1] + 0.053 * fu[1], 0.0];
         d = d.min(seg_dist(h, p0, p1) - 0.007 - cfg.handle_radius);
@@ -285,11 +295,11 @@ fn hand_handle_distance(cfg: &ArmConfig, s: f64, e: f64, fingers: &[f64]) -> f64
 /// the handle from the right.
 #[test]
 fn handle_touch_exactly_when_geometry_intersects() {
-    for rigid in [false, true] {
+    for joints in [1u32, 4, 0] {
         let cfg = ArmConfig {
             shoulder_start: 20f64.to_radians(),
             elbow_start: 70f64.to_radians(),
-            rigid_hand: rigid,
+            finger_joints: joints,
             ..ArmConfig::default()
         };
         let mut p = ArmPlant::new(&cfg).unwrap();
@@ -312,7 +322,7 @@ fn handle_touch_exactly_when_geometry_intersects() {
                 free += 1;
             }
         }
-        eprintln!("rigid {rigid}: {agree} decided steps, {touched} touching, {free} free");
+        eprintln!("finger_joints {joints}: {agree} decided steps, {touched} touching, {free} free");
         assert!(touched > 10 && free > 10, "the approach must cross the surface ({touched}, {free})");
         assert_eq!(first_touch_cup, Some(false), "the handle is touched without touching the cup body");
     }
@@ -322,8 +332,8 @@ fn handle_touch_exactly_when_geometry_intersects() {
 /// kinematics); the rigid hand's fingertip follows the kinematics exactly.
 #[test]
 fn fingertip_deflects_under_fast_move_only_with_compliant_hand() {
-    for rigid in [false, true] {
-        let cfg = ArmConfig { shoulder_start: 0.5, elbow_start: 0.5, rigid_hand: rigid, ..free_cfg() };
+    for joints in [1u32, 4, 0] {
+        let cfg = ArmConfig { shoulder_start: 0.5, elbow_start: 0.5, finger_joints: joints, ..free_cfg() };
         let mut p = ArmPlant::new(&cfg).unwrap();
         let (mut dev, mut defl) = (0.0f64, 0.0f64);
         for _ in 0..60 {
@@ -335,8 +345,8 @@ fn fingertip_deflects_under_fast_move_only_with_compliant_hand() {
                 defl = defl.max(f.abs());
             }
         }
-        eprintln!("rigid {rigid}: max fingertip deviation from rigid FK {:.2} mm, max finger angle {defl:.4} rad", dev * 1e3);
-        if rigid {
+        eprintln!("finger_joints {joints}: max fingertip deviation from rigid FK {:.2} mm, max finger angle {defl:.4} rad", dev * 1e3);
+        if joints == 0 {
             assert!(dev < 2e-5, "{dev}");
         } else {
             assert!(dev > 1e-3, "fingertip deflection too small: {dev}");

@@ -52,8 +52,8 @@ fn bits(o: &[ArmOutputs]) -> Vec<u64> {
 
 #[test]
 fn reset_is_bit_identical_to_fresh_plant() {
-    for rigid in [false, true] {
-        let cfg = ArmConfig { rigid_hand: rigid, ..ArmConfig::default() };
+    for joints in [1u32, 4, 0] {
+        let cfg = ArmConfig { finger_joints: joints, ..ArmConfig::default() };
         // sweep the hand into the cup first (contacts in the history), then a random walk
         let mut seq = vec![(1.5, 1.0); 40];
         seq.extend(vec![(0.5, 1.0); 60]);
@@ -67,16 +67,16 @@ fn reset_is_bit_identical_to_fresh_plant() {
         run(&mut p, &ep_sequence(777, 99));
         p.reset();
         assert_eq!(bits(&[p.outputs()]), bits(&[o_fresh0]));
-        assert_eq!(bits(&run(&mut p, &seq)), bits(&ref_run), "rigid {rigid}");
+        assert_eq!(bits(&run(&mut p, &seq)), bits(&ref_run), "finger_joints {joints}");
         p.reset();
-        assert_eq!(bits(&run(&mut p, &seq)), bits(&ref_run), "second reset, rigid {rigid}");
+        assert_eq!(bits(&run(&mut p, &seq)), bits(&ref_run), "second reset, finger_joints {joints}");
     }
 }
 
 #[test]
 fn clone_and_bytes_round_trips_are_bit_identical() {
-    for rigid in [false, true] {
-        let cfg = ArmConfig { rigid_hand: rigid, ..ArmConfig::default() };
+    for joints in [1u32, 4, 0] {
+        let cfg = ArmConfig { finger_joints: joints, ..ArmConfig::default() };
         let seq = ep_sequence(600, 5);
         let mut p = ArmPlant::new(&cfg).unwrap();
         run(&mut p, &seq[..300]);
@@ -85,8 +85,8 @@ fn clone_and_bytes_round_trips_are_bit_identical() {
         let mut restored = ArmPlant::from_bytes(&cfg, &bytes).unwrap();
         assert_eq!(bits(&[restored.outputs()]), bits(&[p.outputs()]));
         let a = run(&mut p, &seq[300..]);
-        assert_eq!(bits(&run(&mut restored, &seq[300..])), bits(&a), "from_bytes, rigid {rigid}");
-        assert_eq!(bits(&run(&mut cloned, &seq[300..])), bits(&a), "clone, rigid {rigid}");
+        assert_eq!(bits(&run(&mut restored, &seq[300..])), bits(&a), "from_bytes, finger_joints {joints}");
+        assert_eq!(bits(&run(&mut cloned, &seq[300..])), bits(&a), "clone, finger_joints {joints}");
         // re-serialising after identical histories gives identical bytes
         assert_eq!(restored.to_bytes(), p.to_bytes());
         // the restored plant resets like the original
@@ -132,7 +132,7 @@ fn bad_bytes_are_rejected_without_panic() {
         assert!(ArmPlant::from_bytes(&cfg, &forged).is_err(), "forged payload of {len} bytes accepted");
     }
     // a state of another configuration
-    let other = ArmConfig { rigid_hand: true, ..ArmConfig::default() };
+    let other = ArmConfig { finger_joints: 0, ..ArmConfig::default() };
     let err = ArmPlant::from_bytes(&other, &good).err().unwrap();
     assert!(err.to_string().contains("different configuration"), "{err}");
     // and the good bytes still work
@@ -206,15 +206,15 @@ const COLLIDING_EVAL_POSTURES: usize = 6;
 
 #[test]
 fn evaluation_postures_vs_cup() {
-    for rigid in [false, true] {
+    for joints in [1u32, 4, 0] {
         let mut colliding = Vec::new();
         for (k, (s, e)) in evaluation_postures().into_iter().enumerate() {
-            let cfg = ArmConfig { shoulder_start: s, elbow_start: e, rigid_hand: rigid, ..ArmConfig::default() };
+            let cfg = ArmConfig { shoulder_start: s, elbow_start: e, finger_joints: joints, ..ArmConfig::default() };
             if ArmPlant::new(&cfg).unwrap().outputs().cup_contact {
                 colliding.push((k, s.to_degrees(), e.to_degrees()));
             }
         }
-        eprintln!("rigid {rigid}: {} colliding: {colliding:?}", colliding.len());
+        eprintln!("finger_joints {joints}: {} colliding: {colliding:?}", colliding.len());
         assert_eq!(colliding.len(), COLLIDING_EVAL_POSTURES, "{colliding:?}");
     }
 }

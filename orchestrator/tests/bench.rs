@@ -8,36 +8,12 @@
 
 mod common;
 
-use std::process::Command;
 
 use common::*;
 use serde_json::Value;
 
 fn python() -> Option<String> {
-    let explicit = std::env::var("REACH_PYTHON").ok().filter(|p| !p.is_empty());
-    let venv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python");
-    let py = explicit.clone().unwrap_or_else(|| {
-        if venv.exists() {
-            venv.to_string_lossy().into_owned()
-        } else {
-            "python3".into()
-        }
-    });
-    let ok = Command::new(&py)
-        .args(["-c", "import fmpy, numpy"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if ok {
-        Some(py)
-    } else if explicit.is_some() {
-        panic!("REACH_PYTHON={py} is set but cannot import fmpy and numpy");
-    } else {
-        eprintln!(
-            "\n*** no Python with fmpy and numpy ({py}): checking that the reference is null ***\n"
-        );
-        None
-    }
+    python_with_fmpy("checking that the reference is null")
 }
 
 fn bench(args: &[&str], python: Option<&str>) -> (Value, String) {

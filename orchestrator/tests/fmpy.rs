@@ -12,24 +12,7 @@ use std::process::Command;
 use common::*;
 
 fn python() -> Option<String> {
-    let explicit = std::env::var("REACH_PYTHON").ok();
-    let venv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python");
-    let py = explicit.clone().unwrap_or_else(|| {
-        if venv.exists() { venv.to_string_lossy().into_owned() } else { "python3".into() }
-    });
-    let ok = Command::new(&py)
-        .args(["-c", "import fmpy, numpy"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if ok {
-        Some(py)
-    } else if explicit.is_some() {
-        panic!("REACH_PYTHON={py} is set but cannot import fmpy and numpy");
-    } else {
-        eprintln!("\n*** SKIPPED: fmpy is not importable by {py} (set REACH_PYTHON to a Python with fmpy) ***\n");
-        None
-    }
+    python_with_fmpy("SKIPPED (set REACH_PYTHON to a Python with fmpy)")
 }
 
 const COMPARE: &str = r#"

@@ -15,7 +15,7 @@ import test_fmi_common as common
 from conftest import ROOT, Driver, fmu_path
 from test_crossval_master import reach_binary
 
-RAPIER_ONLY = {"substeps", "rigid_hand"}
+RAPIER_ONLY = {"substeps", "finger_joints"}
 
 
 @pytest.fixture
@@ -67,7 +67,7 @@ def test_fmu_state_roundtrip(drv):
 
 def test_agrees_with_rapier_rigid_hand_through_fmi():
     """The same contact-free EP sequence (cup moved out of reach) through fmpy: joint angles
-    within 0.5 deg of ArmPlant with rigid_hand and 4 substeps over 2 s (see models/tests/analytic.rs
+    within 0.5 deg of ArmPlant with finger_joints=0 (rigid hand) and 4 substeps over 2 s (see models/tests/analytic.rs
     for why 4 substeps), and no touches."""
     ts = np.arange(0, 2.0 + 1e-9, 0.1)
     rows = [(t, 1.2 + 0.6 * math.sin(3 * t), 1.0 + 0.5 * math.cos(4 * t)) for t in ts]
@@ -75,7 +75,7 @@ def test_agrees_with_rapier_rigid_hand_through_fmi():
     common_start = {"shoulder_start": 1.2, "elbow_start": 1.0, "cup_y": -1.0}
     out = ["shoulder", "elbow", "cup_contact", "handle_contact"]
     r = simulate_fmu(str(fmu_path("ArmPlant")), stop_time=2.0, output_interval=0.01, input=inp,
-                     start_values=dict(common_start, rigid_hand=True, substeps=4), output=out)
+                     start_values=dict(common_start, finger_joints=0, substeps=4), output=out)
     a = simulate_fmu(str(fmu_path("ArmPlantAnalytic")), stop_time=2.0, output_interval=0.01, input=inp,
                      start_values=common_start, output=out)
     err = max(np.max(np.abs(r["shoulder"] - a["shoulder"])), np.max(np.abs(r["elbow"] - a["elbow"])))

@@ -88,3 +88,32 @@ pub fn assert_fails(o: &Output, needles: &[&str]) {
         assert!(e.contains(n), "stderr lacks {n:?}:\n{e}");
     }
 }
+
+/// The Python for the fmpy cross-checks: `$REACH_PYTHON`, else the repository's
+/// `.venv/bin/python`, else `python3`, if it can `import fmpy, numpy`. `None` (after a loud
+/// `note` line on stderr) if it cannot; a set `REACH_PYTHON` that cannot is a test failure,
+/// so CI (which sets it) never skips silently.
+pub fn python_with_fmpy(note: &str) -> Option<String> {
+    let explicit = std::env::var("REACH_PYTHON").ok().filter(|p| !p.is_empty());
+    let venv = repo_root().join(".venv/bin/python");
+    let py = explicit.clone().unwrap_or_else(|| {
+        if venv.exists() {
+            venv.to_string_lossy().into_owned()
+        } else {
+            "python3".into()
+        }
+    });
+    let ok = Command::new(&py)
+        .args(["-c", "import fmpy, numpy"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if ok {
+        Some(py)
+    } else if explicit.is_some() {
+        panic!("REACH_PYTHON={py} is set but cannot import fmpy and numpy");
+    } else {
+        eprintln!("\n*** fmpy and numpy are not importable by {py}: {note} ***\n");
+        None
+    }
+}
