@@ -821,13 +821,20 @@ const TRACE_HEADER: &str =
 impl Trainer {
     /// A fresh run into `out` (created; must be empty or absent).
     pub fn start(cfg: RunConfig, out: &Path, quiet: bool) -> Result<Trainer> {
+        Self::start_in(cfg, out, quiet, false)
+    }
+
+    /// [`Self::start`]; with `restart`, in a run folder that exists already (a run killed
+    /// before its first checkpoint: its files are rewritten from cycle 0).
+    fn start_in(cfg: RunConfig, out: &Path, quiet: bool, restart: bool) -> Result<Trainer> {
         if cfg.cycles == 0 {
             bail!("--cycles must be at least 1");
         }
         if cfg.checkpoint_every == 0 {
             bail!("--checkpoint-every must be at least 1");
         }
-        if out.exists()
+        if !restart
+            && out.exists()
             && std::fs::read_dir(out)
                 .map(|mut d| d.next().is_some())
                 .unwrap_or(true)
@@ -895,6 +902,26 @@ impl Trainer {
 
     /// Continue the run in `dir` from its checkpoint.
     pub fn resume(dir: &Path, quiet: bool) -> Result<Trainer> {
+        let run_json = dir.join("run.json");
+        if !dir.join(results::CHECKPOINT).exists()
+            && !dir.join(results::CHECKPOINT_PREV).exists()
+            && run_json.is_file()
+        {
+            // Killed between creating the folder and the cycle-0 checkpoint: nothing was
+            // computed yet, so starting again with the recorded settings is the same run.
+            let v: serde_json::Value = serde_json::from_slice(
+                &std::fs::read(&run_json)
+                    .with_context(|| format!("cannot read {}", run_json.display()))?,
+            )
+            .with_context(|| format!("{}: not JSON", run_json.display()))?;
+            let cfg: RunConfig = serde_json::from_value(v["config"].clone())
+                .with_context(|| format!("{}: unreadable run settings", run_json.display()))?;
+            eprintln!(
+                "warning: {} has no checkpoint (the run stopped before its first one): starting it again from cycle 0",
+                dir.display()
+            );
+            return Self::start_in(cfg, dir, quiet, true);
+        }
         let (ck, header, state) = load_checkpoint(dir)?;
         let cfg = header.config.clone();
         let postures = match &cfg.postures {

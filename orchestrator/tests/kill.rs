@@ -380,3 +380,24 @@ fn damaged_checkpoint_falls_back_to_the_previous_one() {
         ],
     );
 }
+
+/// Killed after creating its folder but before the cycle-0 checkpoint: only `run.json`
+/// (written atomically first) and the empty result files exist. `--resume` starts the run
+/// again with the recorded settings and gets the uninterrupted run's results.
+#[test]
+fn killed_before_the_first_checkpoint_resumes_from_cycle_zero() {
+    let r = reference();
+    let (dir, o) = resume_damaged("before-first-checkpoint", |d| {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.file_name().unwrap() != "run.json" {
+                std::fs::remove_file(&p).unwrap();
+            }
+        }
+        std::fs::write(d.join("trials.csv"), b"").unwrap();
+    });
+    let e = stderr(&o);
+    assert!(o.status.success(), "resume failed:\n{e}");
+    assert!(e.contains("has no checkpoint") && e.contains("starting it again from cycle 0"), "{e}");
+    assert_same_results(r, &dir);
+}
