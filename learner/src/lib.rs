@@ -34,4 +34,4 @@ pub mod traces;
 pub use config::LearnerConfig;
 pub use error::LearnerError;
 pub use learner::{Learner, OpenLoop, StepDetail, StepInput, StepOutput};
-pub use state::{FORMAT_VERSION, MAGIC};
+pub use state::{checksum, FORMAT_VERSION, MAGIC};

@@ -6,10 +6,10 @@
 //! | bytes | content |
 //! | --- | --- |
 //! | 8 | magic `b"REACHLRN"` |
-//! | 4 | format version (u32, currently 1) |
+//! | 4 | format version (u32, currently 2; version 1 had a byte-wise checksum) |
 //! | 1 | implementation: 0 dense, 1 sparse (must agree with `dense_updates`) |
 //! | ... | configuration (fixed field order), step counter, previous value, last outputs, noise buffer, RNG state, critic weights and traces, actor weights and traces (882 x 441 f32 each, input-major), then the implementation's bookkeeping (dense: the pending trace update; sparse: per-row step and dirty flag, and the coefficient ring) |
-//! | 8 | FNV-1a 64 checksum of everything before it |
+//! | 8 | [`checksum`] (word-wise FNV-1a 64) of everything before it |
 //!
 //! Every size follows from the two constants 21 x 21 and the implementation byte, so no
 //! length is read from the data: a corrupt state cannot cause a large allocation. Any
@@ -28,7 +28,7 @@ use crate::{LearnerConfig, LearnerError};
 /// Magic header of a saved learner state.
 pub const MAGIC: &[u8; 8] = b"REACHLRN";
 /// Format version written by this build (and the only one it reads).
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 const CONFIG_BYTES: usize = 20 * 8 + 8 + 3;
 const COMMON_BYTES: usize = 8 + 4 + 1 + CONFIG_BYTES
@@ -38,13 +38,22 @@ const COMMON_BYTES: usize = 8 + 4 + 1 + CONFIG_BYTES
 const DENSE_EXTRA: usize = 1 + UNITS * 4 + INPUTS * 4;
 const SPARSE_EXTRA: usize = INPUTS * 8 + INPUTS + RING * 8 + DENSE_EXTRA;
 
-fn fnv1a64(bytes: &[u8]) -> u64 {
+/// The state checksum: FNV-1a 64 over little-endian 8-byte words (then the remaining
+/// bytes one by one, then the length). Each step `h = (h ^ word) * prime` is a bijection
+/// of `h`, so any change confined to one word always changes the sum, like byte-wise
+/// FNV-1a, at an eighth of the steps (a state is 3.2 MB).
+pub fn checksum(bytes: &[u8]) -> u64 {
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    let words = bytes.chunks_exact(8);
+    let tail = words.remainder();
+    for w in words {
+        h = (h ^ u64::from_le_bytes(w.try_into().expect("8 bytes"))).wrapping_mul(PRIME);
     }
-    h
+    for &b in tail {
+        h = (h ^ b as u64).wrapping_mul(PRIME);
+    }
+    (h ^ bytes.len() as u64).wrapping_mul(PRIME)
 }
 
 struct W(Vec<u8>);
@@ -68,10 +77,9 @@ impl W {
         self.0.extend_from_slice(&v.to_le_bytes());
     }
     fn padded(&mut self, m: &[f32], width: usize) {
+        self.0.reserve(m.len() / STRIDE * width * 4);
         for r in m.chunks_exact(STRIDE) {
-            for &v in &r[..width] {
-                self.f32(v);
-            }
+            self.0.extend(r[..width].iter().flat_map(|v| v.to_le_bytes()));
         }
     }
 }
@@ -118,15 +126,22 @@ impl R<'_> {
     }
     /// `rows` rows of `width` finite f32 into a STRIDE-padded matrix.
     fn padded(&mut self, rows: usize, width: usize, what: &str) -> Result<Vec<f32>, LearnerError> {
+        let n = rows * width * 4;
+        let end = self.pos.checked_add(n).filter(|&e| e <= self.b.len());
+        let end = end.ok_or_else(|| LearnerError::Corrupt("unexpected end of data".into()))?;
         let mut m = vec![0.0f32; rows * STRIDE];
-        for r in m.chunks_exact_mut(STRIDE) {
-            for v in &mut r[..width] {
-                *v = self.f32()?;
-                if !v.is_finite() {
-                    return Err(LearnerError::Corrupt(format!("{what} contains a non-finite value")));
-                }
+        let src = self.b[self.pos..end].chunks_exact(width * 4);
+        let mut finite = true;
+        for (r, b) in m.chunks_exact_mut(STRIDE).zip(src) {
+            for (v, x) in r[..width].iter_mut().zip(b.chunks_exact(4)) {
+                *v = f32::from_le_bytes([x[0], x[1], x[2], x[3]]);
+                finite &= v.is_finite();
             }
         }
+        if !finite {
+            return Err(LearnerError::Corrupt(format!("{what} contains a non-finite value")));
+        }
+        self.pos = end;
         Ok(m)
     }
 }
@@ -276,7 +291,7 @@ impl Learner {
                 }
             }
         }
-        let sum = fnv1a64(&w.0);
+        let sum = checksum(&w.0);
         w.u64(sum);
         w.0
     }
@@ -301,7 +316,7 @@ impl Learner {
             return Err(LearnerError::WrongLength { found: bytes.len(), expected });
         }
         let (body, tail) = bytes.split_at(expected - 8);
-        if fnv1a64(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
+        if checksum(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
             return Err(LearnerError::Checksum);
         }
         let mut r = R { b: body, pos: 13 };
@@ -374,5 +389,32 @@ impl Learner {
         }
         l.rebuild_derived();
         Ok(l)
+    }
+}
+
+#[cfg(test)]
+mod checksum_tests {
+    use super::checksum;
+
+    #[test]
+    fn hand_computed_values() {
+        // empty: (offset ^ 0) * prime
+        assert_eq!(checksum(&[]), 0xaf63_bd4c_8601_b7df);
+        // one word 01..08, one tail byte 09, then the length 9 (computed by hand in Python)
+        assert_eq!(checksum(&[1, 2, 3, 4, 5, 6, 7, 8, 9]), 0xc7cd_cd2a_ec6a_95a2);
+    }
+
+    #[test]
+    fn every_single_byte_change_is_detected() {
+        let base: Vec<u8> = (0..203u32).map(|i| (i * 37 % 251) as u8).collect();
+        let s0 = checksum(&base);
+        for i in 0..base.len() {
+            for flip in [1u8, 0x80, 0xff] {
+                let mut v = base.clone();
+                v[i] ^= flip;
+                assert_ne!(checksum(&v), s0, "byte {i} ^ {flip:#x}");
+            }
+        }
+        assert_ne!(checksum(&base[..202]), s0, "truncation");
     }
 }

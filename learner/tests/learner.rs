@@ -305,8 +305,8 @@ fn corrupt_states_are_rejected() {
     assert!(matches!(Learner::from_bytes(&[]), Err(LearnerError::BadMagic)));
     assert!(matches!(Learner::from_bytes(b"garbage garbage garbage"), Err(LearnerError::BadMagic)));
     let mut v = good.clone();
-    v[8] = 2; // format version 2
-    assert!(matches!(Learner::from_bytes(&v), Err(LearnerError::UnsupportedVersion { found: 2, .. })));
+    v[8] = 3; // format version 3
+    assert!(matches!(Learner::from_bytes(&v), Err(LearnerError::UnsupportedVersion { found: 3, .. })));
     for cut in [13, 100, good.len() / 2, good.len() - 1] {
         assert!(matches!(Learner::from_bytes(&good[..cut]), Err(LearnerError::WrongLength { .. })), "cut {cut}");
     }
@@ -327,14 +327,7 @@ fn corrupt_states_are_rejected() {
     let gamma_at = 13 + 8;
     v[gamma_at..gamma_at + 8].copy_from_slice(&7.0f64.to_le_bytes());
     let n = v.len();
-    let sum = {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for &b in &v[..n - 8] {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        h
-    };
+    let sum = reach_learner::checksum(&v[..n - 8]);
     v[n - 8..].copy_from_slice(&sum.to_le_bytes());
     match Learner::from_bytes(&v) {
         Err(LearnerError::Corrupt(m)) => assert!(m.contains("gamma"), "{m}"),

@@ -387,7 +387,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2F
         if size.is_null() {
             return refuse("size pointer is NULL");
         }
-        *size = s.to_bytes().len();
+        *size = s.bytes().len();
         Ok(fmi2Status::OK)
     })
 }
@@ -400,12 +400,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
     call::<M>(c, "fmi2SerializeFMUstate", |i| {
         i.check_state("fmi2SerializeFMUstate", crate::instance::allowed::FMU_STATE)?;
         let s = snapshot_ref::<M>(state)?;
-        let b = s.to_bytes();
+        let b = s.bytes();
         if b.len() != size {
             return refuse(format!("buffer holds {size} bytes, the state needs {} (fmi2SerializedFMUstateSize)", b.len()));
         }
         let Some(out) = slice_mut(bytes as *mut u8, size) else { return refuse("bytes is NULL") };
-        out.copy_from_slice(&b);
+        out.copy_from_slice(b);
         Ok(fmi2Status::OK)
     })
 }

@@ -532,6 +532,7 @@ impl<M: Model> Instance<M> {
             values: self.values.clone(),
             model: self.model.clone(),
             dirty: self.dirty,
+            encoded: Default::default(),
         }
     }
 

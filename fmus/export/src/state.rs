@@ -14,7 +14,7 @@
 //! | number of values + values | u32 + 8 n |
 //! | model present | u8 |
 //! | model bytes length + bytes | u64 + n |
-//! | checksum: FNV-1a 64 of everything before | u64 |
+//! | checksum: [`checksum`] (word-wise FNV-1a 64) of everything before | u64 |
 //!
 //! Bytes from another FMU (other GUID), another format version, truncated or altered
 //! bytes are rejected with a message saying which.
@@ -23,8 +23,8 @@ use crate::instance::{FsmState, Model, Values};
 
 /// Magic number at the start of a live snapshot handle.
 pub(crate) const SNAPSHOT_MAGIC: u64 = 0x5041_4e53_3249_4d46; // "FMI2SNAP"
-/// Version of the serialized byte format.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the serialized byte format (2: word-wise checksum; 1 had a byte-wise one).
+pub const FORMAT_VERSION: u32 = 2;
 const BYTES_MAGIC: &[u8; 8] = b"FMI2SNAP";
 
 /// A complete copy of an instance's simulation state.
@@ -37,18 +37,36 @@ pub struct Snapshot<M: Model> {
     pub(crate) values: Values,
     pub(crate) model: Option<M>,
     pub(crate) dirty: bool,
+    /// The encoding, made on first use: a master asks for the size
+    /// (fmi2SerializedFMUstateSize), then for the bytes, and a snapshot never changes
+    /// (fmi2GetFMUstate on an existing handle replaces the whole snapshot).
+    pub(crate) encoded: std::cell::OnceCell<Vec<u8>>,
 }
 
-fn fnv1a(bytes: &[u8]) -> u64 {
+/// The state checksum: FNV-1a 64 over little-endian 8-byte words (then the remaining
+/// bytes one by one, then the length). Each step `h = (h ^ word) * prime` is a bijection
+/// of `h`, so any change confined to one word always changes the sum, like byte-wise
+/// FNV-1a, at an eighth of the steps (a state is 3.2 MB).
+pub fn checksum(bytes: &[u8]) -> u64 {
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    let words = bytes.chunks_exact(8);
+    let tail = words.remainder();
+    for w in words {
+        h = (h ^ u64::from_le_bytes(w.try_into().expect("8 bytes"))).wrapping_mul(PRIME);
     }
-    h
+    for &b in tail {
+        h = (h ^ b as u64).wrapping_mul(PRIME);
+    }
+    (h ^ bytes.len() as u64).wrapping_mul(PRIME)
 }
 
 impl<M: Model> Snapshot<M> {
+    /// The encoded snapshot (computed once per snapshot).
+    pub fn bytes(&self) -> &[u8] {
+        self.encoded.get_or_init(|| self.to_bytes())
+    }
+
     /// Encodes the snapshot.
     pub fn to_bytes(&self) -> Vec<u8> {
         let guid = M::info().guid();
@@ -76,7 +94,7 @@ impl<M: Model> Snapshot<M> {
                 out[at..at + 8].copy_from_slice(&n.to_le_bytes());
             }
         }
-        let sum = fnv1a(&out);
+        let sum = checksum(&out);
         out.extend_from_slice(&sum.to_le_bytes());
         out
     }
@@ -101,7 +119,7 @@ impl<M: Model> Snapshot<M> {
                 M::info().model_identifier
             ));
         }
-        if fnv1a(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
+        if checksum(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
             return Err("serialized state is corrupt (checksum mismatch)".into());
         }
         let fsm = FsmState::from_u8(r.u8()?).ok_or("invalid state-machine state")?;
@@ -134,7 +152,7 @@ impl<M: Model> Snapshot<M> {
         if matches!(fsm, FsmState::StepComplete | FsmState::StepFailed | FsmState::Terminated) && model.is_none() {
             return Err("serialized state is initialized but has no model part".into());
         }
-        Ok(Snapshot { magic: SNAPSHOT_MAGIC, fsm, time, values, model, dirty })
+        Ok(Snapshot { magic: SNAPSHOT_MAGIC, fsm, time, values, model, dirty, encoded: Default::default() })
     }
 }
 
