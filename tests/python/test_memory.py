@@ -1,6 +1,6 @@
 """Memory: N instantiate/initialize/step/state/free cycles of each shipped FMU's binary under
 valgrind memcheck, from a C host, with no definite leaks and no invalid accesses.
-N defaults to 250 in the test suite to keep CI short (REACH_LEAK_CYCLES=1000 for the full check); skipped with a message if valgrind
+N is 1000 (the issue's count; about 4 minutes under valgrind for the three FMUs; REACH_LEAK_CYCLES=N for a quicker look); skipped with a message if valgrind
 or gcc is missing (.ci/run installs valgrind)."""
 
 import os
@@ -14,7 +14,7 @@ from fmpy import extract, read_model_description
 from conftest import fmu_path
 
 HERE = Path(__file__).resolve().parent
-CYCLES = int(os.environ.get("REACH_LEAK_CYCLES", "250"))
+CYCLES = int(os.environ.get("REACH_LEAK_CYCLES", "1000"))
 
 
 @pytest.fixture(scope="module")
