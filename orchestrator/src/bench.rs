@@ -66,9 +66,11 @@ pub struct LoopNumbers {
     pub cycles_per_s: f64,
     /// Per master cycle of the closed loop, us.
     pub loop_us: f64,
-    /// Plant alone: set inputs + doStep + get outputs, us.
+    /// Plant alone, replaying the closed loop's trials (start postures and EPs): set
+    /// inputs + doStep + get outputs, us (resets excluded).
     pub plant_us: f64,
-    /// Learner alone (fast path): set + doStep + get, us.
+    /// Learner alone (fast path) after the loop, inputs as the plant left them: set +
+    /// doStep + get, us.
     pub learner_us: f64,
     /// fmi2Reset + parameters + initialization of the plant, us.
     pub plant_reset_init_us: f64,
@@ -167,10 +169,18 @@ pub struct Report {
     pub fmus: Fmus,
 }
 
+/// One trial of the closed loop as the plant saw it: start posture and the EP of every
+/// plant step.
+struct TrialRecord {
+    start: (f64, f64),
+    eps: Vec<[f64; 2]>,
+}
+
 /// Run the closed training loop (the protocol of `reach train`: random start postures,
 /// trials of up to `timeout_cycles`, ability schedule over `cycles`; no evaluations, no
-/// files) for `cycles` cycles on an initialized rig. Returns the number of trials.
-fn closed_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<u64> {
+/// files) for `cycles` cycles on an initialized rig. Returns the number of trials and
+/// the record of each (the per-cycle record costs a push per cycle, well under 1 %).
+fn closed_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<(u64, Vec<TrialRecord>)> {
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let (s0, s1) = rig.ranges.shoulder;
     let (e0, e1) = rig.ranges.elbow;
@@ -178,10 +188,12 @@ fn closed_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<u64> {
     let mut done = 0u64;
     let mut trials = 0u64;
     let mut invalid = 0u64;
+    let mut records = Vec::new();
     while done < cycles {
         let u: f64 = rng.random();
         let v: f64 = rng.random();
-        if !rig.start_plant(s0 + u * (s1 - s0), e0 + v * (e1 - e0))? {
+        let start = (s0 + u * (s1 - s0), e0 + v * (e1 - e0));
+        if !rig.start_plant(start.0, start.1)? {
             invalid += 1;
             if invalid >= MAX_INVALID_IN_A_ROW {
                 bail!("{MAX_INVALID_IN_A_ROW} start postures in a row touch the cup or handle right after initialization");
@@ -195,12 +207,33 @@ fn closed_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<u64> {
             &mut done,
             cycles,
             schedule,
-            false,
+            true,
             None,
         )?;
+        records.push(TrialRecord { start, eps: rig.recorded_eps() });
         trials += 1;
     }
-    Ok(trials)
+    Ok((trials, records))
+}
+
+/// The plant alone, replaying the closed loop's trials (same start postures, same EPs,
+/// so as many steps on the cup as in training): us per plant step, resets excluded.
+fn plant_replay(rig: &mut Rig, records: &[TrialRecord], max_steps: u64) -> Result<f64> {
+    let (mut steps, mut secs) = (0u64, 0.0f64);
+    'trials: for r in records {
+        rig.start_plant(r.start.0, r.start.1)?;
+        let t = Instant::now();
+        for (k, &ep) in r.eps.iter().enumerate() {
+            rig.step_plant_with(k as u32, ep)?;
+            steps += 1;
+            if steps >= max_steps {
+                secs += t.elapsed().as_secs_f64();
+                break 'trials;
+            }
+        }
+        secs += t.elapsed().as_secs_f64();
+    }
+    Ok(secs * 1e6 / steps.max(1) as f64)
 }
 
 fn index(rig: &Rig, name: &str) -> Result<usize> {
@@ -227,11 +260,9 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
         bail!("--cycles must be at least 1");
     }
     let t = Instant::now();
-    let trials = closed_loop(rig, cfg, cycles)?;
+    let (trials, records) = closed_loop(rig, cfg, cycles)?;
     let total = t.elapsed().as_secs_f64();
     let m = cycles.clamp(100, 20_000);
-    // Plant alone (inputs: the learner's last EPs), restarted every timeout.
-    let p = index(rig, "plant")?;
     let (s0, s1) = rig.ranges.shoulder;
     let (e0, e1) = rig.ranges.elbow;
     let mid = ((s0 + s1) / 2.0, (e0 + e1) / 2.0);
@@ -241,19 +272,8 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
         rig.start_plant(mid.0, mid.1)?;
     }
     let reset_us = tr.elapsed().as_secs_f64() * 1e6 / resets as f64;
-    rig.start_plant(mid.0, mid.1)?;
-    let timeout = cfg.timeout_cycles.max(1) as u64;
-    let tp = Instant::now();
-    let mut k = 0u64;
-    for _ in 0..m {
-        if k == timeout {
-            rig.start_plant(mid.0, mid.1)?;
-            k = 0;
-        }
-        rig.sys.step(p, k as f64 * DT, DT)?;
-        k += 1;
-    }
-    let plant_us = (tp.elapsed().as_secs_f64() * 1e6 - reset_us * (m / timeout) as f64) / m as f64;
+    // Plant alone on the closed loop's own trials.
+    let plant_us = plant_replay(rig, &records, m)?;
     let learner_us = learner_alone(rig, m)?;
     let loop_us = total * 1e6 / cycles as f64;
     let per_trial_reset = reset_us * trials as f64 / cycles as f64;

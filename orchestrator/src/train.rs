@@ -335,6 +335,22 @@ impl Rig {
             && self.sys.real[self.io.reward] < 0.5)
     }
 
+    /// The EPs the plant was stepped with in the last trial run with `record` (one per
+    /// plant step, in order): for replaying the plant alone (`reach bench`).
+    pub(crate) fn recorded_eps(&self) -> Vec<[f64; 2]> {
+        let n = self.traj.len().saturating_sub(1);
+        self.traj[..n].iter().map(|r| r.ep).collect()
+    }
+
+    /// One plant step at cycle `k` of a trial with these EPs in the learner's output slots
+    /// (which the plant's inputs are connected to), the learner not stepped.
+    pub(crate) fn step_plant_with(&mut self, k: u32, ep: [f64; 2]) -> Result<()> {
+        self.sys.real[self.io.ep[0]] = ep[0];
+        self.sys.real[self.io.ep[1]] = ep[1];
+        self.sys.step(self.io.plant, k as f64 * DT, DT)?;
+        Ok(())
+    }
+
     /// The plant's current outputs as trajectory row `k` (EPs not yet known: NaN).
     #[inline]
     pub fn sample(&self, k: u32) -> TrajRow {
