@@ -5,11 +5,7 @@
 # `reach train`. Extra arguments go to `reach train` (e.g. --cycles 50000 --seed 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if ! dpkg -s libclang-dev >/dev/null 2>&1; then
-  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev
-fi
+scripts/install-deps.sh build
 cargo fmu
 cargo build --release -p reach --quiet
 # Results go to runs/train-<UTC time>/ (or $REACH_OUT); the last line printed is the report.

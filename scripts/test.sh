@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# The test command (README "Tests", called by .ci/run): builds the FMUs, runs the Rust
-# tests of every crate and the fmpy cross-validation in Python.
+# The test command (README "Tests", called by .ci/run): installs the Debian packages a
+# fresh machine lacks, builds the FMUs, runs the Rust tests of every crate and the fmpy
+# cross-validation in Python.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/install-deps.sh test
 scripts/setup-python.sh
 echo "== cargo fmu"
 cargo fmu

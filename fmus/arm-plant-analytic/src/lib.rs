@@ -74,8 +74,9 @@ impl Model for ArmPlantAnalyticFmu {
         self.plant
             .step(values.real(vr::EP_SHOULDER), values.real(vr::EP_ELBOW), h)
             .map_err(|e| e.to_string())?;
-        self.write(values);
-        plant_contract::log_touches(log, &self.plant.outputs());
+        let o = self.plant.outputs();
+        plant_contract::write_outputs(values, &o);
+        plant_contract::log_touches(log, &o);
         Ok(())
     }
 
