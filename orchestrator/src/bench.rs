@@ -167,6 +167,8 @@ pub struct Report {
     /// AVX2, else baseline); the FMU does not report it.
     pub kernels_simd: &'static str,
     pub fmus: Fmus,
+    /// The `--set` parameter overrides of this run (empty: the system's own parameters).
+    pub set: Vec<String>,
 }
 
 /// One trial of the closed loop as the plant saw it: start posture and the EP of every
@@ -210,7 +212,10 @@ fn closed_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<(u64, Vec<
             true,
             None,
         )?;
-        records.push(TrialRecord { start, eps: rig.recorded_eps() });
+        records.push(TrialRecord {
+            start,
+            eps: rig.recorded_eps(),
+        });
         trials += 1;
     }
     Ok((trials, records))
@@ -622,6 +627,15 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
     let peak = peak_rss_mb();
     let (reference, reference_missing) = match &opts.reference {
         None => (None, Some("skipped (--no-reference)".to_owned())),
+        // The reference loop has the paper's parameters built in: with overrides the two
+        // loops would not compute the same experiment.
+        Some(_) if !cfg.set.is_empty() => (
+            None,
+            Some(format!(
+                "not comparable: --set {} changes parameters the reference loop has built in",
+                cfg.set.join(" --set ")
+            )),
+        ),
         Some(r) => match run_reference(r, &plant_path, cfg.seed, verbose) {
             Ok(x) => (Some(x), None),
             Err(why) => (None, Some(why)),
@@ -647,6 +661,7 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
         machine: machine(),
         kernels_simd: kernels_simd(),
         fmus,
+        set: cfg.set.clone(),
     })
 }
 
@@ -753,6 +768,9 @@ impl Report {
         );
         let _ = writeln!(s, "plant {}", self.fmus.plant.file);
         let _ = writeln!(s, "learner {}", self.fmus.learner.file);
+        if !self.set.is_empty() {
+            let _ = writeln!(s, "parameter overrides: --set {}", self.set.join(" --set "));
+        }
         if let Some(x) = &self.reference {
             let _ = writeln!(
                 s,

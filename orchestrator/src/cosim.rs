@@ -26,6 +26,8 @@ pub struct RunArgs {
     /// its source's latest value, rows carry the time before the step, no initial row.
     pub fmpy_like: bool,
     pub overrides: BTreeMap<String, PathBuf>,
+    /// `--set COMPONENT.NAME=VALUE` parameter overrides, applied after the system's own.
+    pub set: Vec<String>,
     pub logging_on: bool,
 }
 
@@ -73,7 +75,12 @@ pub fn run(a: &RunArgs) -> Result<usize> {
         bail!("--step must be a positive number");
     }
     let opened = open_system(&a.system)?;
-    let ss = opened.structure.clone();
+    let mut ss = opened.structure.clone();
+    for arg in &a.set {
+        let (component, name, value) =
+            crate::ssp::parse_set(arg).map_err(|e| anyhow::anyhow!(e))?;
+        ss.set_parameter(&component, &name, value)?;
+    }
     let t0 = ss
         .default_experiment
         .as_ref()

@@ -25,7 +25,8 @@ struct Cli {
 /// Options every run understands.
 #[derive(Args, Debug, Clone)]
 struct Common {
-    /// Training cycles of 0.01 s (the paper: 400,000)
+    /// Training cycles of 0.01 s (the paper: 400,000; `reach bench` runs 20,000 unless
+    /// --cycles is given)
     #[arg(long, global = true, default_value_t = 400_000)]
     cycles: u64,
     /// Seed of the master RNG (start postures) and of the learner's noise (its `seed` parameter)
@@ -52,6 +53,16 @@ struct Common {
     /// Instantiate FMUs with loggingOn = true (their debug messages go to the log)
     #[arg(long, global = true)]
     fmu_log: bool,
+    /// Override a parameter of the system, e.g. `--set learner.eta=0.05` or
+    /// `--set plant.finger_joints=4` (repeatable; after the system's own parameter
+    /// bindings; recorded in run.json, so `--resume` keeps it)
+    #[arg(long = "set", global = true, value_name = "COMPONENT.NAME=VALUE", value_parser = parse_set_arg)]
+    set: Vec<String>,
+}
+
+/// Checks a `--set` argument's shape at parse time (clap reports the error with usage).
+fn parse_set_arg(s: &str) -> Result<String, String> {
+    reach::ssp::parse_set(s).map(|_| s.to_owned())
 }
 
 #[derive(Subcommand, Debug)]
@@ -241,6 +252,7 @@ fn config(c: &Common) -> RunConfig {
     cfg.plant = c.plant.as_deref().map(absolute);
     cfg.learner = c.learner.as_deref().map(absolute);
     cfg.fmu_logging = c.fmu_log;
+    cfg.set = c.set.clone();
     cfg
 }
 
@@ -289,9 +301,9 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Train(t) => {
             if let Some(dir) = &t.resume {
-                if c.out.is_some() || t.postures.is_some() {
+                if c.out.is_some() || t.postures.is_some() || !c.set.is_empty() {
                     bail!(
-                        "--resume continues a run with its own settings: drop --out and --postures"
+                        "--resume continues a run with its own settings (its run.json): drop --out, --postures and --set"
                     );
                 }
                 let trainer = Trainer::resume(dir, c.quiet)?;
@@ -398,6 +410,7 @@ fn run(cli: Cli) -> Result<()> {
                 jacobi: r.jacobi,
                 fmpy_like: r.fmpy_like,
                 overrides: overrides(c),
+                set: c.set.clone(),
                 logging_on: c.fmu_log,
             })?;
             if !c.quiet {

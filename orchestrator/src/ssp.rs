@@ -137,6 +137,44 @@ pub struct Connector {
     pub unit: Option<String>,
 }
 
+/// A `--set COMPONENT.NAME=VALUE` argument: (component, variable, value). The value is
+/// typed by its spelling: `true`/`false` Boolean, an integer literal Integer, any other
+/// number Real, anything else String; the FMU's variable type then decides (an Integer
+/// or integral Real sets an Integer variable, an Integer sets a Real, 0/1 a Boolean).
+pub fn parse_set(arg: &str) -> Result<(String, String, Value), String> {
+    let bad = |why: &str| {
+        format!("--set {arg}: {why} (expected COMPONENT.NAME=VALUE, e.g. learner.eta=0.05)")
+    };
+    let (lhs, rhs) = arg.split_once('=').ok_or_else(|| bad("no '='"))?;
+    let (component, name) = lhs
+        .trim()
+        .split_once('.')
+        .ok_or_else(|| bad("no '.' between component and variable"))?;
+    if component.is_empty() || name.is_empty() {
+        return Err(bad("empty component or variable name"));
+    }
+    let v = rhs.trim();
+    let value = match v {
+        "true" | "True" => Value::Boolean(true),
+        "false" | "False" => Value::Boolean(false),
+        _ => {
+            if let Ok(i) = v.parse::<i64>() {
+                Value::Integer(i)
+            } else if let Ok(x) = v.parse::<f64>() {
+                if !x.is_finite() {
+                    return Err(bad("the value is not finite"));
+                }
+                Value::Real(x)
+            } else if v.is_empty() {
+                return Err(bad("empty value"));
+            } else {
+                Value::String(rhs.to_owned())
+            }
+        }
+    };
+    Ok((component.to_owned(), name.to_owned(), value))
+}
+
 /// One parameter of a parameter set.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameter {
@@ -770,6 +808,34 @@ impl SystemStructure {
         map
     }
 
+    /// Override one parameter from the command line (`--set component.name=value`): a
+    /// system-level binding appended after every other, so it takes precedence over the
+    /// component's and the system's own bindings. The component must exist; whether its
+    /// FMU has the variable is checked when the system is built.
+    pub fn set_parameter(
+        &mut self,
+        component: &str,
+        name: &str,
+        value: Value,
+    ) -> Result<(), SspError> {
+        if self.component(component).is_none() {
+            let names: Vec<&str> = self.components.iter().map(|c| c.name.as_str()).collect();
+            return Err(invalid(
+                &self.path,
+                format!("--set {component}.{name}: the system has no component '{component}' (it has: {})", names.join(", ")),
+            ));
+        }
+        self.system_bindings.push(ParameterBinding {
+            source: None,
+            prefix: String::new(),
+            parameters: vec![Parameter {
+                name: format!("{component}.{name}"),
+                value,
+            }],
+        });
+        Ok(())
+    }
+
     /// Parameters of system bindings that name no component of the system.
     pub fn dangling_parameters(&self) -> Vec<String> {
         let mut out = Vec::new();
@@ -977,4 +1043,97 @@ pub fn ssv_xml(name: &str, params: &[Parameter]) -> String {
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{}",
         ssv_body("", name, params)
     )
+}
+
+#[cfg(test)]
+mod set_tests {
+    use super::*;
+
+    const SSD: &str = r#"<?xml version="1.0"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="t">
+  <ssd:System name="s">
+    <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+      <ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>
+        <ssv:Parameter name="plant.kp"><ssv:Real value="800.0"/></ssv:Parameter>
+        <ssv:Parameter name="plant.kd"><ssv:Real value="40.0"/></ssv:Parameter>
+      </ssv:Parameters></ssv:ParameterSet>
+    </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="plant" source="p.fmu"/>
+    </ssd:Elements>
+  </ssd:System>
+</ssd:SystemStructureDescription>"#;
+
+    #[test]
+    fn set_values_are_typed_by_their_spelling() {
+        let p = |s: &str| parse_set(s).unwrap();
+        assert_eq!(
+            p("learner.eta=0.05"),
+            ("learner".into(), "eta".into(), Value::Real(0.05))
+        );
+        assert_eq!(
+            p("plant.finger_joints=4"),
+            ("plant".into(), "finger_joints".into(), Value::Integer(4))
+        );
+        assert_eq!(
+            p(" learner.dense_updates = true"),
+            (
+                "learner".into(),
+                "dense_updates".into(),
+                Value::Boolean(true)
+            )
+        );
+        assert_eq!(
+            p("plant.kp=-1e3"),
+            ("plant".into(), "kp".into(), Value::Real(-1000.0))
+        );
+        assert_eq!(
+            p("a.b=hello world"),
+            ("a".into(), "b".into(), Value::String("hello world".into()))
+        );
+        // The variable name keeps its own dots (only the first separates the component).
+        assert_eq!(p("a.b.c=1").1, "b.c");
+        for (bad, why) in [
+            ("learner.eta", "no '='"),
+            ("eta=0.1", "no '.'"),
+            (".eta=1", "empty component"),
+            ("learner.=1", "empty component"),
+            ("learner.eta=", "empty value"),
+            ("learner.eta=inf", "not finite"),
+            ("learner.eta=NaN", "not finite"),
+        ] {
+            let e = parse_set(bad).unwrap_err();
+            assert!(e.contains(why) && e.contains(bad), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn set_parameter_overrides_the_systems_binding() {
+        let mut ss = SystemStructure::parse(Path::new("t.ssd"), SSD).unwrap();
+        let get = |ss: &SystemStructure, n: &str| {
+            ss.parameters_for("plant")
+                .into_iter()
+                .find(|p| p.name == n)
+                .map(|p| p.value)
+        };
+        assert_eq!(get(&ss, "kp"), Some(Value::Real(800.0)));
+        ss.set_parameter("plant", "kp", Value::Real(100.0)).unwrap();
+        ss.set_parameter("plant", "finger_joints", Value::Integer(0))
+            .unwrap();
+        assert_eq!(get(&ss, "kp"), Some(Value::Real(100.0)));
+        assert_eq!(get(&ss, "kd"), Some(Value::Real(40.0)));
+        assert_eq!(get(&ss, "finger_joints"), Some(Value::Integer(0)));
+        // The last of two overrides of the same parameter wins.
+        ss.set_parameter("plant", "kp", Value::Real(5.0)).unwrap();
+        assert_eq!(get(&ss, "kp"), Some(Value::Real(5.0)));
+        assert!(ss.dangling_parameters().is_empty());
+        let e = ss
+            .set_parameter("learner", "eta", Value::Real(0.1))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("no component 'learner'") && e.contains("it has: plant"),
+            "{e}"
+        );
+    }
 }

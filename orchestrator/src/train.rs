@@ -45,6 +45,10 @@ pub struct RunConfig {
     pub ability_start: f64,
     pub ability_end: f64,
     pub fmu_logging: bool,
+    /// Parameter overrides `COMPONENT.NAME=VALUE` (`--set`), applied after the system's
+    /// own parameter bindings, in order.
+    #[serde(default)]
+    pub set: Vec<String>,
 }
 
 impl RunConfig {
@@ -62,6 +66,7 @@ impl RunConfig {
             ability_start: 0.1,
             ability_end: 0.9,
             fmu_logging: false,
+            set: Vec::new(),
         }
     }
 }
@@ -176,7 +181,7 @@ impl Rig {
             Some(p) => p.clone(),
             None => locate::default_system()?,
         };
-        let ss = if ssd.extension().is_some_and(|e| e == "ssp") {
+        let mut ss = if ssd.extension().is_some_and(|e| e == "ssp") {
             bail!(
                 "{}: training reads a .ssd; unpack the .ssp or use `reach run` for archives",
                 ssd.display()
@@ -184,6 +189,10 @@ impl Rig {
         } else {
             SystemStructure::read(&ssd)?
         };
+        for arg in &cfg.set {
+            let (component, name, value) = crate::ssp::parse_set(arg).map_err(|e| anyhow!(e))?;
+            ss.set_parameter(&component, &name, value)?;
+        }
         let names: Vec<&str> = ss.components.iter().map(|c| c.name.as_str()).collect();
         if ss.components.len() != 2
             || ss.component("plant").is_none()
