@@ -4,9 +4,9 @@ use reach_learner::toy::ToyTask;
 use reach_learner::{Learner, LearnerConfig};
 use std::time::Instant;
 
-/// Closed loop on the toy task: returns (best block, median block) in us/step and the
-/// mean number of active inputs. Blocks of `block` steps, `blocks` of them, after `warm`.
-fn run(dense: bool, warm: usize, block: usize, blocks: usize) -> (f64, f64, f64) {
+/// Closed loop on the toy task: returns (best block, median block, mean) in us/step and
+/// the mean number of active inputs. Blocks of `block` steps, `blocks` of them, after `warm`.
+fn run(dense: bool, warm: usize, block: usize, blocks: usize) -> (f64, f64, f64, f64) {
     let cfg = LearnerConfig { dense_updates: dense, seed: 5, ..LearnerConfig::default() };
     let mut l = Learner::new(cfg.clone()).unwrap();
     let mut task = ToyTask::new(&cfg, 11, 0.5);
@@ -25,8 +25,9 @@ fn run(dense: bool, warm: usize, block: usize, blocks: usize) -> (f64, f64, f64)
         }
         times.push(t0.elapsed().as_secs_f64() * 1e6 / block as f64);
     }
+    let mean = times.iter().sum::<f64>() / times.len() as f64;
     times.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    (times[0], times[times.len() / 2], active as f64 / (block * blocks) as f64)
+    (times[0], times[times.len() / 2], mean, active as f64 / (block * blocks) as f64)
 }
 
 fn main() {
@@ -45,13 +46,87 @@ fn main() {
         let f: Vec<f64> = (0..blocks * 4).map(|_| floor_us(50)).collect();
         let fmin = f.iter().cloned().fold(f64::INFINITY, f64::min);
         println!("memory floor, one pass reading+writing 2 x 1.58 MB: best {fmin:8.2} us");
-        let (best, med, act) = run(true, 1000, 50, blocks * 4);
+        let (best, med, _, act) = run(true, 1000, 50, blocks * 4);
         println!("dense: best {best:8.2} us/step, median {med:8.2} ({act:.1} active inputs/step); best/floor = {:.2}", best / fmin);
     }
     if only("fast") {
-        let (best, med, act) = run(false, 5000, 100, blocks * 50);
-        println!("fast : best {best:8.2} us/step, median {med:8.2} ({act:.1} active inputs/step)");
+        let (best, med, mean, act) = run(false, 5000, 100, blocks * 50);
+        println!("fast : best {best:8.2} us/step, median {med:8.2}, mean {mean:8.2} (blocks of 100 steps; {act:.1} active inputs/step)");
+        let sets = active_sets(5000, 20_000);
+        let f: Vec<f64> = (0..blocks).map(|_| sparse_floor_us(&sets)).collect();
+        let fmin = f.iter().cloned().fold(f64::INFINITY, f64::min);
+        println!(
+            "sparse floor (one pass reading and writing the weights and traces of each step's active rows, {} steps): {fmin:8.2} us/step; fast mean / floor = {:.2}",
+            sets.len(),
+            mean / fmin
+        );
     }
+}
+
+/// The active input rows of `n` steps of the toy closed loop (after `warm` steps).
+fn active_sets(warm: usize, n: usize) -> Vec<Vec<u32>> {
+    let cfg = LearnerConfig { seed: 5, ..LearnerConfig::default() };
+    let mut l = Learner::new(cfg.clone()).unwrap();
+    let mut task = ToyTask::new(&cfg, 11, 0.5);
+    let mut sets = Vec::with_capacity(n);
+    for k in 0..warm + n {
+        let out = l.step(&task.input(true)).unwrap();
+        task.advance(&out);
+        if k >= warm {
+            sets.push((0..882u32).filter(|&i| l.inputs()[i as usize] != 0.0).collect());
+        }
+    }
+    sets
+}
+
+/// The sparse floor: per step, each active row's 448 weights and 448 traces read and
+/// written once (w += c e, e = 0.75 - 0.5 e), in the fast path's row layout and at its SIMD width;
+/// the least memory traffic of any exact step (eq. 6 changes every weight and trace of an
+/// active row). Mean us per step over `sets`.
+fn sparse_floor_us(sets: &[Vec<u32>]) -> f64 {
+    const S: usize = 448;
+    let mut w = vec![0.5f32; 882 * S];
+    let mut e = vec![0.25f32; 882 * S];
+    let t0 = Instant::now();
+    for (k, set) in sets.iter().enumerate() {
+        let c = 1e-3 * (k % 7) as f32;
+        for &i in set {
+            let r = i as usize * S..(i as usize + 1) * S;
+            floor_row(&mut w[r.clone()], &mut e[r], c);
+        }
+    }
+    std::hint::black_box((&w, &e));
+    t0.elapsed().as_secs_f64() * 1e6 / sets.len() as f64
+}
+
+#[inline(never)]
+fn floor_row(w: &mut [f32], e: &mut [f32], c: f32) {
+    #[inline(always)]
+    fn body(w: &mut [f32], e: &mut [f32], c: f32) {
+        for (w, e) in w.iter_mut().zip(e.iter_mut()) {
+            *w += c * *e;
+            // (not a pure decay, which would run into subnormals over the replay)
+            *e = 0.75 - 0.5 * *e;
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f,avx2")]
+        unsafe fn k512(w: &mut [f32], e: &mut [f32], c: f32) {
+            body(w, e, c)
+        }
+        #[target_feature(enable = "avx2")]
+        unsafe fn k2(w: &mut [f32], e: &mut [f32], c: f32) {
+            body(w, e, c)
+        }
+        match reach_learner::kernels::simd_level() {
+            // SAFETY: simd_level() reports what the CPU supports (run-time detection).
+            "avx512f" => return unsafe { k512(w, e, c) },
+            "avx2" => return unsafe { k2(w, e, c) },
+            _ => {}
+        }
+    }
+    body(w, e, c)
 }
 
 /// Memory floor of one dense pass: read and write two 882 x 448 f32 matrices once.
