@@ -12,4 +12,5 @@ export REACH_PYTHON="$PWD/.venv/bin/python"
 echo "== cargo test"
 cargo test --workspace --quiet
 echo "== pytest (fmpy)"
-.venv/bin/python -m pytest -q tests/python
+# Two workers (one per core here): the valgrind checks run side by side.
+.venv/bin/python -m pytest -q -n auto tests/python
