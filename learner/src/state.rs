@@ -38,23 +38,9 @@ const COMMON_BYTES: usize = 8 + 4 + 1 + CONFIG_BYTES
 const DENSE_EXTRA: usize = 1 + UNITS * 4 + INPUTS * 4;
 const SPARSE_EXTRA: usize = INPUTS * 8 + INPUTS + RING * 8 + DENSE_EXTRA;
 
-/// The state checksum: FNV-1a 64 over little-endian 8-byte words (then the remaining
-/// bytes one by one, then the length). Each step `h = (h ^ word) * prime` is a bijection
-/// of `h`, so any change confined to one word always changes the sum, like byte-wise
-/// FNV-1a, at an eighth of the steps (a state is 3.2 MB).
-pub fn checksum(bytes: &[u8]) -> u64 {
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let words = bytes.chunks_exact(8);
-    let tail = words.remainder();
-    for w in words {
-        h = (h ^ u64::from_le_bytes(w.try_into().expect("8 bytes"))).wrapping_mul(PRIME);
-    }
-    for &b in tail {
-        h = (h ^ b as u64).wrapping_mul(PRIME);
-    }
-    (h ^ bytes.len() as u64).wrapping_mul(PRIME)
-}
+/// The state checksum: FNV-1a 64 over little-endian 8-byte words, then the tail bytes,
+/// then the length (the `state-checksum` crate, shared with the export layer's snapshots).
+pub use state_checksum::fnv1a_words as checksum;
 
 struct W(Vec<u8>);
 impl W {
@@ -392,29 +378,3 @@ impl Learner {
     }
 }
 
-#[cfg(test)]
-mod checksum_tests {
-    use super::checksum;
-
-    #[test]
-    fn hand_computed_values() {
-        // empty: (offset ^ 0) * prime
-        assert_eq!(checksum(&[]), 0xaf63_bd4c_8601_b7df);
-        // one word 01..08, one tail byte 09, then the length 9 (computed by hand in Python)
-        assert_eq!(checksum(&[1, 2, 3, 4, 5, 6, 7, 8, 9]), 0xc7cd_cd2a_ec6a_95a2);
-    }
-
-    #[test]
-    fn every_single_byte_change_is_detected() {
-        let base: Vec<u8> = (0..203u32).map(|i| (i * 37 % 251) as u8).collect();
-        let s0 = checksum(&base);
-        for i in 0..base.len() {
-            for flip in [1u8, 0x80, 0xff] {
-                let mut v = base.clone();
-                v[i] ^= flip;
-                assert_ne!(checksum(&v), s0, "byte {i} ^ {flip:#x}");
-            }
-        }
-        assert_ne!(checksum(&base[..202]), s0, "truncation");
-    }
-}

@@ -508,41 +508,16 @@ impl ArmPlantAnalytic {
         p.push(self.s.gaze_settled as u8);
         p.push(self.s.handle_contact as u8);
         p.push(self.s.cup_contact as u8);
-        let mut out = Vec::with_capacity(p.len() + 36);
-        out.extend_from_slice(STATE_MAGIC);
-        out.extend_from_slice(&STATE_VERSION.to_le_bytes());
-        out.extend_from_slice(&config_fingerprint(&self.cfg).to_le_bytes());
-        out.extend_from_slice(&(p.len() as u64).to_le_bytes());
-        out.extend_from_slice(&fnv1a(&p).to_le_bytes());
-        out.extend_from_slice(&p);
-        out
+        crate::framing::frame(STATE_MAGIC, STATE_VERSION, &self.cfg, &p)
     }
 
     /// Restores a plant saved by [`Self::to_bytes`] of a plant with the same config;
     /// anything else is an error (never a panic).
     pub fn from_bytes(cfg: &ArmConfig, bytes: &[u8]) -> Result<Self, ModelError> {
         let bad = |m: &str| ModelError::BadState(m.to_string());
-        if bytes.len() < 36 || &bytes[0..8] != STATE_MAGIC {
-            return Err(bad("not an ArmPlantAnalytic state (bad magic)"));
-        }
-        let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
-        let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
-        if version != STATE_VERSION {
-            return Err(ModelError::BadState(format!(
-                "state format version {version}, this build reads version {STATE_VERSION}"
-            )));
-        }
-        if u64_at(12) != config_fingerprint(cfg) {
-            return Err(bad(
-                "the state was saved by a plant with a different configuration",
-            ));
-        }
-        let payload = &bytes[36..];
-        if u64_at(20) != payload.len() as u64 || payload.len() != PAYLOAD_LEN {
+        let payload = crate::framing::unframe("ArmPlantAnalytic", STATE_MAGIC, STATE_VERSION, cfg, bytes)?;
+        if payload.len() != PAYLOAD_LEN {
             return Err(bad("truncated or padded state (length mismatch)"));
-        }
-        if fnv1a(payload) != u64_at(28) {
-            return Err(bad("corrupted state (checksum mismatch)"));
         }
         let f = |k: usize| f64::from_le_bytes(payload[8 * k..8 * k + 8].try_into().unwrap());
         let x: Vec<f64> = (0..6).map(f).collect();
@@ -650,21 +625,4 @@ fn rect_distance(x: f64, y: f64, hx: f64, hy: f64) -> f64 {
     } else {
         dx.max(0.0).hypot(dy.max(0.0))
     }
-}
-
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x100_0000_01b3);
-    }
-    h
-}
-
-fn config_fingerprint(cfg: &ArmConfig) -> u64 {
-    use bincode::Options;
-    let opts = bincode::DefaultOptions::new()
-        .with_fixint_encoding()
-        .with_little_endian();
-    fnv1a(&opts.serialize(cfg).expect("config serializes"))
 }

@@ -20,6 +20,7 @@
 pub mod analytic;
 mod config;
 pub mod eye;
+mod framing;
 mod plant;
 mod touch;
 

@@ -2,6 +2,8 @@
 
 use crate::config::*;
 use crate::eye::{look_at, Eye};
+use crate::framing::bincode_opts;
+use bincode::Options as _;
 use rapier3d::glamx::Quat;
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -420,14 +422,7 @@ impl ArmPlant {
         let payload = bincode_opts()
             .serialize(&(&self.world, &self.extra))
             .expect("serializing the plant state cannot fail");
-        let mut out = Vec::with_capacity(payload.len() + 36);
-        out.extend_from_slice(STATE_MAGIC);
-        out.extend_from_slice(&STATE_VERSION.to_le_bytes());
-        out.extend_from_slice(&config_fingerprint(&self.cfg).to_le_bytes());
-        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
-        out.extend_from_slice(&payload);
-        out
+        crate::framing::frame(STATE_MAGIC, STATE_VERSION, &self.cfg, &payload)
     }
 
     /// Restores a plant saved by [`Self::to_bytes`] of a plant with the same config. Stepping
@@ -435,28 +430,8 @@ impl ArmPlant {
     /// not such a state give an error (never a panic).
     pub fn from_bytes(cfg: &ArmConfig, bytes: &[u8]) -> Result<Self, ModelError> {
         let bad = |m: &str| ModelError::BadState(m.to_string());
-        if bytes.len() < 36 || &bytes[0..8] != STATE_MAGIC {
-            return Err(bad("not an ArmPlant state (bad magic)"));
-        }
-        let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
-        if version != STATE_VERSION {
-            return Err(ModelError::BadState(format!(
-                "state format version {version}, this build reads version {STATE_VERSION}"
-            )));
-        }
-        let fp = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
-        if fp != config_fingerprint(cfg) {
-            return Err(bad("the state was saved by a plant with a different configuration"));
-        }
-        let len = u64::from_le_bytes(bytes[20..28].try_into().unwrap());
-        let sum = u64::from_le_bytes(bytes[28..36].try_into().unwrap());
-        let payload = &bytes[36..];
-        if payload.len() as u64 != len {
-            return Err(bad("truncated or padded state (length mismatch)"));
-        }
-        if fnv1a(payload) != sum {
-            return Err(bad("corrupted state (checksum mismatch)"));
-        }
+        let payload = crate::framing::unframe("ArmPlant", STATE_MAGIC, STATE_VERSION, cfg, bytes)?;
+        let len = payload.len() as u64;
         let mut plant = Self::new(cfg)?;
         let decoded = std::panic::catch_unwind(|| {
             bincode_opts().with_limit(len + 16).deserialize::<(World, Extra)>(payload)
@@ -569,25 +544,6 @@ impl ArmPlant {
 
 fn plant_ndofs(cfg: &ArmConfig) -> usize {
     2 + cfg.finger_joints as usize
-}
-
-fn bincode_opts() -> impl bincode::Options {
-    use bincode::Options;
-    bincode::DefaultOptions::new().with_fixint_encoding().with_little_endian()
-}
-use bincode::Options as _;
-
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x100_0000_01b3);
-    }
-    h
-}
-
-fn config_fingerprint(cfg: &ArmConfig) -> u64 {
-    fnv1a(&bincode_opts().serialize(cfg).expect("config serializes"))
 }
 
 fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {

@@ -94,14 +94,12 @@ pub const TEST_CHECKPOINT_DELAY_ENV: &str = "REACH_TEST_CHECKPOINT_DELAY_MS";
 const MAGIC_V1: &[u8] = b"REACH-CHECKPOINT 1\n";
 const MAGIC: &[u8] = b"REACH-CHECKPOINT 2\n";
 
-/// FNV-1a 64 (the export layer's state checksum): any single changed byte changes it.
+/// FNV-1a 64 (the `fnv` crate): any single changed byte changes it.
 fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
+    use std::hash::Hasher as _;
+    let mut h = fnv::FnvHasher::default();
+    h.write(bytes);
+    h.finish()
 }
 
 /// A checkpoint file (format 2): magic line, u64-LE length + JSON header, u64-LE length +

@@ -43,23 +43,9 @@ pub struct Snapshot<M: Model> {
     pub(crate) encoded: std::cell::OnceCell<Vec<u8>>,
 }
 
-/// The state checksum: FNV-1a 64 over little-endian 8-byte words (then the remaining
-/// bytes one by one, then the length). Each step `h = (h ^ word) * prime` is a bijection
-/// of `h`, so any change confined to one word always changes the sum, like byte-wise
-/// FNV-1a, at an eighth of the steps (a state is 3.2 MB).
-pub fn checksum(bytes: &[u8]) -> u64 {
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let words = bytes.chunks_exact(8);
-    let tail = words.remainder();
-    for w in words {
-        h = (h ^ u64::from_le_bytes(w.try_into().expect("8 bytes"))).wrapping_mul(PRIME);
-    }
-    for &b in tail {
-        h = (h ^ b as u64).wrapping_mul(PRIME);
-    }
-    (h ^ bytes.len() as u64).wrapping_mul(PRIME)
-}
+/// The snapshot checksum: FNV-1a 64 over little-endian 8-byte words, then the tail bytes,
+/// then the length (the `state-checksum` crate, shared with the learner's state format).
+pub use state_checksum::fnv1a_words as checksum;
 
 impl<M: Model> Snapshot<M> {
     /// The encoded snapshot (computed once per snapshot).
