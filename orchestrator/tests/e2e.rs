@@ -47,28 +47,9 @@ fn json(p: &Path) -> serde_json::Value {
 }
 
 fn train(out: &Path, seed: &str, extra: &[&str]) {
-    let plant = fmu("ArmPlant");
-    let learner = fmu("ReachLearner");
-    let mut args = vec![
-        "train",
-        "--quiet",
-        "--cycles",
-        "20000",
-        "--seed",
-        seed,
-        "--checkpoint-every",
-        "3000",
-        "--trace",
-        "--plant",
-        plant.to_str().unwrap(),
-        "--learner",
-        learner.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ];
+    let mut args = vec!["--cycles", "20000", "--seed", seed, "--checkpoint-every", "3000", "--trace"];
     args.extend_from_slice(extra);
-    let o = run(&args);
-    assert!(o.status.success(), "reach train failed:\n{}", stderr(&o));
+    train_ok(out, &args);
 }
 
 fn check_invariants(dir: &Path) {
@@ -285,23 +266,7 @@ fn fixed_postures_and_evaluate() {
     let post = d.path().join("postures.csv");
     std::fs::write(&post, "start_shoulder,start_elbow\n30,40\n100,120\n60,20\n").unwrap();
     let out = d.path().join("p");
-    let plant = fmu("ArmPlant");
-    let learner = fmu("ReachLearner");
-    let o = run(&[
-        "train",
-        "--quiet",
-        "--cycles",
-        "5000",
-        "--postures",
-        post.to_str().unwrap(),
-        "--plant",
-        plant.to_str().unwrap(),
-        "--learner",
-        learner.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    train_ok(&out, &["--cycles", "5000", "--postures", post.to_str().unwrap()]);
     let text = std::fs::read_to_string(out.join("trials.csv")).unwrap();
     let starts: Vec<(f64, f64)> = text
         .lines()
@@ -322,6 +287,7 @@ fn fixed_postures_and_evaluate() {
     }
 
     // reach evaluate of the saved state equals the run's own "trained" evaluation
+    let (plant, learner) = (fmu("ArmPlant"), fmu("ReachLearner"));
     let ev = d.path().join("ev");
     let o = run(&[
         "evaluate",

@@ -35,30 +35,11 @@ const RESULTS: &[&str] = &[
     "checkpoint.bin",
 ];
 
-fn train_args(out: &Path) -> Vec<String> {
-    let plant = fmu("ArmPlant");
-    let learner = fmu("ReachLearner");
-    [
-        "train",
-        "--quiet",
-        "--no-report",
-        "--cycles",
-        "20000",
-        "--seed",
-        SEED,
-        "--checkpoint-every",
-        "2000",
-        "--trace",
-        "--plant",
-        plant.to_str().unwrap(),
-        "--learner",
-        learner.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect()
+fn kill_train_args(out: &Path) -> Vec<String> {
+    train_args(
+        out,
+        &["--no-report", "--cycles", "20000", "--seed", SEED, "--checkpoint-every", "2000", "--trace"],
+    )
 }
 
 fn resume_args(dir: &Path) -> Vec<String> {
@@ -82,7 +63,7 @@ fn reference() -> &'static Path {
         let out = d.path().join("reference");
         let t0 = Instant::now();
         let o = reach()
-            .args(train_args(&out))
+            .args(kill_train_args(&out))
             .env_remove(TEST_CHECKPOINT_DELAY_ENV)
             .output()
             .unwrap();
@@ -202,7 +183,7 @@ fn sigkill_at_random_moments_then_resume_gives_identical_results() {
         let hook = round == 2;
         let mut cmd = reach();
         cmd.args(if round == 0 {
-            train_args(&dir)
+            kill_train_args(&dir)
         } else {
             resume_args(&dir)
         });

@@ -37,30 +37,12 @@ fn json(p: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
 
-fn train(out: &Path, extra: &[&str]) -> std::process::Output {
-    let plant = fmu("ArmPlant");
-    let learner = fmu("ReachLearner");
-    let mut args = vec![
-        "train",
-        "--quiet",
-        "--plant",
-        plant.to_str().unwrap(),
-        "--learner",
-        learner.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    let o = run(&args);
-    assert!(o.status.success(), "reach train failed:\n{}", stderr(&o));
-    o
-}
 
 #[test]
 fn short_run_writes_every_figure_its_data_and_the_report() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("run");
-    let o = train(&out, &["--cycles", "3000", "--seed", "3"]);
+    let o = train_ok(&out, &["--cycles", "3000", "--seed", "3"]);
     // a quiet run prints one line: where the report is
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.trim().ends_with("report.md"), "stdout: {stdout}");
@@ -214,7 +196,7 @@ fn short_run_writes_every_figure_its_data_and_the_report() {
 fn seed_sweep_of_two_short_seeds_gives_a_ci_table() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("sweep");
-    let o = train(&out, &["--cycles", "1500", "--seed", "5", "--seeds", "2"]);
+    let o = train_ok(&out, &["--cycles", "1500", "--seed", "5", "--seeds", "2"]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.trim().ends_with("report.md"), "stdout: {stdout}");
     for s in ["seed-5", "seed-6"] {

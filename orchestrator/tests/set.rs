@@ -109,24 +109,7 @@ fn set_errors_name_what_was_wrong() {
 fn train_records_overrides_and_resume_keeps_them() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("run");
-    let plant = fmu("ArmPlant");
-    let learner = fmu("ReachLearner");
-    let o = run(&[
-        "train",
-        "--quiet",
-        "--no-report",
-        "--cycles",
-        "600",
-        "--set",
-        "learner.eta=0.03",
-        "--plant",
-        plant.to_str().unwrap(),
-        "--learner",
-        learner.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    train_ok(&out, &["--no-report", "--cycles", "600", "--set", "learner.eta=0.03"]);
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     assert_eq!(v["config"]["set"], serde_json::json!(["learner.eta=0.03"]));
