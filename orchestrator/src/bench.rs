@@ -76,6 +76,13 @@ pub struct LoopNumbers {
     pub plant_reset_init_us: f64,
     /// loop_us minus the plant, the learner and the resets' share, us.
     pub master_overhead_us: f64,
+    /// Inside the closed loop, per cycle: the learner's steps (set + doStep + get), us.
+    pub loop_learner_us: f64,
+    /// Inside the closed loop, per cycle: the plant's steps (set + doStep + get), us.
+    pub loop_plant_us: f64,
+    /// Inside the closed loop, per cycle: everything else (the protocol, plant resets at
+    /// trial starts, the trajectory record, the four clock reads of this split), us.
+    pub loop_master_us: f64,
 }
 
 /// The learner instantiated with `dense_updates = true`.
@@ -264,9 +271,11 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
     if cycles == 0 {
         bail!("--cycles must be at least 1");
     }
+    rig.split = Some(Default::default());
     let t = Instant::now();
     let (trials, records) = closed_loop(rig, cfg, cycles)?;
     let total = t.elapsed().as_secs_f64();
+    let split = rig.split.take().unwrap_or_default();
     let m = cycles.clamp(100, 20_000);
     let (s0, s1) = rig.ranges.shoulder;
     let (e0, e1) = rig.ranges.elbow;
@@ -291,6 +300,9 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
         learner_us,
         plant_reset_init_us: reset_us,
         master_overhead_us: loop_us - plant_us - learner_us - per_trial_reset,
+        loop_learner_us: split.learner_s * 1e6 / cycles as f64,
+        loop_plant_us: split.plant_s * 1e6 / cycles as f64,
+        loop_master_us: (total - split.learner_s - split.plant_s) * 1e6 / cycles as f64,
     })
 }
 
@@ -685,11 +697,18 @@ impl Report {
             format!("{:.2} us", r.loop_us),
         );
         row(
-            "plant step (set + doStep + get)",
+            "  of it: learner / plant / master (timed inside the loop)",
+            format!(
+                "{:.2} / {:.2} / {:.2} us",
+                r.loop_learner_us, r.loop_plant_us, r.loop_master_us
+            ),
+        );
+        row(
+            "plant step alone, replaying the loop's trials (set + doStep + get)",
             format!("{:.2} us", r.plant_us),
         );
         row(
-            "learner step (set + doStep + get)",
+            "learner step alone, inputs held (set + doStep + get)",
             format!("{:.2} us", r.learner_us),
         );
         row(
@@ -707,7 +726,7 @@ impl Report {
             format!("{:.2} us", r.plant_reset_init_us),
         );
         row(
-            "master overhead per cycle",
+            "loop minus the FMUs alone and the resets",
             format!("{:.3} us", r.master_overhead_us),
         );
         row(

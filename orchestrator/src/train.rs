@@ -117,6 +117,16 @@ pub struct Rig {
     pub learner_steps: u64,
     pub reward_mismatch: u64,
     traj: Vec<TrajRow>,
+    /// When set (by `reach bench`), [`Rig::run_trial`] adds the wall time of each learner
+    /// and each plant step (set + doStep + get) here, in seconds.
+    pub split: Option<StepSplit>,
+}
+
+/// Wall time inside the FMU steps of [`Rig::run_trial`], seconds.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepSplit {
+    pub learner_s: f64,
+    pub plant_s: f64,
 }
 
 fn real_slot(sys: &System, c: usize, v: &str) -> Result<usize> {
@@ -299,6 +309,7 @@ impl Rig {
             learner_steps: 0,
             reward_mismatch: 0,
             traj: Vec::with_capacity(cfg.timeout_cycles as usize + 2),
+            split: None,
         };
         // The learner: instantiated and initialized once, never reset.
         let mut extra: Vec<(&str, Value)> = Vec::new();
@@ -430,7 +441,11 @@ impl Rig {
                     tl,
                 )?;
             }
+            let t0 = self.split.is_some().then(std::time::Instant::now);
             self.sys.step(l, tl, DT)?;
+            if let (Some(t0), Some(sp)) = (t0, self.split.as_mut()) {
+                sp.learner_s += t0.elapsed().as_secs_f64();
+            }
             self.learner_steps += 1;
             if record {
                 let s = &self.sys;
@@ -444,7 +459,11 @@ impl Rig {
                 break;
             }
             let tp = cycles as f64 * DT;
+            let t0 = self.split.is_some().then(std::time::Instant::now);
             self.sys.step(p, tp, DT)?;
+            if let (Some(t0), Some(sp)) = (t0, self.split.as_mut()) {
+                sp.plant_s += t0.elapsed().as_secs_f64();
+            }
             cycles += 1;
             if learning {
                 *cycles_done += 1;

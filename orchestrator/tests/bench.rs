@@ -67,6 +67,10 @@ const FIELDS: &[&str] = &[
     "learner_dense_missing",
     "plant_reset_init_us",
     "master_overhead_us",
+    "loop_learner_us",
+    "loop_plant_us",
+    "loop_master_us",
+    "set",
     "cycle_us",
     "plant_step_us",
     "learner_step_us",
@@ -102,6 +106,13 @@ fn check_common(v: &Value, cycles: u64) {
         positive(v, k);
     }
     assert!(num(v, "master_overhead_us").is_finite());
+    // The split inside the loop: both FMUs take time, and the parts add up to the loop.
+    positive(v, "loop_learner_us");
+    positive(v, "loop_plant_us");
+    assert!(num(v, "loop_master_us") >= 0.0, "{v}");
+    let parts = num(v, "loop_learner_us") + num(v, "loop_plant_us") + num(v, "loop_master_us");
+    assert!((parts - num(v, "loop_us")).abs() <= 1e-6 * num(v, "loop_us").max(1.0), "{parts} vs {}", num(v, "loop_us"));
+    assert_eq!(v["set"], serde_json::json!([]));
     assert!(v["learner_dense_missing"].is_null());
     assert!(v["learner_dense_steps"].as_u64().unwrap() >= 100);
     // earlier names, same numbers
