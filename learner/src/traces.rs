@@ -54,16 +54,28 @@ pub fn new_coef(s: f64, a_ep: f64, a: f64) -> f32 {
     }
 }
 
+/// The smallest non-zero magnitude of a new eligibility c_j x_i: |c_j| >= [`C_FLUSH`] and
+/// x_i >= [`crate::maps::X_FLOOR`] (1e-9 each), less f32 rounding. It exceeds
+/// [`TRACE_FLUSH`] by a factor of about 100, which [`actor_rule`] relies on.
+pub const NEW_MIN: f32 = 0.99e-18;
+
 /// Eq. 6 for one trace: keep the decayed trace if |e_d| >= |new|, else take `new`; flush.
 /// With `new` = +-0 (input 0) this is pure decay, since |e_d| >= 0 always holds.
+///
+/// `new` is +0 or at least [`NEW_MIN`] in magnitude (the learner's c_j are flushed to +0
+/// or at least C_FLUSH, never -0, and its x_i are 0 or at least X_FLOOR). Then "select, then flush the selection" equals one select: e_d if |e_d| >=
+/// max(|new|, TRACE_FLUSH), else `new`. (If |e_d| >= |new| but |e_d| < TRACE_FLUSH, then
+/// |new| < TRACE_FLUSH < NEW_MIN, so `new` is 0, the flushed value; a selected non-zero
+/// `new` is never flushed.) Seven vector instructions per 16 traces instead of nine in the
+/// kernels, which are bound by arithmetic; `tests::one_select_equals_select_then_flush`
+/// checks the identity over every case, bit for bit.
 #[inline(always)]
 pub fn actor_rule(e_prev: f32, decay: f32, new: f32) -> f32 {
     let ed = decay * e_prev;
-    let e = if ed.abs() >= new.abs() { ed } else { new };
-    if e.abs() < TRACE_FLUSH {
-        0.0
+    if ed.abs() >= new.abs().max(TRACE_FLUSH) {
+        ed
     } else {
-        e
+        new
     }
 }
 
@@ -116,6 +128,54 @@ mod tests {
         assert!((actor_rule(0.5, d, c) + 0.8).abs() < 1e-7);
         // s = 0 counts as s >= 0
         assert!((new_coef(0.0, 0.8, 0.3) - 0.5).abs() < 1e-7);
+    }
+
+    /// The rule as eq. 6 states it, select then flush, for the identity test.
+    fn select_then_flush(e_prev: f32, decay: f32, new: f32) -> f32 {
+        let ed = decay * e_prev;
+        let e = if ed.abs() >= new.abs() { ed } else { new };
+        if e.abs() < TRACE_FLUSH {
+            0.0
+        } else {
+            e
+        }
+    }
+
+    #[test]
+    fn one_select_equals_select_then_flush() {
+        // Traces of every magnitude class (around the flush threshold, subnormal-free
+        // normals, ties with `new`), both signs and signed zeros; `new` +0, the smallest
+        // allowed magnitude and ordinary values.
+        let mut es: Vec<f32> = vec![0.0, -0.0, 1.0, -1.0, 0.5, 1e-19, 1.07e-20, 1e-20, 9.9e-21, 5e-21, 1e-30, 1e-18, 2e-18];
+        for k in 0..2000 {
+            let x = 10f32.powf(-(k as f32) * 0.02) * if k % 2 == 0 { 1.0 } else { -1.0 };
+            es.push(x);
+        }
+        // (-0 is no possible `new`: it would come out as -0 where eq. 6 says +0.)
+        let mut news: Vec<f32> = vec![0.0, NEW_MIN, -NEW_MIN, 1e-18, 0.25, -0.8, 1.0];
+        for k in 0..400 {
+            news.push(10f32.powf(-(k as f32) * 0.045) * if k % 3 == 0 { -1.0 } else { 1.0 });
+        }
+        news.retain(|n| *n == 0.0 || n.abs() >= NEW_MIN);
+        for d in [0.9306f32, 0.5, 1.0, 0.01] {
+            for &e in &es {
+                for &n in &news {
+                    let a = actor_rule(e, d, n);
+                    let b = select_then_flush(e, d, n);
+                    assert_eq!(a.to_bits(), b.to_bits(), "e {e:e} d {d} new {n:e}: {a:e} vs {b:e}");
+                }
+                // ties: |decay e| == |new| exactly, both signs
+                let ed = d * e;
+                for n in [ed, -ed] {
+                    if (n == 0.0 && n.is_sign_positive()) || n.abs() >= NEW_MIN {
+                        assert_eq!(actor_rule(e, d, n).to_bits(), select_then_flush(e, d, n).to_bits(), "tie e {e:e} new {n:e}");
+                    }
+                }
+            }
+        }
+        // The smallest product the learner can form is above NEW_MIN.
+        let smallest = C_FLUSH * crate::maps::X_FLOOR as f32;
+        assert!(smallest >= NEW_MIN && NEW_MIN > 50.0 * TRACE_FLUSH, "{smallest:e}");
     }
 
     #[test]
