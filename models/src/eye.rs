@@ -56,7 +56,16 @@ pub struct Eye {
     hull: Vec<[f64; 2]>,
     clip_a: Vec<[f64; 2]>,
     clip_b: Vec<[f64; 2]>,
+    /// Memo of [`Eye::reflex`], keyed by the bits of (pan, tilt). The reflex is a pure
+    /// function of the gaze (the cup is anchored, nothing occludes it), and every trial
+    /// starts from the same gaze, so each trial replays the same sequence of reflex steps:
+    /// after the first trial they are lookups. At most [`MEMO_CAP`] entries.
+    memo: std::collections::HashMap<(u64, u64), (f64, f64)>,
 }
+
+/// Entries kept by the reflex memo (a trial's reflex converges in far fewer steps; a gaze
+/// restored from an FMU state may start a new sequence).
+const MEMO_CAP: usize = 4096;
 
 impl Eye {
     /// Camera at `eye`, cup cylinder of `radius` with axis through (`cx`, `cy`) from `z0` to `z1`.
@@ -75,6 +84,7 @@ impl Eye {
             hull: Vec::with_capacity(2 * RIM_SAMPLES + 2),
             clip_a: Vec::with_capacity(4 * RIM_SAMPLES),
             clip_b: Vec::with_capacity(4 * RIM_SAMPLES),
+            memo: std::collections::HashMap::new(),
         }
     }
 
@@ -105,7 +115,29 @@ impl Eye {
 
     /// One application of eq. 1: returns the new (pan, tilt).
     /// Δ = (T - C) / 630 · 120 deg, with the signs of the conventions above.
+    /// Take over `old`'s reflex memo if it belongs to the same eye and cup (a plant rebuilt
+    /// for a new start posture keeps its memo: the posture does not enter the reflex).
+    pub fn keep_memo_of(&mut self, old: &mut Eye) {
+        if self.eye == old.eye && self.rims == old.rims {
+            self.memo = std::mem::take(&mut old.memo);
+        }
+    }
+
+    /// Memoized (see `memo`): the same bits as [`Eye::reflex_uncached`].
     pub fn reflex(&mut self, pan: f64, tilt: f64) -> (f64, f64) {
+        let key = (pan.to_bits(), tilt.to_bits());
+        if let Some(&r) = self.memo.get(&key) {
+            return r;
+        }
+        let r = self.reflex_uncached(pan, tilt);
+        if self.memo.len() < MEMO_CAP {
+            self.memo.insert(key, r);
+        }
+        r
+    }
+
+    /// [`Eye::reflex`] computed from the image every time.
+    pub fn reflex_uncached(&mut self, pan: f64, tilt: f64) -> (f64, f64) {
         match self.cup_centroid(pan, tilt) {
             None => (pan, tilt),
             Some(t) => {
@@ -264,5 +296,48 @@ pub fn default_gaze_range(cfg: &crate::ArmConfig) -> GazeRange {
         pan_max: r.pan_max + pad,
         tilt_min: r.tilt_min - pad,
         tilt_max: r.tilt_max + pad,
+    }
+}
+
+#[cfg(test)]
+mod memo_tests {
+    use super::*;
+
+    #[test]
+    fn memoized_reflex_gives_the_computed_bits_and_stays_bounded() {
+        let eye = [0.0, 0.0, 0.35];
+        let mut memo = Eye::new(eye, 0.12, 0.33, 0.04, 0.0, 0.1);
+        let mut fresh = memo.clone();
+        for (p0, t0) in [(0.0, 0.0), (0.4, -0.3), (-0.2, -0.8), (0.0, 0.0)] {
+            let (mut p, mut t) = (p0, t0);
+            for _ in 0..60 {
+                let a = memo.reflex(p, t);
+                let b = fresh.reflex_uncached(p, t);
+                assert_eq!((a.0.to_bits(), a.1.to_bits()), (b.0.to_bits(), b.1.to_bits()), "at ({p}, {t})");
+                (p, t) = a;
+            }
+        }
+        // The second run from (0, 0) was all lookups: no new entries.
+        let n = memo.memo.len();
+        let (mut p, mut t) = (0.0, 0.0);
+        for _ in 0..60 {
+            (p, t) = memo.reflex(p, t);
+        }
+        assert_eq!(memo.memo.len(), n);
+        // A gaze the reflex converged to is a fixed point of the memo as well.
+        assert_eq!(memo.reflex(p, t), fresh.reflex_uncached(p, t));
+        let n = memo.memo.len();
+        // A rebuilt eye keeps the memo only if eye and cup are the same.
+        let mut same = Eye::new(eye, 0.12, 0.33, 0.04, 0.0, 0.1);
+        same.keep_memo_of(&mut memo);
+        assert_eq!((same.memo.len(), memo.memo.len()), (n, 0));
+        let mut moved = Eye::new(eye, 0.13, 0.33, 0.04, 0.0, 0.1);
+        moved.keep_memo_of(&mut same);
+        assert_eq!((moved.memo.len(), same.memo.len()), (0, n));
+        // Bounded: many distinct gazes fill it to the cap and no further.
+        for k in 0..(MEMO_CAP + 100) {
+            memo.reflex(1e-6 * k as f64, -0.5);
+        }
+        assert_eq!(memo.memo.len(), MEMO_CAP);
     }
 }

@@ -490,7 +490,9 @@ impl ArmPlant {
         let mut cfg = self.cfg.clone();
         cfg.shoulder_start = shoulder_start;
         cfg.elbow_start = elbow_start;
-        *self = Self::new(&cfg)?;
+        let mut fresh = Self::new(&cfg)?;
+        fresh.eye.keep_memo_of(&mut self.eye);
+        *self = fresh;
         Ok(())
     }
 
