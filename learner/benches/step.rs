@@ -87,46 +87,55 @@ fn sparse_floor_us(sets: &[Vec<u32>]) -> f64 {
     const S: usize = 448;
     let mut w = vec![0.5f32; 882 * S];
     let mut e = vec![0.25f32; 882 * S];
+    let row = floor_row_kernel();
     let t0 = Instant::now();
     for (k, set) in sets.iter().enumerate() {
         let c = 1e-3 * (k % 7) as f32;
         for &i in set {
             let r = i as usize * S..(i as usize + 1) * S;
-            floor_row(&mut w[r.clone()], &mut e[r], c);
+            row(&mut w[r.clone()], &mut e[r], c);
         }
     }
     std::hint::black_box((&w, &e));
     t0.elapsed().as_secs_f64() * 1e6 / sets.len() as f64
 }
 
-#[inline(never)]
-fn floor_row(w: &mut [f32], e: &mut [f32], c: f32) {
-    #[inline(always)]
-    fn body(w: &mut [f32], e: &mut [f32], c: f32) {
-        for (w, e) in w.iter_mut().zip(e.iter_mut()) {
-            *w += c * *e;
-            // (not a pure decay, which would run into subnormals over the replay)
-            *e = 0.75 - 0.5 * *e;
-        }
+#[inline(always)]
+fn floor_body(w: &mut [f32], e: &mut [f32], c: f32) {
+    for (w, e) in w.iter_mut().zip(e.iter_mut()) {
+        *w += c * *e;
+        // (not a pure decay, which would run into subnormals over the replay)
+        *e = 0.75 - 0.5 * *e;
     }
+}
+
+/// The floor's row pass at the fast path's SIMD level, chosen once.
+fn floor_row_kernel() -> fn(&mut [f32], &mut [f32], f32) {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx512f,avx2")]
         unsafe fn k512(w: &mut [f32], e: &mut [f32], c: f32) {
-            body(w, e, c)
+            floor_body(w, e, c)
         }
         #[target_feature(enable = "avx2")]
         unsafe fn k2(w: &mut [f32], e: &mut [f32], c: f32) {
-            body(w, e, c)
+            floor_body(w, e, c)
+        }
+        fn safe512(w: &mut [f32], e: &mut [f32], c: f32) {
+            // SAFETY: chosen only when simd_level() (run-time detection) reports AVX-512F.
+            unsafe { k512(w, e, c) }
+        }
+        fn safe2(w: &mut [f32], e: &mut [f32], c: f32) {
+            // SAFETY: chosen only when simd_level() (run-time detection) reports AVX2.
+            unsafe { k2(w, e, c) }
         }
         match reach_learner::kernels::simd_level() {
-            // SAFETY: simd_level() reports what the CPU supports (run-time detection).
-            "avx512f" => return unsafe { k512(w, e, c) },
-            "avx2" => return unsafe { k2(w, e, c) },
+            "avx512f" => return safe512,
+            "avx2" => return safe2,
             _ => {}
         }
     }
-    body(w, e, c)
+    floor_body
 }
 
 /// Memory floor of one dense pass: read and write two 882 x 448 f32 matrices once.
