@@ -133,7 +133,7 @@ mod tests {
         };
         let (mut tested, mut hits, mut gjk_false_touch) = (0, 0, 0);
         for k in 0..20_000 {
-            let mut shape = |rnd: &mut dyn FnMut() -> f32| -> Box<dyn Shape> {
+            let shape = |rnd: &mut dyn FnMut() -> f32| -> Box<dyn Shape> {
                 if rnd() < 0.3 {
                     Box::new(Ball::new(0.005 + 0.03 * rnd()))
                 } else {
