@@ -63,8 +63,9 @@ pub const NEW_MIN: f32 = 0.99e-18;
 /// With `new` = +-0 (input 0) this is pure decay, since |e_d| >= 0 always holds.
 ///
 /// `new` is +0 or at least [`NEW_MIN`] in magnitude (the learner's c_j are flushed to +0
-/// or at least C_FLUSH, never -0, and its x_i are 0 or at least X_FLOOR). Then "select, then flush the selection" equals one select: e_d if |e_d| >=
-/// max(|new|, TRACE_FLUSH), else `new`. (If |e_d| >= |new| but |e_d| < TRACE_FLUSH, then
+/// or at least C_FLUSH, never -0, and its x_i are 0 or at least X_FLOOR). Then "select,
+/// then flush the selection" equals one select: e_d if |e_d| >= max(|new|, TRACE_FLUSH),
+/// else `new`. (If |e_d| >= |new| but |e_d| < TRACE_FLUSH, then
 /// |new| < TRACE_FLUSH < NEW_MIN, so `new` is 0, the flushed value; a selected non-zero
 /// `new` is never flushed.) Seven vector instructions per 16 traces instead of nine in the
 /// kernels, which are bound by arithmetic; `tests::one_select_equals_select_then_flush`

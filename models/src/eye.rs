@@ -113,8 +113,6 @@ impl Eye {
         polygon_centroid(&self.clip_a)
     }
 
-    /// One application of eq. 1: returns the new (pan, tilt).
-    /// Δ = (T - C) / 630 · 120 deg, with the signs of the conventions above.
     /// Take over `old`'s reflex memo if it belongs to the same eye and cup (a plant rebuilt
     /// for a new start posture keeps its memo: the posture does not enter the reflex).
     pub fn keep_memo_of(&mut self, old: &mut Eye) {
@@ -123,6 +121,8 @@ impl Eye {
         }
     }
 
+    /// One application of eq. 1: returns the new (pan, tilt).
+    /// Δ = (T - C) / 630 · 120 deg, with the signs of the conventions above.
     /// Memoized (see `memo`): the same bits as [`Eye::reflex_uncached`].
     pub fn reflex(&mut self, pan: f64, tilt: f64) -> (f64, f64) {
         let key = (pan.to_bits(), tilt.to_bits());

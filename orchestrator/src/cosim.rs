@@ -76,11 +76,7 @@ pub fn run(a: &RunArgs) -> Result<usize> {
     }
     let opened = open_system(&a.system)?;
     let mut ss = opened.structure.clone();
-    for arg in &a.set {
-        let (component, name, value) =
-            crate::ssp::parse_set(arg).map_err(|e| anyhow::anyhow!(e))?;
-        ss.set_parameter(&component, &name, value)?;
-    }
+    ss.apply_set_args(&a.set)?;
     let t0 = ss
         .default_experiment
         .as_ref()

@@ -298,6 +298,16 @@ fn print_report(md: &Path, html: &Path, quiet: bool) {
 
 fn run(cli: Cli) -> Result<()> {
     let c = &cli.common;
+    // `--set` is global for clap; refuse it where it would be ignored.
+    let no_set = match &cli.command {
+        Command::Simulate(_) => Some("simulate (one FMU: use --start NAME=VALUE)"),
+        Command::Report(_) => Some("report (it redraws a run with the run's own settings)"),
+        Command::ExportSsp(_) => Some("export-ssp (pass the parameters with --ssv FILE)"),
+        _ => None,
+    };
+    if let (Some(cmd), false) = (no_set, c.set.is_empty()) {
+        bail!("--set does not apply to {cmd}; it applies to train, evaluate, bench and run");
+    }
     match cli.command {
         Command::Train(t) => {
             if let Some(dir) = &t.resume {

@@ -808,6 +808,16 @@ impl SystemStructure {
         map
     }
 
+    /// Apply `--set COMPONENT.NAME=VALUE` arguments in order (see [`parse_set`] and
+    /// [`SystemStructure::set_parameter`]).
+    pub fn apply_set_args(&mut self, args: &[String]) -> Result<(), SspError> {
+        for arg in args {
+            let (component, name, value) = parse_set(arg).map_err(|m| invalid(&self.path, m))?;
+            self.set_parameter(&component, &name, value)?;
+        }
+        Ok(())
+    }
+
     /// Override one parameter from the command line (`--set component.name=value`): a
     /// system-level binding appended after every other, so it takes precedence over the
     /// component's and the system's own bindings. The component must exist; whether its

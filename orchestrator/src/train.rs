@@ -199,10 +199,7 @@ impl Rig {
         } else {
             SystemStructure::read(&ssd)?
         };
-        for arg in &cfg.set {
-            let (component, name, value) = crate::ssp::parse_set(arg).map_err(|e| anyhow!(e))?;
-            ss.set_parameter(&component, &name, value)?;
-        }
+        ss.apply_set_args(&cfg.set)?;
         let names: Vec<&str> = ss.components.iter().map(|c| c.name.as_str()).collect();
         if ss.components.len() != 2
             || ss.component("plant").is_none()

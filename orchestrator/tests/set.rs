@@ -103,6 +103,9 @@ fn set_errors_name_what_was_wrong() {
         &with("learner.eta=fast"),
         &["learner.eta", "String value fast"],
     );
+    // Commands that would ignore it refuse it.
+    let o = run(&["report", "/nonexistent", "--set", "learner.eta=0.1"]);
+    assert_fails(&o, &["--set does not apply to report"]);
 }
 
 #[test]
