@@ -6,9 +6,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh test
 scripts/setup-python.sh
-echo "== cargo fmu"
+echo "== cargo fmu, reach"
 cargo fmu
+cargo build --release --quiet -p reach
 export REACH_PYTHON="$PWD/.venv/bin/python"
+# Strict mode: a test that needs a tool (Slurm, ...) fails when it is missing instead of
+# skipping.
+export REACH_STRICT_TESTS=1
 echo "== cargo test"
 cargo test --workspace --quiet
 echo "== pytest (fmpy)"

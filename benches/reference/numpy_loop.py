@@ -6,7 +6,7 @@ Parisi and Baldassarre (2010), eqs. 3-6, written the way a careful researcher wo
 it in Python -- a *dense* NumPy implementation (every one of the 882 x 441 actor weights
 and traces is touched every step, as the equations read) -- mastering our plant FMU
 (ArmPlant.fmu) through fmpy with the 0.01 s master step and the training protocol of
-`reach train` (DESIGN.md, orchestrator/src/train.rs `Rig::run_trial`):
+`reach train` (docs/design.md, orchestrator/reach/src/protocol/trial.rs `Rig::run_trial`):
 
 - start postures drawn uniformly over the joint ranges from the master RNG (ChaCha8,
   seeded like `rand_chacha::ChaCha8Rng::seed_from_u64(seed)`), redrawn when the plant
@@ -209,7 +209,7 @@ class DenseReachLearner:
         return b0 * self.noise_max, b1 * self.noise_max
 
     def step(self, shoulder, elbow, gaze_pan, gaze_tilt, reward, trial_start, ability, learning=True):
-        """One learner cycle (DESIGN.md "Inside one learner step"). Returns
+        """One learner cycle (docs/design.md "Inside one learner step"). Returns
         (ep_shoulder, ep_elbow, ep_desired_shoulder, ep_desired_elbow, value, surprise), rad."""
         # 1. inputs x_t on the arm and gaze maps
         j = (self.to_grid(0, shoulder), self.to_grid(1, elbow))
@@ -218,7 +218,7 @@ class DenseReachLearner:
         x[x < self.cutoff] = 0.0
         x = x.astype(self.dtype)
         x_arm = x[:UNITS]
-        if trial_start:
+        if trial_start and learning:
             self.E[:] = 0.0
             self.ec[:] = 0.0
         # 2. value, 3. surprise (eq. 4)
@@ -245,13 +245,15 @@ class DenseReachLearner:
         n = self.noise()
         ep_n = [ability * (ep_d[i] - j[i]) + (1.0 - ability) * n[i] + j[i] for i in range(2)]
         ep_n = [min(max(g, 0.0), SIDE - 1.0) for g in ep_n]
-        # 6. eligibility traces (eq. 5 critic, eq. 6 actor with the pseudo-activation of EP_n)
-        a_ep = self.code(*ep_n)
-        c = (a_ep - a) if s >= 0.0 else (a_ep * a)
-        e_d = self.decay_actor * self.E
-        new = np.outer(x, c.astype(self.dtype))
-        self.E = np.where(np.abs(e_d) >= np.abs(new), e_d, new)
-        self.ec = np.maximum(self.decay * self.ec, x_arm)
+        # 6. eligibility traces (eq. 5 critic, eq. 6 actor with the pseudo-activation of
+        #    EP_n), when learning: with learning off weights and traces stay frozen
+        if learning:
+            a_ep = self.code(*ep_n)
+            c = (a_ep - a) if s >= 0.0 else (a_ep * a)
+            e_d = self.decay_actor * self.E
+            new = np.outer(x, c.astype(self.dtype))
+            self.E = np.where(np.abs(e_d) >= np.abs(new), e_d, new)
+            self.ec = np.maximum(self.decay * self.ec, x_arm)
         # 7. outputs
         self.prev_value = v
         return (self.from_grid(0, ep_n[0]), self.from_grid(1, ep_n[1]), ep_d_rad[0], ep_d_rad[1], v, s)

@@ -1,5 +1,5 @@
 //! The checksum that ends the serialized FMU states of the learner (`reach-learner`'s state
-//! format) and of the export layer's snapshots (`fmi2-export`): one definition, so the two
+//! format) and of the export layer's snapshots (`fmi-export-layer`): one definition, so the two
 //! formats can never disagree on it.
 //!
 //! Byte-wise FNV-1a (the `fnv` crate) costs a multiply per byte; a learner state is 3.2 MB

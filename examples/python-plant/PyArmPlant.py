@@ -1,5 +1,5 @@
 """PyArmPlant: a substitute plant written with pythonfmu (another tool than this project's
-Rust export layer), with ArmPlant's contract variables (DESIGN.md, "The interface contract").
+Rust export layer), with ArmPlant's contract variables (docs/design.md, "The interface contract").
 
 It is deliberately a different, simpler model: each joint is an independent PD-driven inertia
 I q'' = kp (EP - q) - kd q' (no coupling), integrated by backward Euler at the communication

@@ -53,6 +53,18 @@ pub struct LearnerConfig {
     /// Population-code activations below this value are set to exactly 0 (in both
     /// implementations, so that they compute the same model). 0 keeps every activation.
     pub input_cutoff: f64,
+    /// The reading of eq. 3's noise buffer ([`crate::noise::NoiseReading`] as its number):
+    /// 0 (default) the printed form, N^b = (1 - sigma) N^n + sigma N^rand with N^rand
+    /// uniform in [-1, 1]^2; 1 unit power: N^rand a random direction of length
+    /// sqrt((2 - sigma) / sigma), so that E|N^b|^2 = 1 before the clip; 2 accumulating:
+    /// N^b = N^n + sigma N^rand; 3 unit length: the printed update, then N^n = N^b / |N^b|
+    /// always (the noise always has size N^max, only its direction drifts).
+    pub noise_buffer: u32,
+    /// Factor on the noise N_t of eq. 3 in steps with learning off (the evaluations), except
+    /// with `clamp_desired` (the Fig. 7 noise test). The paper says only that the learning
+    /// rate is set to zero for its tests. Default 1: the evaluation explores as training does
+    /// at the same ability; 0: EP_n = J + A (EP_d - J), no noise.
+    pub eval_noise_scale: f64,
 }
 
 impl Default for LearnerConfig {
@@ -80,6 +92,8 @@ impl Default for LearnerConfig {
             clamp_elbow: 90.0 * deg,
             dense_updates: false,
             input_cutoff: 1e-3,
+            noise_buffer: 0,
+            eval_noise_scale: 1.0,
         }
     }
 }
@@ -132,6 +146,10 @@ impl LearnerConfig {
         if !(self.input_cutoff.is_finite() && self.input_cutoff >= 0.0 && self.input_cutoff < 1.0) {
             return Err(bad("input_cutoff", format!("must lie in [0, 1), got {}", self.input_cutoff)));
         }
+        if crate::noise::NoiseReading::from_index(self.noise_buffer).is_none() {
+            return Err(bad("noise_buffer", format!("must be 0 (printed), 1 (unit power), 2 (accumulating) or 3 (unit length), got {}", self.noise_buffer)));
+        }
+        in_range("eval_noise_scale", self.eval_noise_scale, 0.0, 1e3)?;
         Ok(())
     }
 }

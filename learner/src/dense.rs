@@ -42,10 +42,10 @@ impl DenseActor {
         DenseActor { w, e: vec![0.0; INPUTS * STRIDE], pending: false, pc: vec![0.0; STRIDE], px: vec![0.0; INPUTS] }
     }
 
-    /// Steps 1 (trace zeroing on a trial start), 4 (weight update with `coef` = eta s_t,
-    /// only if `learn`) and the input sum of step 5 (into `y`, STRIDE values), in one pass
-    /// over all rows; the previous step's deferred trace update is applied on the way.
-    pub fn forward(&mut self, x: &[f32], trial_start: bool, coef: f32, learn: bool, decay: f32, y: &mut [f32]) {
+    /// Steps 1 (trace zeroing on a trial start), 4 (weight update with `coef` = eta s_t)
+    /// and the input sum of step 5 (into `y`, STRIDE values), in one pass over all rows;
+    /// the previous step's deferred trace update is applied on the way. A learning step.
+    pub fn forward(&mut self, x: &[f32], trial_start: bool, coef: f32, decay: f32, y: &mut [f32]) {
         y.fill(0.0);
         if trial_start {
             // Zeroing the traces first makes the pending update and this step's weight
@@ -60,14 +60,21 @@ impl DenseActor {
         let rows = self.w.chunks_exact_mut(STRIDE).zip(self.e.chunks_exact_mut(STRIDE));
         for (i, (w, e)) in rows.enumerate() {
             if self.pending {
-                kernels::dense_fused(w, e, &self.pc, self.px[i], coef, learn, x[i], decay, y);
-            } else if learn {
-                kernels::update_accumulate(w, e, coef, x[i], y);
+                kernels::dense_fused(w, e, &self.pc, self.px[i], coef, true, x[i], decay, y);
             } else {
-                kernels::accumulate(w, x[i], y);
+                kernels::update_accumulate(w, e, coef, x[i], y);
             }
         }
         self.pending = false;
+    }
+
+    /// The input sum of step 5 alone, for a step with learning off: weights and traces
+    /// are frozen (the deferred trace update stays pending for the next learning step).
+    pub fn forward_frozen(&self, x: &[f32], y: &mut [f32]) {
+        y.fill(0.0);
+        for (i, w) in self.w.chunks_exact(STRIDE).enumerate() {
+            kernels::accumulate(w, x[i], y);
+        }
     }
 
     /// Step 6, deferred: remember this step's coefficients c_j and inputs x_i.

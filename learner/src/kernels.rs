@@ -155,6 +155,38 @@ kernel! {
     }
 }
 
+/// Elements of a row processed together by [`replay`] (a multiple of every vector width).
+const CHUNK: usize = 16;
+
+kernel! {
+    /// The k-step replay of an idle row in one pass: for each coefficient c in order,
+    /// w += c * e (skipped when c is 0, as [`update`] is not called then), then
+    /// e = actor_rule(e, decay, 0). The same per-element operations in the same order as
+    /// calling [`update`] and [`decay`] k times, so bit-identical, but each chunk of the
+    /// row is loaded and stored once instead of 2k times.
+    pub fn replay(w: &mut [f32], e: &mut [f32], coefs: &[f32], decay: f32) {
+        let (w, e) = (row_mut(w), row_mut(e));
+        for (wc, ec) in w.chunks_exact_mut(CHUNK).zip(e.chunks_exact_mut(CHUNK)) {
+            let mut wl = [0f32; CHUNK];
+            let mut el = [0f32; CHUNK];
+            wl.copy_from_slice(wc);
+            el.copy_from_slice(ec);
+            for &c in coefs {
+                if c != 0.0 {
+                    for l in 0..CHUNK {
+                        wl[l] += c * el[l];
+                    }
+                }
+                for l in 0..CHUNK {
+                    el[l] = actor_rule(el[l], decay, 0.0);
+                }
+            }
+            wc.copy_from_slice(&wl);
+            ec.copy_from_slice(&el);
+        }
+    }
+}
+
 kernel! {
     /// The dense pass for one row with a deferred trace update: e = actor_rule(e, decay,
     /// pc_j * px_i) (the previous step's eq. 6), w += coef * e (this step's update, if
@@ -218,6 +250,55 @@ kernel! {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`replay`] is [`update`] (when c != 0) then [`decay`], k times, bit for bit: over
+    /// rows with signed zeros, values near the flush threshold and ordinary values, and
+    /// coefficient lists with zeros, of every length 0..=33, in every kernel version.
+    #[test]
+    fn replay_equals_update_then_decay() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let special = [0.0f32, -0.0, 1e-20, -1.07e-20, 2e-20, 1.0, -1.0, 0.5];
+        for simd in [true, false] {
+            set_simd_enabled(simd);
+            for k in 0..=33usize {
+                let mut w = [0f32; STRIDE];
+                let mut e = [0f32; STRIDE];
+                for j in 0..STRIDE {
+                    let r = next();
+                    w[j] = if r % 5 == 0 { special[(r >> 8) as usize % 8] } else { ((r >> 11) as f32 / (1u64 << 53) as f32) * 2.0 - 1.0 };
+                    let r = next();
+                    let mag = 10f32.powf(-(((r >> 40) % 22) as f32));
+                    e[j] = if r % 7 == 0 { special[(r >> 8) as usize % 8] } else { mag * if r % 2 == 0 { 1.0 } else { -1.0 } };
+                }
+                let coefs: Vec<f32> = (0..k)
+                    .map(|_| {
+                        let r = next();
+                        if r % 3 == 0 { 0.0 } else { ((r >> 20) % 2000) as f32 * 1e-4 - 0.1 }
+                    })
+                    .collect();
+                let (mut w1, mut e1) = (w, e);
+                for &c in &coefs {
+                    if c != 0.0 {
+                        update(&mut w1, &e1, c);
+                    }
+                    decay(&mut e1, 0.9306);
+                }
+                let (mut w2, mut e2) = (w, e);
+                replay(&mut w2, &mut e2, &coefs, 0.9306);
+                for j in 0..STRIDE {
+                    assert_eq!(w1[j].to_bits(), w2[j].to_bits(), "w[{j}] k {k} simd {simd}");
+                    assert_eq!(e1[j].to_bits(), e2[j].to_bits(), "e[{j}] k {k} simd {simd}");
+                }
+            }
+        }
+        set_simd_enabled(true);
+    }
 
     #[test]
     fn tanh_approximation_is_accurate() {

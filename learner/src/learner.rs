@@ -1,4 +1,4 @@
-//! [`Learner`]: one actor-critic step in the order of DESIGN.md "Inside one learner step".
+//! [`Learner`]: one actor-critic step in the order of docs/design.md "Inside one learner step".
 
 use crate::actor::{activations, coefficients, gaussian_code};
 use crate::critic::{surprise, Critic};
@@ -25,7 +25,9 @@ pub struct StepInput {
     pub trial_start: bool,
     /// Ability A of eq. 3, in [0, 1].
     pub ability: f64,
-    /// Whether weights may change this step (false freezes every weight).
+    /// Whether the learner learns this step. False freezes every weight and trace: the
+    /// step computes its outputs (and draws its noise) from the learned state and changes
+    /// nothing else, not even on a trial start.
     pub learning: bool,
 }
 
@@ -181,7 +183,8 @@ impl Learner {
         self.out
     }
 
-    /// Number of steps taken since creation or reset.
+    /// Number of learning steps (`learning` true) since creation or reset: the clock of
+    /// the actor's lazy updates. Steps with learning off do not count.
     pub fn steps(&self) -> u64 {
         self.t
     }
@@ -191,7 +194,7 @@ impl Learner {
         &self.detail
     }
 
-    /// One learner step (DESIGN.md "Inside one learner step"). A non-finite input or an
+    /// One learner step (docs/design.md "Inside one learner step"). A non-finite input or an
     /// ability outside [0, 1] returns an error and leaves the state unchanged.
     pub fn step(&mut self, input: &StepInput) -> Result<StepOutput, LearnerError> {
         self.step_open_loop(input, &OpenLoop::default())
@@ -234,9 +237,14 @@ impl Learner {
         self.active.clear();
         encode(j_grid[0], j_grid[1], floor, &mut self.x[..UNITS], 0, &mut self.active);
         encode(gaze_grid[0], gaze_grid[1], floor, &mut self.x[UNITS..], UNITS, &mut self.active);
-        self.t += 1;
+        // Steps with learning off leave weights and traces as they are (docs/design.md
+        // 2.2): no trace zeroing, no updates, and the actor's clock `t` stands still.
+        let learn = input.learning;
+        if learn {
+            self.t += 1;
+        }
         let t = self.t;
-        if input.trial_start {
+        if input.trial_start && learn {
             self.critic.zero_traces();
         }
 
@@ -246,18 +254,19 @@ impl Learner {
         let s = surprise(input.trial_start, input.reward, v, self.prev_value, cfg.gamma);
         // 4. Weight updates with the previous step's traces (eqs. 5, 6), and the actor's
         //    input sums of step 5 in the same pass.
-        let coef = if input.learning { cfg.eta * s } else { 0.0 };
-        if input.learning {
-            self.critic.update_weights(coef);
-        }
+        let coef = cfg.eta * s;
         match &mut self.actor {
-            Actor::Dense(d) => {
+            Actor::Dense(d) if learn => {
+                self.critic.update_weights(coef);
                 let c32 = crate::traces::coef32(coef);
-                d.forward(&self.x, input.trial_start, c32, input.learning, self.decay32, &mut self.y)
+                d.forward(&self.x, input.trial_start, c32, self.decay32, &mut self.y)
             }
-            Actor::Sparse(sp) => {
+            Actor::Sparse(sp) if learn => {
+                self.critic.update_weights(coef);
                 sp.forward(t, &self.x, &self.active, input.trial_start, coef, self.decay32, &mut self.y)
             }
+            Actor::Dense(d) => d.forward_frozen(&self.x, &mut self.y),
+            Actor::Sparse(sp) => sp.forward_frozen(t, &self.x, &self.active, self.decay32, &mut self.y),
         }
 
         // 5. a_t, EP_d (or the clamp), noise (eq. 3), EP_n clamped to the ranges.
@@ -279,20 +288,27 @@ impl Learner {
                 None => (j_grid, [input.shoulder, input.elbow]),
             }
         };
-        let n = self.noise.next(cfg.sigma, cfg.noise_max);
+        let reading = crate::noise::NoiseReading::from_index(cfg.noise_buffer).expect("validated noise_buffer");
+        let mut n = self.noise.next_reading(cfg.sigma, cfg.noise_max, reading);
+        if !input.learning && !cfg.clamp_desired && cfg.eval_noise_scale != 1.0 {
+            n = [n[0] * cfg.eval_noise_scale, n[1] * cfg.eval_noise_scale];
+        }
         let mut ep_n = ol.ep_noisy_grid.unwrap_or_else(|| blend(ep_d_grid, j_grid, n, input.ability));
         for g in &mut ep_n {
             *g = g.clamp(0.0, INTERVALS);
         }
 
-        // 6. Traces with x_t, a_t, s_t and the pseudo-activation of EP_n (eqs. 5, 6).
-        gaussian_code(ep_n, &mut self.a_ep);
-        coefficients(s, &self.a_ep, a, &mut self.c);
-        match &mut self.actor {
-            Actor::Dense(d) => d.record(&self.x, &self.c),
-            Actor::Sparse(sp) => sp.record(t, &self.x, &self.active, &self.c, self.decay32),
+        // 6. Traces with x_t, a_t, s_t and the pseudo-activation of EP_n (eqs. 5, 6), when
+        //    learning.
+        if learn {
+            gaussian_code(ep_n, &mut self.a_ep);
+            coefficients(s, &self.a_ep, a, &mut self.c);
+            match &mut self.actor {
+                Actor::Dense(d) => d.record(&self.x, &self.c),
+                Actor::Sparse(sp) => sp.record(t, &self.x, &self.active, &self.c, self.decay32),
+            }
+            self.critic.update_traces(&self.x[..UNITS], self.decay64);
         }
-        self.critic.update_traces(&self.x[..UNITS], self.decay64);
 
         // 7. Outputs.
         self.prev_value = v;

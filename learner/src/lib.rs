@@ -7,7 +7,7 @@
 //! - [`noise`] and [`rng`]: the noise generator of eq. 3 and its portable random numbers;
 //! - [`traces`]: the element-wise trace rules and the subnormal flushing;
 //! - [`dense`] and [`sparse`]: the reference and the fast actor update;
-//! - [`Learner`]: one step in the order of DESIGN.md; [`Learner::to_bytes`] saves it all.
+//! - [`Learner`]: one step in the order of docs/design.md; [`Learner::to_bytes`] saves it all.
 //!
 //! Angles are radians at the API and grid units inside. Actor weights and traces are f32
 //! (memory bandwidth), everything else is f64.

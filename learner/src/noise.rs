@@ -17,6 +17,68 @@
 
 use crate::rng::Xoshiro256;
 
+/// Readings of eq. 3's buffer update (the `noise_buffer` parameter). The printed form keeps
+/// |N^b| under about 0.35 for sigma = 0.05, so its normalisation clause never fires and the
+/// noise stays far below N^max (issue 15); the others are the readings tried against it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NoiseReading {
+    /// 0: as printed, N^b = (1 - sigma) N^n + sigma N^rand, N^rand uniform in [-1, 1]^2.
+    Printed,
+    /// 1: N^rand a uniformly random direction of length sqrt((2 - sigma) / sigma), so that
+    /// without the clip E|N^b|^2 = 1 in the stationary state.
+    UnitPower,
+    /// 2: accumulating, N^b = N^n + sigma N^rand (a random walk clipped to the unit disc).
+    Accumulating,
+    /// 3: the printed update, then always N^n = N^b / |N^b| (size 1, the direction drifts).
+    UnitLength,
+}
+
+impl NoiseReading {
+    /// The reading with this `noise_buffer` number.
+    pub fn from_index(i: u32) -> Option<Self> {
+        match i {
+            0 => Some(Self::Printed),
+            1 => Some(Self::UnitPower),
+            2 => Some(Self::Accumulating),
+            3 => Some(Self::UnitLength),
+            _ => None,
+        }
+    }
+}
+
+/// One buffer update in the given reading: `u` are the step's two uniforms in [-1, 1).
+#[inline]
+pub fn buffer_update_reading(prev: [f64; 2], u: [f64; 2], sigma: f64, reading: NoiseReading) -> [f64; 2] {
+    match reading {
+        NoiseReading::Printed => buffer_update(prev, u, sigma),
+        NoiseReading::UnitPower => {
+            // the first uniform gives the direction; the second is drawn but unused, so the
+            // random stream is the same in every reading
+            let len = ((2.0 - sigma) / sigma).sqrt();
+            let (s, c) = (std::f64::consts::PI * u[0]).sin_cos();
+            buffer_update(prev, [len * c, len * s], sigma)
+        }
+        NoiseReading::Accumulating => {
+            let b = [prev[0] + sigma * u[0], prev[1] + sigma * u[1]];
+            let norm = (b[0] * b[0] + b[1] * b[1]).sqrt();
+            if norm > 1.0 {
+                [b[0] / norm, b[1] / norm]
+            } else {
+                b
+            }
+        }
+        NoiseReading::UnitLength => {
+            let b = [(1.0 - sigma) * prev[0] + sigma * u[0], (1.0 - sigma) * prev[1] + sigma * u[1]];
+            let norm = (b[0] * b[0] + b[1] * b[1]).sqrt();
+            if norm > 0.0 {
+                [b[0] / norm, b[1] / norm]
+            } else {
+                b
+            }
+        }
+    }
+}
+
 /// State of the noise generator: the normalised buffer N^n_{t-1} and the random generator.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NoiseGenerator {
@@ -59,8 +121,13 @@ impl NoiseGenerator {
 
     /// Draw N^rand, update the buffer and return N_t = N^n_t * N^max (grid units).
     pub fn next(&mut self, sigma: f64, noise_max: f64) -> [f64; 2] {
+        self.next_reading(sigma, noise_max, NoiseReading::Printed)
+    }
+
+    /// [`Self::next`] in one of the readings of eq. 3 (the same two uniforms per step).
+    pub fn next_reading(&mut self, sigma: f64, noise_max: f64, reading: NoiseReading) -> [f64; 2] {
         let rand = [self.rng.uniform_pm1(), self.rng.uniform_pm1()];
-        self.buffer = buffer_update(self.buffer, rand, sigma);
+        self.buffer = buffer_update_reading(self.buffer, rand, sigma, reading);
         [self.buffer[0] * noise_max, self.buffer[1] * noise_max]
     }
 }

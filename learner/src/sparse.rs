@@ -25,7 +25,8 @@
 //!
 //! For k <= [`K_EXACT`] idle steps the row is *replayed* step by step (w += C_tau e;
 //! e = flush(D e)), which is the dense implementation's exact sequence of f32 operations:
-//! bit-identical results. For longer idle periods the two-scalar form above is used
+//! bit-identical results. The replay is one pass over the row ([`kernels::replay`]: each
+//! chunk of 16 elements goes through all k steps while it is in registers). For longer idle periods the two-scalar form above is used
 //! (one multiply by the f32-rounded D^k instead of k multiplies by D, and one summed
 //! coefficient): the results then differ from dense by f32 rounding only.
 //!
@@ -91,13 +92,11 @@ fn advance(w: &mut [f32], e: &mut [f32], from: u64, to: u64, ring: &[f64], decay
         return;
     }
     if k <= K_EXACT {
-        for tau in from + 1..=to {
-            let c = coef32(ring[(tau % RING as u64) as usize]);
-            if c != 0.0 {
-                kernels::update(w, e, c);
-            }
-            kernels::decay(e, decay);
+        let mut coefs = [0f32; K_EXACT as usize];
+        for (m, tau) in (from + 1..=to).enumerate() {
+            coefs[m] = coef32(ring[(tau % RING as u64) as usize]);
         }
+        kernels::replay(w, e, &coefs[..k as usize], decay);
     } else {
         let d = decay as f64;
         let mut dm = 1.0f64;
@@ -218,6 +217,32 @@ impl SparseActor {
         self.pending = false;
         self.ring = ring;
         self.pc = pc;
+    }
+
+    /// The input sum of step 5 alone at a step with learning off, `t` being the last
+    /// learning step: the active rows' weights as after step `t`, nothing learned, the
+    /// deferred trace update still pending. A dirty row that is not pending is brought up
+    /// to date at `t` in place, so that it is caught up once per evaluation rather than
+    /// on a copy at every step: the weights and traces it holds afterwards are exactly
+    /// those [`SparseActor::snapshot`] gave for it before. Only the lazy bookkeeping
+    /// moves, which can change the f32 rounding of a later long catch-up (the
+    /// two-scalar form over k1 + k2 steps against k1 then k2), the kind of difference
+    /// this implementation has from the dense one anyway.
+    pub fn forward_frozen(&mut self, t: u64, x: &[f32], active: &[u32], decay: f32, y: &mut [f32]) {
+        y.fill(0.0);
+        let ring = std::mem::take(&mut self.ring);
+        for &i in active {
+            let i = i as usize;
+            if self.dirty[i] && !self.is_pending(i) && self.last[i] < t {
+                let from = self.last[i];
+                let (w, e) = self.rows(i);
+                advance(w, e, from, t, &ring, decay);
+                self.last[i] = t;
+            }
+            let (w, _) = self.rows(i);
+            kernels::accumulate(w, x[i], y);
+        }
+        self.ring = ring;
     }
 
     /// Step 6 at step `t`: remember c_j and x for the deferred trace update of the active

@@ -6,7 +6,7 @@
 //! | bytes | content |
 //! | --- | --- |
 //! | 8 | magic `b"REACHLRN"` |
-//! | 4 | format version (u32, currently 2; version 1 had a byte-wise checksum) |
+//! | 4 | format version (u32, currently 3; version 2 had no `noise_buffer` / `eval_noise_scale` (reserved zeros in their places), version 1 a byte-wise checksum) |
 //! | 1 | implementation: 0 dense, 1 sparse (must agree with `dense_updates`) |
 //! | ... | configuration (fixed field order), step counter, previous value, last outputs, noise buffer, RNG state, critic weights and traces, actor weights and traces (882 x 441 f32 each, input-major), then the implementation's bookkeeping (dense: the pending trace update; sparse: per-row step and dirty flag, and the coefficient ring) |
 //! | 8 | [`checksum`] (word-wise FNV-1a 64) of everything before it |
@@ -28,7 +28,7 @@ use crate::{LearnerConfig, LearnerError};
 /// Magic header of a saved learner state.
 pub const MAGIC: &[u8; 8] = b"REACHLRN";
 /// Format version written by this build (and the only one it reads).
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 const CONFIG_BYTES: usize = 20 * 8 + 8 + 3;
 const COMMON_BYTES: usize = 8 + 4 + 1 + CONFIG_BYTES
@@ -152,7 +152,7 @@ fn write_config(w: &mut W, c: &LearnerConfig) {
         c.clamp_shoulder,
         c.clamp_elbow,
         c.input_cutoff,
-        0.0, // reserved
+        c.eval_noise_scale,
         0.0, // reserved
     ] {
         w.f64(v);
@@ -160,7 +160,7 @@ fn write_config(w: &mut W, c: &LearnerConfig) {
     w.u64(c.seed);
     w.b(c.clamp_desired);
     w.b(c.dense_updates);
-    w.u8(0); // reserved
+    w.u8(c.noise_buffer as u8);
 }
 
 fn read_config(r: &mut R) -> Result<LearnerConfig, LearnerError> {
@@ -171,7 +171,8 @@ fn read_config(r: &mut R) -> Result<LearnerConfig, LearnerError> {
     let seed = r.u64()?;
     let clamp_desired = r.b("clamp_desired")?;
     let dense_updates = r.b("dense_updates")?;
-    if r.u8()? != 0 || f[18] != 0.0 || f[19] != 0.0 {
+    let noise_buffer = r.u8()? as u32;
+    if f[19] != 0.0 {
         return Err(LearnerError::Corrupt("reserved configuration bytes are not zero".into()));
     }
     let cfg = LearnerConfig {
@@ -196,6 +197,8 @@ fn read_config(r: &mut R) -> Result<LearnerConfig, LearnerError> {
         clamp_elbow: f[16],
         dense_updates,
         input_cutoff: f[17],
+        noise_buffer,
+        eval_noise_scale: f[18],
     };
     cfg.validate().map_err(|e| LearnerError::Corrupt(format!("stored configuration: {e}")))?;
     Ok(cfg)

@@ -131,24 +131,85 @@ fn trial_start_zeroes_traces_and_does_not_learn() {
     }
 }
 
+/// `learning = false` freezes every weight and trace (docs/design.md 2.2), trial starts
+/// included, and the step count stands still; the frozen steps' outputs are computed from
+/// the learned weights: the activations are positive tanh of sum_i x_i w_ji, summed here
+/// from the learner's reported weights and inputs.
 #[test]
-fn learning_false_freezes_every_weight() {
+fn learning_false_freezes_weights_and_traces() {
     for dense in [true, false] {
         let c = cfg(dense);
         let mut l = Learner::new(c.clone()).unwrap();
         let mut task = ToyTask::new(&c, 5, 0.2);
         run_toy(&mut l, &mut task, 500, true);
-        let w = l.actor_weights();
-        let cw = l.critic_weights().to_vec();
-        let e_before = l.actor_traces();
-        run_toy(&mut l, &mut task, 1500, false);
+        let (w, cw) = (l.actor_weights(), l.critic_weights().to_vec());
+        let (e, ce) = (l.actor_traces(), l.critic_traces().to_vec());
+        let steps = l.steps();
+        let mut starts = 0;
+        for _ in 0..1500 {
+            let inp = task.input(false);
+            starts += inp.trial_start as usize;
+            let out = l.step(&inp).unwrap();
+            task.advance(&out);
+            let x = l.inputs();
+            let a = &l.last_step().activations;
+            for j in (0..441).step_by(10) {
+                let mut y = 0.0f32;
+                for i in (0..882).filter(|&i| x[i] != 0.0) {
+                    y += x[i] * w[i * 441 + j];
+                }
+                let want = if y > 0.0 { reach_learner::kernels::tanh_f32(y) } else { 0.0 };
+                assert_eq!(a[j], want as f64, "activation {j} (dense {dense})");
+            }
+        }
+        assert!(starts >= 3, "the frozen steps cross trial starts ({starts})");
         // also a rewarded step with learning off
         let mut inp = task.input(false);
         inp.reward = 1.0;
         l.step(&inp).unwrap();
         assert_eq!(l.actor_weights(), w);
         assert_eq!(l.critic_weights(), &cw[..]);
-        assert_ne!(l.actor_traces(), e_before, "traces still evolve");
+        assert_eq!(l.actor_traces(), e, "actor traces moved with learning off (dense {dense})");
+        assert_eq!(l.critic_traces(), &ce[..], "critic traces moved with learning off");
+        assert_eq!(l.steps(), steps, "frozen steps counted as learning steps");
+    }
+}
+
+/// Learning resumes after frozen steps exactly where it stopped: from the next trial
+/// start on, the dense reference, fed the same inputs and actions, continues bit for bit
+/// as a copy that never froze (the noise is replaced by the same EP through the open
+/// loop, as the frozen steps drew noise of their own). The fast implementation matches
+/// within the f32 rounding of its long catch-ups. (Mid-trial the first surprise would
+/// differ: v_{t-1} is the last step's value, frozen or not.)
+#[test]
+fn learning_resumes_after_frozen_steps() {
+    for dense in [true, false] {
+        let c = cfg(dense);
+        let mut l = Learner::new(c.clone()).unwrap();
+        let mut task = ToyTask::new(&c, 9, 0.2);
+        run_toy(&mut l, &mut task, 800, true);
+        let mut never = l.clone();
+        let mut frozen_task = ToyTask::new(&c, 10, 0.2);
+        run_toy(&mut l, &mut frozen_task, 300, false);
+        for k in 0..600 {
+            let mut inp = task.input(true);
+            inp.trial_start |= k == 0;
+            let a = never.step(&inp).unwrap();
+            let ep = never.last_step().ep_noisy_grid;
+            let b = l.step_open_loop(&inp, &reach_learner::OpenLoop { activations: None, ep_noisy_grid: Some(ep) }).unwrap();
+            if dense {
+                assert_eq!((a.ep_desired_shoulder, a.value, a.surprise), (b.ep_desired_shoulder, b.value, b.surprise));
+            }
+            task.advance(&a);
+        }
+        let (wa, wb) = (never.actor_weights(), l.actor_weights());
+        let worst = wa.iter().zip(&wb).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+        if dense {
+            assert_eq!(wa, wb, "dense: learning after frozen steps differs from never freezing");
+        } else {
+            assert!(worst < 1e-5, "fast: weights differ by {worst:e} after frozen steps");
+        }
+        assert_eq!(never.critic_weights(), l.critic_weights(), "critic (shared f64 code) differs");
     }
 }
 
@@ -305,8 +366,10 @@ fn corrupt_states_are_rejected() {
     assert!(matches!(Learner::from_bytes(&[]), Err(LearnerError::BadMagic)));
     assert!(matches!(Learner::from_bytes(b"garbage garbage garbage"), Err(LearnerError::BadMagic)));
     let mut v = good.clone();
-    v[8] = 3; // format version 3
-    assert!(matches!(Learner::from_bytes(&v), Err(LearnerError::UnsupportedVersion { found: 3, .. })));
+    v[8] = 4; // format version 4
+    assert!(matches!(Learner::from_bytes(&v), Err(LearnerError::UnsupportedVersion { found: 4, .. })));
+    v[8] = 2; // format version 2 (before noise_buffer and eval_noise_scale)
+    assert!(matches!(Learner::from_bytes(&v), Err(LearnerError::UnsupportedVersion { found: 2, .. })));
     for cut in [13, 100, good.len() / 2, good.len() - 1] {
         assert!(matches!(Learner::from_bytes(&good[..cut]), Err(LearnerError::WrongLength { .. })), "cut {cut}");
     }

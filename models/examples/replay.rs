@@ -5,6 +5,8 @@
 //! `cargo run --release -p reach-models --example replay -- RUN_DIR [finger_joints [max_steps]]`
 //! (`REPLAY_REPS` sets the number of repetitions, default 3)
 
+mod recorded;
+
 use reach_models::{ArmConfig, ArmPlant};
 use std::time::Instant;
 
@@ -12,21 +14,7 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let dir = std::path::PathBuf::from(args.next().expect("usage: replay RUN_DIR [finger_joints]"));
     let joints: u32 = args.next().map(|s| s.parse().expect("finger_joints")).unwrap_or(1);
-    let trials = std::fs::read_to_string(dir.join("trials.csv")).expect("trials.csv");
-    let trace = std::fs::read_to_string(dir.join("trace.csv")).expect("trace.csv (run reach train --trace)");
-    let starts: Vec<(f64, f64)> = trials
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-            (f[1].to_radians(), f[2].to_radians())
-        })
-        .collect();
-    let mut steps: Vec<(usize, f64, f64)> = Vec::new();
-    for l in trace.lines().skip(1) {
-        let f: Vec<&str> = l.split(',').collect();
-        steps.push((f[1].parse::<usize>().unwrap() - 1, f[6].parse().unwrap(), f[7].parse().unwrap()));
-    }
+    let recorded::Recorded { starts, mut steps } = recorded::load(&dir);
     if let Some(n) = args.next() {
         steps.truncate(n.parse().expect("max steps"));
     }

@@ -322,6 +322,19 @@ impl ArmPlantAnalytic {
     /// and `finger_joints` are ignored (the hand is always rigid; see `internal_steps`).
     pub fn new(cfg: &ArmConfig) -> Result<Self, ModelError> {
         cfg.validate()?;
+        // Choices only the rapier plant implements (its contacts, muscles and hand).
+        let d = ArmConfig::default();
+        for (field, value, default) in [
+            ("hand_scale", cfg.hand_scale, d.hand_scale),
+            ("muscle_torque_max", cfg.muscle_torque_max, d.muscle_torque_max),
+            ("joint_friction", cfg.joint_friction, d.joint_friction),
+            ("mirror", cfg.mirror as u8 as f64, 0.0),
+            ("cup_contact_parts", cfg.cup_contact_parts as f64, 0.0),
+        ] {
+            if value != default {
+                return Err(ModelError::InvalidConfig { field, value, reason: "is not implemented by the analytic plant (only by ArmPlant)" });
+            }
+        }
         let dynamics = Dynamics::new(cfg);
         let rate = dynamics.fastest_rate();
         let internal = ((STEP * rate / RK4_STEP_FACTOR).ceil() as usize).clamp(10, 100_000);
@@ -462,7 +475,10 @@ impl ArmPlantAnalytic {
     /// negative = intersecting (penetration depth).
     pub fn clearances(&self, q: [f64; 2]) -> (f64, f64) {
         let g = Bodies::at(&self.cfg, q[0], q[1]);
-        let hcen = [self.cfg.cup_x + self.cfg.cup_radius, self.cfg.cup_y];
+        let hcen = {
+            let h = self.cfg.handle_centre();
+            [h[0], h[1]]
+        };
         let cup = [self.cfg.cup_x, self.cfg.cup_y];
         (
             g.hand_distance(hcen) - self.cfg.handle_radius,
@@ -474,7 +490,10 @@ impl ArmPlantAnalytic {
     fn touches(&self, q: &Vector2<f64>) -> (bool, bool) {
         let cfg = &self.cfg;
         let cup = [cfg.cup_x, cfg.cup_y];
-        let hcen = [cfg.cup_x + cfg.cup_radius, cfg.cup_y];
+        let hcen = {
+            let h = cfg.handle_centre();
+            [h[0], h[1]]
+        };
         // Quick rejection: the forearm + hand lie within REACH2 of the elbow, the upper arm is
         // a segment from the origin; if both are far from the cup's and handle's discs, no test.
         let (s1, c1) = q[0].sin_cos();

@@ -146,6 +146,84 @@ pub struct ArmConfig {
     /// The point the gaze looks at when a trial starts (the centre of the working plane,
     /// south of the cup), m. Default (0, 0.20, table_z).
     pub gaze_start_target: [f64; 3],
+    /// Where the handle sits on the cup wall: the angle of its centre about the cup axis,
+    /// rad, counter-clockwise from +x seen from above. Default 0 (the +x wall: "a handle on
+    /// the right hand side", paper Sect. II-A); pi puts it on the -x wall, facing a hand
+    /// that starts at the central posture.
+    pub handle_angle: f64,
+    /// Simulate the mirror image: a left arm whose angles are mirrored (shoulder 0 along -x,
+    /// both joints growing clockwise seen from above), in the world described by the other
+    /// fields (cup, handle, gaze target and eye in the world frame, x right). Internally the
+    /// plant runs the right arm in the world reflected at x = 0 and reflects its outputs
+    /// back (`fingertip` x and `gaze_pan` change sign; the joint angles are the same
+    /// numbers). So `mirror` with the cup at `cup_x` and the handle at `handle_angle`
+    /// moves exactly like the unmirrored plant with the cup at `-cup_x` and the handle at
+    /// `pi - handle_angle` (tested bit for bit). The paper does not say which arm it
+    /// simulates or which way its angles run. Default false.
+    pub mirror: bool,
+    /// Scale of the hand (palm and fingers: every length, width and radius; masses
+    /// unchanged). The paper gives only "the palm and fingers are formed by shorter and
+    /// lighter segments". Default 1 (palm 7 x 6 x 2 cm, fingers 6 cm, r 0.7 cm).
+    pub hand_scale: f64,
+    /// Coulomb friction coefficient of the arm's contacts with the cup body. Default 0.5
+    /// (rapier's default; the paper's Newton engine value is not given).
+    pub cup_friction: f64,
+    /// Restitution of the arm's contacts with the cup body (0: no bounce). Default 0.
+    pub cup_restitution: f64,
+    /// Coulomb friction coefficient of the arm's contacts with the handle. Default 0.5.
+    pub handle_friction: f64,
+    /// Restitution of the arm's contacts with the handle. Default 0.
+    pub handle_restitution: f64,
+    /// Largest torque of a muscle's elastic term, N m: |Kp (EP - q)| is kept at or below it
+    /// by holding the spring's rest angle within `muscle_torque_max / Kp` of the joint angle
+    /// at the start of each physics step (the damping term is not limited). It caps the
+    /// steady joint speed at about `muscle_torque_max / Kd`. 0 (the default) = no limit,
+    /// the paper's eq. 2 as printed. (Limiting the net PD torque instead changes little:
+    /// the arm is overdamped, issue 15.)
+    pub muscle_torque_max: f64,
+    /// Coulomb friction torque of each controlled joint, N m, acting against the muscle's
+    /// elastic drive: the spring's rest angle is moved `joint_friction / Kp` towards the
+    /// joint angle at the start of each physics step, so a drive |Kp (EP - q)| below it
+    /// holds the joint and a larger one loses this much torque. (The arm is overdamped, so
+    /// it never coasts on its own inertia; motion pushed by a contact alone is not
+    /// resisted.) Default 0 (none). Implemented this way because a rapier velocity motor
+    /// with a torque bound creeps the coupled joints with one solver iteration.
+    pub joint_friction: f64,
+    /// Which parts count for `cup_contact` during a step: 0 (default) any part of the arm
+    /// or hand; 1 the hand only (wrist, palm, fingers: the paper's "the hand hits the
+    /// cup"). The start posture's test (at construction) always uses every part, so a
+    /// start with the forearm in the cup stays invalid.
+    pub cup_contact_parts: u32,
+}
+
+/// The hand's dimensions for a configuration (the constants above times `hand_scale`), m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HandGeometry {
+    /// Palm start beyond the wrist centre along the forearm axis.
+    pub palm_start: f64,
+    /// Palm length along the forearm axis.
+    pub palm_length: f64,
+    /// Palm half width.
+    pub palm_half_width: f64,
+    /// Palm half thickness.
+    pub palm_half_thickness: f64,
+    /// Finger length (capsule, base to tip).
+    pub finger_length: f64,
+    /// Finger radius.
+    pub finger_radius: f64,
+    /// Lateral finger offsets (index, middle, ring, little).
+    pub finger_offsets: [f64; 4],
+}
+
+impl HandGeometry {
+    /// Distance from the wrist centre to the finger bases.
+    pub fn finger_base(&self) -> f64 {
+        self.palm_start + self.palm_length
+    }
+    /// Distance from the wrist centre to the fingertips (hand straight).
+    pub fn length(&self) -> f64 {
+        self.finger_base() + self.finger_length
+    }
 }
 
 impl Default for ArmConfig {
@@ -170,6 +248,16 @@ impl Default for ArmConfig {
             contact_frequency: 240.0,
             eye_position: [0.0, 0.10, 0.25],
             gaze_start_target: [0.0, 0.20, -0.02],
+            handle_angle: 0.0,
+            mirror: false,
+            hand_scale: 1.0,
+            cup_friction: 0.5,
+            cup_restitution: 0.0,
+            handle_friction: 0.5,
+            handle_restitution: 0.0,
+            muscle_torque_max: 0.0,
+            joint_friction: 0.0,
+            cup_contact_parts: 0,
         }
     }
 }
@@ -181,7 +269,7 @@ fn bad(field: &'static str, value: f64, reason: &'static str) -> ModelError {
 impl ArmConfig {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ModelError> {
-        let finite: [(&'static str, f64); 19] = [
+        let finite: [(&'static str, f64); 27] = [
             ("kp", self.kp),
             ("kd", self.kd),
             ("upper_arm_length", self.upper_arm_length),
@@ -201,6 +289,14 @@ impl ArmConfig {
             ("eye_position[1]", self.eye_position[1]),
             ("eye_position[2]", self.eye_position[2]),
             ("gaze_start_target[2]", self.gaze_start_target[2]),
+            ("handle_angle", self.handle_angle),
+            ("hand_scale", self.hand_scale),
+            ("cup_friction", self.cup_friction),
+            ("cup_restitution", self.cup_restitution),
+            ("handle_friction", self.handle_friction),
+            ("handle_restitution", self.handle_restitution),
+            ("muscle_torque_max", self.muscle_torque_max),
+            ("joint_friction", self.joint_friction),
         ];
         for (f, v) in finite {
             if !v.is_finite() {
@@ -215,10 +311,29 @@ impl ArmConfig {
                 return Err(bad(f, v, "must be finite"));
             }
         }
-        for (f, v) in [("kp", self.kp), ("kd", self.kd), ("finger_damping", self.finger_damping)] {
+        for (f, v) in [
+            ("kp", self.kp),
+            ("kd", self.kd),
+            ("finger_damping", self.finger_damping),
+            ("cup_friction", self.cup_friction),
+            ("handle_friction", self.handle_friction),
+            ("muscle_torque_max", self.muscle_torque_max),
+            ("joint_friction", self.joint_friction),
+        ] {
             if v < 0.0 {
                 return Err(bad(f, v, "must be >= 0"));
             }
+        }
+        for (f, v) in [("cup_restitution", self.cup_restitution), ("handle_restitution", self.handle_restitution)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(bad(f, v, "must lie in 0..1"));
+            }
+        }
+        if !(0.25..=3.0).contains(&self.hand_scale) {
+            return Err(bad("hand_scale", self.hand_scale, "must lie in 0.25..3"));
+        }
+        if self.cup_contact_parts > 1 {
+            return Err(bad("cup_contact_parts", self.cup_contact_parts as f64, "must be 0 (any part of the arm) or 1 (the hand only)"));
         }
         for (f, v, max) in [
             ("upper_arm_length", self.upper_arm_length, 2.0),
@@ -272,7 +387,7 @@ impl ArmConfig {
         if self.table_z + self.cup_height < UPPER_ARM_RADIUS {
             return Err(bad("cup_height", self.cup_height, "the cup must reach above the arm (table_z + cup_height >= 0.02)"));
         }
-        let reach = self.upper_arm_length + self.forearm_length + HAND_LENGTH;
+        let reach = self.upper_arm_length + self.forearm_length + self.hand().length();
         let d = self.cup_x.hypot(self.cup_y);
         if d - self.cup_radius < UPPER_ARM_RADIUS + 0.005 {
             return Err(bad("cup_x", self.cup_x, "the cup must not contain the shoulder"));
@@ -289,28 +404,59 @@ impl ArmConfig {
     }
 
     /// Forward kinematics of the straight (undeflected) hand: the ring-finger tip in the world
-    /// frame for joint angles (`shoulder`, `elbow`), m.
+    /// frame for joint angles (`shoulder`, `elbow`), m (with `mirror`, the left arm's).
     pub fn fingertip_at(&self, shoulder: f64, elbow: f64) -> [f64; 3] {
         let (l1, l2) = (self.upper_arm_length, self.forearm_length);
         let a = shoulder + elbow;
         let (ux, uy) = (a.cos(), a.sin());
         let (nx, ny) = (-uy, ux);
-        let r = l2 + HAND_LENGTH;
-        let o = FINGER_OFFSETS[RING_FINGER];
+        let hand = self.hand();
+        let r = l2 + hand.length();
+        let o = hand.finger_offsets[RING_FINGER];
+        let x = l1 * shoulder.cos() + r * ux + o * nx;
+        [if self.mirror { -x } else { x }, l1 * shoulder.sin() + r * uy + o * ny, 0.0]
+    }
+
+    /// Centre of the handle sphere in the world frame, m: on the cup wall at `handle_angle`.
+    pub fn handle_centre(&self) -> [f64; 3] {
         [
-            l1 * shoulder.cos() + r * ux + o * nx,
-            l1 * shoulder.sin() + r * uy + o * ny,
+            self.cup_x + self.cup_radius * self.handle_angle.cos(),
+            self.cup_y + self.cup_radius * self.handle_angle.sin(),
             0.0,
         ]
     }
 
-    /// Centre of the handle sphere, m.
-    pub fn handle_centre(&self) -> [f64; 3] {
-        [self.cup_x + self.cup_radius, self.cup_y, 0.0]
+    /// The hand's dimensions (the documented constants scaled by `hand_scale`).
+    pub fn hand(&self) -> HandGeometry {
+        let k = self.hand_scale;
+        HandGeometry {
+            palm_start: PALM_START * k,
+            palm_length: PALM_LENGTH * k,
+            palm_half_width: PALM_HALF_WIDTH * k,
+            palm_half_thickness: PALM_HALF_THICKNESS * k,
+            finger_length: FINGER_LENGTH * k,
+            finger_radius: FINGER_RADIUS * k,
+            finger_offsets: FINGER_OFFSETS.map(|o| o * k),
+        }
+    }
+
+    /// The configuration the physics runs: the same, or for `mirror` the right arm in the
+    /// world reflected at x = 0 (cup, handle, eye and gaze target mirrored, `mirror` off).
+    pub fn simulated(&self) -> ArmConfig {
+        if !self.mirror {
+            return self.clone();
+        }
+        let mut c = self.clone();
+        c.mirror = false;
+        c.cup_x = -self.cup_x;
+        c.handle_angle = std::f64::consts::PI - self.handle_angle;
+        c.eye_position[0] = -self.eye_position[0];
+        c.gaze_start_target[0] = -self.gaze_start_target[0];
+        c
     }
 }
 
-/// The 64 evaluation postures of DESIGN.md: 8 x 8 cell centres over the joint ranges,
+/// The 64 evaluation postures of docs/design.md: 8 x 8 cell centres over the joint ranges,
 /// shoulder-major (`(shoulder, elbow)` in rad).
 pub fn evaluation_postures() -> Vec<(f64, f64)> {
     let mut v = Vec::with_capacity(64);

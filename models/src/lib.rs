@@ -10,7 +10,7 @@
 //!   without collision response and the same eye; [`analytic::AnalyticArm`] is its bare
 //!   dynamics, the accuracy reference of the rapier plant.
 //!
-//! Frames (DESIGN.md): shoulder joint at the origin, x right, y forward, z up; shoulder angle 0
+//! Frames (docs/design.md): shoulder joint at the origin, x right, y forward, z up; shoulder angle 0
 //! = upper arm along +x, elbow 0 = straight, both counter-clockwise seen from above. SI units,
 //! angles in rad. See `README.md` of this crate for every documented choice and the measured
 //! accuracy and costs.

@@ -115,6 +115,9 @@ pub enum Joint {
 /// degree, a tenth of the learner's map spacing (9 and 8 deg), at the per-step budget.
 pub struct ArmPlant {
     cfg: ArmConfig,
+    /// The configuration the physics runs ([`ArmConfig::simulated`]: `cfg` itself, or its
+    /// mirror image).
+    sim: ArmConfig,
     world: World,
     pipeline: PhysicsPipeline,
     extra: Extra,
@@ -128,6 +131,7 @@ impl Clone for ArmPlant {
     fn clone(&self) -> Self {
         Self {
             cfg: self.cfg.clone(),
+            sim: self.sim.clone(),
             world: self.world.clone(),
             pipeline: new_pipeline(),
             extra: self.extra,
@@ -162,6 +166,25 @@ fn cup_groups() -> InteractionGroups {
 /// exact, its cylinder manifolds are polygonal approximations that stop bodies millimetres
 /// early), mass properties = the paper's solid cylinder of that radius and length.
 fn link_collider(x0: f64, len: f64, radius: f64, mass: f64) -> Collider {
+    arm_material(link_collider_shape(x0, len, radius, mass))
+}
+
+/// The arm's side of every contact material: friction and restitution 1, combined with the
+/// cup's and handle's by multiplication (their rule wins, see `cup_material`), so a contact's
+/// coefficients are exactly the cup's or handle's parameters.
+fn arm_material(b: ColliderBuilder) -> Collider {
+    b.friction(1.0).restitution(1.0).build()
+}
+
+/// The cup's or the handle's side of the contact material.
+fn cup_material(b: ColliderBuilder, friction: f64, restitution: f64) -> ColliderBuilder {
+    b.friction(friction as f32)
+        .friction_combine_rule(CoefficientCombineRule::Multiply)
+        .restitution(restitution as f32)
+        .restitution_combine_rule(CoefficientCombineRule::Multiply)
+}
+
+fn link_collider_shape(x0: f64, len: f64, radius: f64, mass: f64) -> ColliderBuilder {
     let (r, l) = (radius, len);
     let ia = mass * r * r / 2.0;
     let it = mass * (3.0 * r * r + l * l) / 12.0;
@@ -172,16 +195,17 @@ fn link_collider(x0: f64, len: f64, radius: f64, mass: f64) -> Collider {
             Vector::new(ia as f32, it as f32, it as f32),
         ))
         .collision_groups(arm_groups())
-        .build()
 }
 
-/// A finger capsule along local x from `x0` (base) to `x0 + FINGER_LENGTH` at lateral `y`.
-fn finger_capsule(x0: f64, y: f64) -> Collider {
-    ColliderBuilder::capsule_x((FINGER_LENGTH / 2.0 - FINGER_RADIUS) as f32, FINGER_RADIUS as f32)
-        .translation(Vector::new((x0 + FINGER_LENGTH / 2.0) as f32, y as f32, 0.0))
-        .mass(FINGER_MASS as f32)
-        .collision_groups(arm_groups())
-        .build()
+/// A finger capsule along local x from `x0` (base) to `x0 + finger_length` at lateral `y`.
+fn finger_capsule(hand: &HandGeometry, x0: f64, y: f64) -> Collider {
+    let (len, r) = (hand.finger_length, hand.finger_radius);
+    arm_material(
+        ColliderBuilder::capsule_x((len / 2.0 - r) as f32, r as f32)
+            .translation(Vector::new((x0 + len / 2.0) as f32, y as f32, 0.0))
+            .mass(FINGER_MASS as f32)
+            .collision_groups(arm_groups()),
+    )
 }
 
 impl ArmPlant {
@@ -200,18 +224,20 @@ impl ArmPlant {
 
     fn build(cfg: &ArmConfig, lock: Option<Joint>) -> Result<Self, ModelError> {
         cfg.validate()?;
-        let (world, h) = build_world(cfg, lock);
+        let sim = cfg.simulated();
+        let (world, h) = build_world(&sim, lock);
         let eye = Eye::new(
-            cfg.eye_position,
-            cfg.cup_x,
-            cfg.cup_y,
-            cfg.cup_radius,
-            cfg.table_z,
-            cfg.table_z + cfg.cup_height,
+            sim.eye_position,
+            sim.cup_x,
+            sim.cup_y,
+            sim.cup_radius,
+            sim.table_z,
+            sim.table_z + sim.cup_height,
         );
-        let (pan, tilt) = look_at(cfg.eye_position, cfg.gaze_start_target);
+        let (pan, tilt) = look_at(sim.eye_position, sim.gaze_start_target);
         let mut plant = Self {
             cfg: cfg.clone(),
+            sim,
             world: world.clone(),
             pipeline: new_pipeline(),
             extra: Extra { pan, tilt, gaze_settled: false, handle_contact: false, cup_contact: false },
@@ -220,11 +246,22 @@ impl ArmPlant {
             h: Arc::new(h),
             eye,
         };
-        let (hc, cc) = plant.touches();
+        // The start posture's test uses every part of the arm, whatever `cup_contact_parts`.
+        let (hc, cc) = plant.touches(true);
         plant.extra.handle_contact = hc;
         plant.extra.cup_contact = cc;
         plant.initial_extra = plant.extra;
         Ok(plant)
+    }
+
+    /// For the contact-speed test: rapier's continuous collision detection (its automatic
+    /// CCD of fast dynamic bodies against fixed colliders, `max_ccd_substeps` 1, or none,
+    /// 0) and its contact prediction distance, m.
+    #[doc(hidden)]
+    pub fn set_contact_options(&mut self, ccd: bool, prediction_distance: f64) {
+        let w = &mut self.world;
+        w.params.normalized_prediction_distance = prediction_distance as f32 / w.params.length_unit;
+        w.params.max_ccd_substeps = ccd as usize;
     }
 
     /// The configuration this plant was built from.
@@ -249,11 +286,17 @@ impl ArmPlant {
         let n = ((h / STEP - 1e-9).ceil() as usize).max(1);
         let sub = self.cfg.substeps as usize;
         let dt = h / n as f64 / sub as f64;
-        self.set_muscles(clamp_shoulder(ep_shoulder), clamp_elbow(ep_elbow));
+        let (eps, epe) = (clamp_shoulder(ep_shoulder), clamp_elbow(ep_elbow));
+        let limited = (self.cfg.muscle_torque_max > 0.0 || self.cfg.joint_friction > 0.0) && self.cfg.kp > 0.0;
+        self.set_muscles(eps, epe);
         self.world.params.dt = dt as f32;
         let (mut hc, mut cc) = (false, false);
+        let all_parts = self.cfg.cup_contact_parts == 0;
         for _ in 0..n {
             for _ in 0..sub {
+                if limited {
+                    self.set_muscles(eps, epe);
+                }
                 let w = &mut self.world;
                 self.pipeline.step(
                     Vector::ZERO,
@@ -270,7 +313,7 @@ impl ArmPlant {
                     &(),
                     &(),
                 );
-                let (a, b) = self.touches();
+                let (a, b) = self.touches(all_parts);
                 hc |= a;
                 cc |= b;
             }
@@ -295,8 +338,24 @@ impl ArmPlant {
         self.extra.tilt = t;
     }
 
-    fn set_muscles(&mut self, eps: f64, epe: f64) {
+    /// Sets the muscles' springs to the EPs. With `joint_friction` or `muscle_torque_max`
+    /// the spring's rest angle is moved, from the joint angle q at the start of the physics
+    /// step: the offset d = EP - q shrinks by `joint_friction / kp` towards 0 (Coulomb friction
+    /// against the muscle's elastic drive: |kp d| below the friction torque holds the joint),
+    /// then is clamped to `muscle_torque_max / kp` (the elastic term's limit).
+    fn set_muscles(&mut self, mut eps: f64, mut epe: f64) {
         let kp = self.cfg.kp as f32;
+        if (self.cfg.muscle_torque_max > 0.0 || self.cfg.joint_friction > 0.0) && self.cfg.kp > 0.0 {
+            let dead = self.cfg.joint_friction / self.cfg.kp;
+            let cap = if self.cfg.muscle_torque_max > 0.0 { self.cfg.muscle_torque_max / self.cfg.kp } else { f64::INFINITY };
+            let (s, e) = self.joint_angles();
+            let shape = |ep: f64, q: f64| {
+                let d = ep - q;
+                q + d.signum() * (d.abs() - dead).max(0.0).min(cap)
+            };
+            eps = shape(eps, s);
+            epe = shape(epe, e);
+        }
         let mbj = &mut self.world.multibody_joints;
         if let Some((mb, id)) = mbj.get_mut(self.h.shoulder_joint) {
             if let Some(l) = mb.link_mut(id) {
@@ -310,16 +369,23 @@ impl ArmPlant {
         }
     }
 
-    /// Exact touch tests on the current poses: (hand vs handle, arm/hand vs cup body).
-    fn touches(&self) -> (bool, bool) {
+    /// The two controlled joint angles (rad) as the multibody holds them.
+    fn joint_angles(&self) -> (f64, f64) {
+        let o = self.outputs();
+        (o.shoulder, o.elbow)
+    }
+
+    /// Exact touch tests on the current poses: (hand vs handle, arm/hand vs cup body); the
+    /// cup test uses every arm and hand collider when `all_parts`, else the hand's only.
+    fn touches(&self, all_parts: bool) -> (bool, bool) {
         let w = &self.world;
         let cup = &w.colliders[self.h.cup];
         let handle = &w.colliders[self.h.handle];
         let cup_pose = *cup.position();
         let handle_pose = *handle.position();
         let hc_centre = handle_pose.translation;
-        let handle_r = self.cfg.handle_radius as f32;
-        let (cx, cy, cr) = (self.cfg.cup_x as f32, self.cfg.cup_y as f32, self.cfg.cup_radius as f32);
+        let handle_r = self.sim.handle_radius as f32;
+        let (cx, cy, cr) = (self.sim.cup_x as f32, self.sim.cup_y as f32, self.sim.cup_radius as f32);
         let pose_of = |c: &Collider| -> Pose {
             match (c.parent(), c.position_wrt_parent()) {
                 (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
@@ -341,7 +407,8 @@ impl ArmPlant {
             }
         }
         let mut cup_touch = false;
-        for &ch in &self.h.arm_colliders {
+        let parts = if all_parts { &self.h.arm_colliders } else { &self.h.hand_colliders };
+        for &ch in parts {
             let c = &w.colliders[ch];
             let pose = pose_of(c);
             let bs = c.shape().compute_local_bounding_sphere();
@@ -386,22 +453,25 @@ impl ArmPlant {
                 _ => {}
             }
         }
+        let hand = self.sim.hand();
         let tip = match self.h.ring {
-            Some((r, y)) => w.bodies[r].position().transform_point(Vector::new(FINGER_LENGTH as f32, y as f32, 0.0)),
+            Some((r, y)) => w.bodies[r].position().transform_point(Vector::new(hand.finger_length as f32, y as f32, 0.0)),
             None => w.bodies[self.h.forearm].position().transform_point(Vector::new(
-                (self.cfg.forearm_length + HAND_LENGTH) as f32,
-                FINGER_OFFSETS[RING_FINGER] as f32,
+                (self.sim.forearm_length + hand.length()) as f32,
+                hand.finger_offsets[RING_FINGER] as f32,
                 0.0,
             )),
         };
+        // With `mirror` the physics runs the reflected world: reflect x and the pan back.
+        let (tip_x, pan) = if self.cfg.mirror { (-tip.x as f64, -self.extra.pan) } else { (tip.x as f64, self.extra.pan) };
         ArmOutputs {
             shoulder: s,
             elbow: e,
             shoulder_velocity: vs,
             elbow_velocity: ve,
-            gaze_pan: self.extra.pan,
+            gaze_pan: pan,
             gaze_tilt: self.extra.tilt,
-            fingertip: [tip.x as f64, tip.y as f64, tip.z as f64],
+            fingertip: [tip_x, tip.y as f64, tip.z as f64],
             handle_contact: self.extra.handle_contact,
             cup_contact: self.extra.cup_contact,
         }
@@ -466,6 +536,27 @@ impl ArmPlant {
         Ok(plant)
     }
 
+    /// Which hand parts intersect the handle at the current poses: 0 wrist, 1 palm, 2..=5 the
+    /// fingers in the order of [`FINGER_OFFSETS`] (index, middle, ring, little). The same exact
+    /// tests as `handle_contact` (for analyses such as Fig. 6's "touches with the fingertips").
+    pub fn handle_touching_parts(&self) -> Vec<usize> {
+        let w = &self.world;
+        let handle = &w.colliders[self.h.handle];
+        let handle_pose = *handle.position();
+        let mut v = Vec::new();
+        for (k, &ch) in self.h.hand_colliders.iter().enumerate() {
+            let c = &w.colliders[ch];
+            let pose = match (c.parent(), c.position_wrt_parent()) {
+                (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
+                _ => *c.position(),
+            };
+            if crate::touch::intersects(&pose, c.shape(), &handle_pose, handle.shape()) {
+                v.push(k);
+            }
+        }
+        v
+    }
+
     /// Diagnostics: for every arm/cup contact pair rapier's narrow phase holds, the collider
     /// index in the arm list and the deepest manifold point's distance, m.
     #[doc(hidden)]
@@ -526,6 +617,35 @@ impl ArmPlant {
         d
     }
 
+    /// How deep, m, the deepest arm or hand collider reaches into the cup body at the
+    /// current poses (0 when apart): parry's contact query of each arm collider against
+    /// the cup collider.
+    pub fn cup_penetration(&self) -> f64 {
+        self.penetration_into(self.h.cup, &self.h.arm_colliders)
+    }
+
+    /// How deep, m, the deepest hand collider reaches into the handle (0 when apart).
+    pub fn handle_penetration(&self) -> f64 {
+        self.penetration_into(self.h.handle, &self.h.hand_colliders)
+    }
+
+    fn penetration_into(&self, target: ColliderHandle, parts: &[ColliderHandle]) -> f64 {
+        let w = &self.world;
+        let t = &w.colliders[target];
+        let mut depth = 0.0f64;
+        for &ch in parts {
+            let c = &w.colliders[ch];
+            let pose = match (c.parent(), c.position_wrt_parent()) {
+                (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
+                _ => *c.position(),
+            };
+            if let Ok(Some(k)) = rapier3d::parry::query::contact(&pose, c.shape(), t.position(), t.shape(), 0.0) {
+                depth = depth.max(-k.dist as f64);
+            }
+        }
+        depth
+    }
+
     /// World poses of every arm/hand collider as (shape, pose) pairs, for geometric checks.
     pub fn arm_collider_poses(&self) -> Vec<(rapier3d::parry::shape::SharedShape, Pose)> {
         let w = &self.world;
@@ -569,23 +689,28 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         forearm,
         &mut bodies,
     ));
+    let hand = cfg.hand();
     let wrist = colliders.insert_with_parent(
-        ColliderBuilder::ball(WRIST_RADIUS as f32)
-            .translation(Vector::new(l2 as f32, 0.0, 0.0))
-            .mass(WRIST_MASS as f32)
-            .collision_groups(arm_groups()),
+        arm_material(
+            ColliderBuilder::ball(WRIST_RADIUS as f32)
+                .translation(Vector::new(l2 as f32, 0.0, 0.0))
+                .mass(WRIST_MASS as f32)
+                .collision_groups(arm_groups()),
+        ),
         forearm,
         &mut bodies,
     );
     let palm = colliders.insert_with_parent(
-        ColliderBuilder::cuboid(
-            (PALM_LENGTH / 2.0) as f32,
-            PALM_HALF_WIDTH as f32,
-            PALM_HALF_THICKNESS as f32,
-        )
-        .translation(Vector::new((l2 + PALM_START + PALM_LENGTH / 2.0) as f32, 0.0, 0.0))
-        .mass(PALM_MASS as f32)
-        .collision_groups(arm_groups()),
+        arm_material(
+            ColliderBuilder::cuboid(
+                (hand.palm_length / 2.0) as f32,
+                hand.palm_half_width as f32,
+                hand.palm_half_thickness as f32,
+            )
+            .translation(Vector::new((l2 + hand.palm_start + hand.palm_length / 2.0) as f32, 0.0, 0.0))
+            .mass(PALM_MASS as f32)
+            .collision_groups(arm_groups()),
+        ),
         forearm,
         &mut bodies,
     );
@@ -596,20 +721,20 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
     // whose origin is the anchor.
     let mut finger_bodies: Vec<(RigidBodyHandle, f64, usize)> = Vec::new();
     let mut ring = None;
-    for (k, &off) in FINGER_OFFSETS.iter().enumerate() {
+    for (k, &off) in hand.finger_offsets.iter().enumerate() {
         let c = match cfg.finger_joints {
-            0 => colliders.insert_with_parent(finger_capsule(l2 + FINGER_BASE, off), forearm, &mut bodies),
+            0 => colliders.insert_with_parent(finger_capsule(&hand, l2 + hand.finger_base(), off), forearm, &mut bodies),
             1 => {
                 if finger_bodies.is_empty() {
                     finger_bodies.push((bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false)), 0.0, 0));
                 }
                 finger_bodies[0].2 += 1;
-                colliders.insert_with_parent(finger_capsule(0.0, off), finger_bodies[0].0, &mut bodies)
+                colliders.insert_with_parent(finger_capsule(&hand, 0.0, off), finger_bodies[0].0, &mut bodies)
             }
             _ => {
                 let fb = bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false));
                 finger_bodies.push((fb, off, 1));
-                colliders.insert_with_parent(finger_capsule(0.0, 0.0), fb, &mut bodies)
+                colliders.insert_with_parent(finger_capsule(&hand, 0.0, 0.0), fb, &mut bodies)
             }
         };
         if k == RING_FINGER {
@@ -633,19 +758,30 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
     // disc, so for the arm (|z| <= 0.02) it is the cylinder, with exact contact manifolds.
     let cup_r = cfg.cup_radius as f32;
     let cup = colliders.insert_with_parent(
-        ColliderBuilder::capsule_from_endpoints(
-            Vector::new(0.0, 0.0, (cfg.table_z - 0.05) as f32),
-            Vector::new(0.0, 0.0, ((cfg.table_z + cfg.cup_height) as f32 - cup_r).max(0.021)),
-            cup_r,
+        cup_material(
+            ColliderBuilder::capsule_from_endpoints(
+                Vector::new(0.0, 0.0, (cfg.table_z - 0.05) as f32),
+                Vector::new(0.0, 0.0, ((cfg.table_z + cfg.cup_height) as f32 - cup_r).max(0.021)),
+                cup_r,
+            ),
+            cfg.cup_friction,
+            cfg.cup_restitution,
         )
         .collision_groups(cup_groups()),
         cup_body,
         &mut bodies,
     );
+    // The handle's centre on the cup wall at `handle_angle` (0: the +x wall, offset exactly
+    // (radius, 0)).
+    let (ha_s, ha_c) = cfg.handle_angle.sin_cos();
     let handle = colliders.insert_with_parent(
-        ColliderBuilder::ball(cfg.handle_radius as f32)
-            .translation(Vector::new(cfg.cup_radius as f32, 0.0, 0.0))
-            .collision_groups(cup_groups()),
+        cup_material(
+            ColliderBuilder::ball(cfg.handle_radius as f32)
+                .translation(Vector::new((cfg.cup_radius * ha_c) as f32, (cfg.cup_radius * ha_s) as f32, 0.0)),
+            cfg.handle_friction,
+            cfg.handle_restitution,
+        )
+        .collision_groups(cup_groups()),
         cup_body,
         &mut bodies,
     );
@@ -656,6 +792,7 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
             .local_anchor2(Vector::ZERO)
             .contacts_enabled(false)
     };
+
     let weld = |a1: Vector, q: f64| -> GenericJoint {
         FixedJointBuilder::new()
             .local_frame1(Pose::from_parts(a1, Quat::from_rotation_z(q as f32)))
@@ -679,7 +816,7 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
     let elbow_joint = mbj.insert(upper, forearm, elbow_data, true).expect("elbow joint");
     let mut finger_joints = Vec::new();
     for &(fb, anchor_y, _) in &finger_bodies {
-        let a1 = Vector::new((l2 + FINGER_BASE) as f32, anchor_y as f32, 0.0);
+        let a1 = Vector::new((l2 + hand.finger_base()) as f32, anchor_y as f32, 0.0);
         finger_joints.push(mbj.insert(forearm, fb, rev(a1), true).expect("finger joint"));
     }
 
@@ -729,6 +866,13 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         // Recycled contact pairs keep stale points for up to 5 cm of relative motion: at this
         // scale that stops the hand centimetres early. Always recompute.
         contact_recycling: false,
+        // Contacts are predicted 2 cm ahead, and fast bodies are swept against the fixed
+        // cup and handle (rapier's automatic CCD, one pass): both rapier's defaults, stated
+        // so that they stay. At 0.5 cm, or without CCD, a fast hand sinks up to about 1 cm
+        // deeper into the cup or the handle at the speeds training reaches; 4 cm buys
+        // nothing. Decided by tests/contact_speed.rs.
+        normalized_prediction_distance: 0.02,
+        max_ccd_substeps: 1,
         dt: 0.0,
         ..IntegrationParameters::default()
     };

@@ -226,14 +226,19 @@ fn hand_stopped_by_cup() {
         let cfg = ArmConfig { shoulder_start: 1.5, elbow_start: 1.0, finger_joints: joints, ..ArmConfig::default() };
         let mut p = ArmPlant::new(&cfg).unwrap();
         assert!(!p.outputs().cup_contact);
-        let (mut max_pen, mut contacts) = (0.0f64, 0);
+        let (mut max_pen, mut contacts, mut worst_diff) = (0.0f64, 0, 0.0f64);
         for _ in 0..150 {
             p.step(0.5, 1.0, 0.01).unwrap();
-            max_pen = max_pen.max(penetration(&p, &cfg));
+            let pen = penetration(&p, &cfg);
+            // the plant's own measure (its cup is a capsule, exact), against this one from
+            // the configuration (parry's cylinder: polygonal contacts, tens of um off)
+            assert!((p.cup_penetration() - pen).abs() < 5e-5, "cup_penetration {} vs {pen}", p.cup_penetration());
+            worst_diff = worst_diff.max((p.cup_penetration() - pen).abs());
+            max_pen = max_pen.max(pen);
             contacts += p.outputs().cup_contact as usize;
         }
         let o = p.outputs();
-        eprintln!("finger_joints {joints}: max penetration {:.2} mm, {contacts} contact steps, final shoulder {:.3}", max_pen * 1e3, o.shoulder);
+        eprintln!("finger_joints {joints}: max penetration {:.2} mm, {contacts} contact steps, final shoulder {:.3}; cup_penetration within {worst_diff:e} m", max_pen * 1e3, o.shoulder);
         assert!(contacts > 50, "the hand should rest on the cup");
         assert!(o.cup_contact);
         assert!(o.shoulder > 0.5 + 0.2, "the cup must stop the arm: shoulder {}", o.shoulder);

@@ -1,4 +1,5 @@
-"""Shared fixtures: where the built FMUs are, and a small driver around fmpy's FMU2Slave."""
+"""Shared fixtures: where the built FMUs are (FMI 2.0 in target/fmu, FMI 3.0 in
+target/fmu/fmi3), and small drivers around fmpy's FMU2Slave and FMU3Slave."""
 
 import os
 import shutil
@@ -8,17 +9,23 @@ from pathlib import Path
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 
 ROOT = Path(__file__).resolve().parents[2]
 FMU_DIR = Path(os.environ.get("REACH_FMU_DIR", ROOT / "target" / "fmu"))
+FMU3_DIR = FMU_DIR / "fmi3"
 SHIPPED = ["ArmPlant", "ReachLearner", "ArmPlantAnalytic"]
 
 
-def fmu_path(name: str) -> Path:
-    p = FMU_DIR / f"{name}.fmu"
+def fmu_path(name: str, version: int = 2) -> Path:
+    p = (FMU_DIR if version == 2 else FMU3_DIR) / f"{name}.fmu"
     if not p.exists():
         pytest.fail(f"{p} is missing: build the FMUs with `cargo fmu` first (scripts/test.sh does)")
     return p
+
+
+def fmu3_path(name: str) -> Path:
+    return fmu_path(name, 3)
 
 
 class Driver:
@@ -83,6 +90,57 @@ class Driver:
                 pass
         self.instances.clear()
         shutil.rmtree(self.dir, ignore_errors=True)
+
+
+class Driver3(Driver):
+    """The FMI 3.0 twin of Driver: FMU3Slave instances of target/fmu/fmi3/<name>.fmu."""
+
+    def __init__(self, name: str):
+        self.name = name
+        self.path = fmu3_path(name)
+        self.md = read_model_description(str(self.path))
+        self.dir = extract(str(self.path))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.var = {v.name: v for v in self.md.modelVariables}
+        self.instances = []
+
+    def new(self, instance_name="test"):
+        fmu = FMU3Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        fmu.instantiate()
+        self.instances.append(fmu)
+        return fmu
+
+    def initialized(self, start=None, instance_name="test"):
+        fmu = self.new(instance_name)
+        fmu.enterInitializationMode(startTime=0.0)
+        for k, v in (start or {}).items():
+            self.set(fmu, k, v)
+        fmu.exitInitializationMode()
+        return fmu
+
+    def set(self, fmu, name, value):
+        vr = [self.vr[name]]
+        t = self.var[name].type
+        if t == "Float64":
+            fmu.setFloat64(vr, [float(value)])
+        elif t == "Boolean":
+            fmu.setBoolean(vr, [bool(value)])
+        else:
+            fmu.setInt32(vr, [int(value)])
+
+    def get(self, fmu, name):
+        vr = [self.vr[name]]
+        t = self.var[name].type
+        if t == "Float64":
+            return fmu.getFloat64(vr)[0]
+        if t == "Boolean":
+            return fmu.getBoolean(vr)[0]
+        return fmu.getInt32(vr)[0]
 
 
 @pytest.fixture

@@ -15,7 +15,15 @@ import test_fmi_common as common
 from conftest import ROOT, Driver, fmu_path
 from test_crossval_master import reach_binary
 
-RAPIER_ONLY = {"substeps", "finger_joints"}
+# ArmPlant's parameters the analytic plant does not model: rapier's (substeps, the hand,
+# contacts and their response, muscle limits, friction) and the open choices of the
+# calibration (docs/calibration.md) that only ArmPlant implements.
+RAPIER_ONLY = {
+    "substeps", "finger_joints", "finger_stiffness", "hand_scale", "contact_frequency",
+    "cup_friction", "cup_restitution", "handle_friction", "handle_restitution",
+    "muscle_torque_max", "joint_friction", "cup_contact_parts", "handle_angle", "mirror",
+    "gaze_start_x", "gaze_start_y", "gaze_start_z",
+}
 
 
 @pytest.fixture

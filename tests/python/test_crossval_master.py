@@ -1,8 +1,8 @@
 """Cross-validation of `reach` by an independent master written in Python on fmpy's FMU2Slave.
 
-`PyMaster` implements the master step and the trial protocol of DESIGN.md (and the details
+`PyMaster` implements the master step and the trial protocol of docs/design.md (and the details
 orchestrator/README.md documents) without any code of `reach`: it reads the parameters from
-the default system's .ssv, instantiates both FMUs with fmpy, and runs the evaluation and the
+the default system's parameter bindings (plant.ssv, learner.ssv), instantiates both FMUs with fmpy, and runs the evaluation and the
 training protocol. The tests run `reach train` (release binary) on the same FMUs and demand
 that trial outcomes, evaluation trajectories, every EP the learner issued (evaluation CSVs and
 `trace.csv`) and the final learner state (fmi2SerializeFMUstate bytes) are bit-identical.
@@ -17,6 +17,7 @@ that trial outcomes, evaluation trajectories, every EP the learner issued (evalu
 import ctypes
 import json
 import math
+import functools
 import os
 import re
 import shutil
@@ -33,32 +34,38 @@ from conftest import ROOT, fmu_path
 DT = 0.01
 TIMEOUT = 600
 SSD = ROOT / "systems" / "paper" / "SystemStructure.ssd"
-SSV = ROOT / "systems" / "paper" / "SystemStructure.ssv"
+SSD = ROOT / "systems" / "paper" / "SystemStructure.ssd"
 SSV_NS = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
 SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
+SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
 
-# DESIGN.md's wiring: plant outputs -> learner inputs, learner EPs -> plant inputs.
+# docs/design.md's wiring: plant outputs -> learner inputs, learner EPs -> plant inputs.
 PLANT_TO_LEARNER = ["shoulder", "elbow", "gaze_pan", "gaze_tilt", "reward"]
 LEARNER_TO_PLANT = ["ep_shoulder", "ep_elbow"]
 
 
+@functools.cache
 def reach_binary() -> Path:
-    exe = Path(os.environ.get("REACH_BIN", ROOT / "target" / "release" / "reach"))
-    if not exe.exists():
-        subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "reach"], cwd=ROOT, check=True)
-    return exe
+    """$REACH_BIN, or target/release/reach brought up to date with the sources (a stale
+    binary would test old code; cargo returns at once when nothing changed)."""
+    if "REACH_BIN" in os.environ:
+        return Path(os.environ["REACH_BIN"])
+    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "reach"], cwd=ROOT, check=True)
+    return ROOT / "target" / "release" / "reach"
 
 
-def read_ssv(path: Path):
-    """{component: [(variable, value)]} in file order."""
+def read_params(ssd: Path):
+    """{component: [(variable, value)]}: each component's parameter bindings of the .ssd
+    (component level, `source` .ssv files with the FMU's variable names), in file order."""
     out = {}
-    for p in ET.parse(path).getroot().iter("{%s}Parameter" % SSV_NS["ssv"]):
-        comp, var = p.get("name").split(".", 1)
-        (val,) = list(p)
-        tag = val.tag.split("}")[1]
-        v = val.get("value")
-        value = float(v) if tag == "Real" else (v == "true") if tag == "Boolean" else int(v)
-        out.setdefault(comp, []).append((var, value))
+    for c in ET.parse(ssd).getroot().iter("{%s}Component" % SSD_NS["ssd"]):
+        for b in c.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", SSD_NS):
+            for p in ET.parse(ssd.parent / b.get("source")).getroot().iter("{%s}Parameter" % SSV_NS["ssv"]):
+                (val,) = list(p)
+                tag = val.tag.split("}")[1]
+                v = val.get("value")
+                value = float(v) if tag == "Real" else (v == "true") if tag == "Boolean" else int(v)
+                out.setdefault(c.get("name"), []).append((p.get("name"), value))
     return out
 
 
@@ -103,10 +110,10 @@ class Component:
 
 
 class PyMaster:
-    """DESIGN.md's master step and protocol over a plant and a learner FMU."""
+    """docs/design.md's master step and protocol over a plant and a learner FMU."""
 
     def __init__(self, plant: Path, learner: Path, seed: int = 1):
-        params = read_ssv(SSV)
+        params = read_params(SSD)
         self.plant_params = params.get("plant", [])
         self.L = Component(learner, "learner")
         self.P = Component(plant, "plant")
@@ -412,7 +419,7 @@ def test_reach_evaluate_of_saved_state_matches(runs):
 
 
 def test_system_wiring_is_designs():
-    """The Python master wires DESIGN.md's connections; the default .ssd has exactly those."""
+    """The Python master wires docs/design.md's connections; the default .ssd has exactly those."""
     conns = set()
     # (the file's comments hold "--", which strict XML parsers refuse: drop them first)
     text = re.sub(r"<!--.*?-->", "", SSD.read_text(), flags=re.S)

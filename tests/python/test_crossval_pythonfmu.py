@@ -1,6 +1,6 @@
 """A plant written with another tool: examples/python-plant/PyArmPlant.py, built with pythonfmu
 (PyPI) here, run in fmpy and trained on by `reach train --plant` (a non-Python host, which must
-load libpython globally before the FMU's binary: orchestrator/src/pyfmu.rs)."""
+load libpython globally before the FMU's binary: orchestrator/fmu-host/src/pyfmu.rs)."""
 
 import json
 import os

@@ -1,4 +1,5 @@
-"""FMI misuse matrix for every shipped FMU, each in a subprocess (a crash fails the test).
+"""FMI misuse matrix for every shipped FMU, FMI 2.0 (misuse_matrix.py) and FMI 3.0
+(misuse_matrix3.py, table ALLOWED3 below), each in a subprocess (a crash fails the test).
 
 Expected statuses follow the FMI 2.0 co-simulation state table (standard section 4.2.4,
 "State Machine of Calling Sequence from Master to Slave"): a call marked allowed in a state
@@ -52,3 +53,79 @@ def test_misuse_matrix(name):
             if status != want:
                 wrong.append(f"{func} in {state}: got {status}, want {want}")
     assert not wrong, "\n".join(wrong)
+
+
+# FMI 3.0 (standard 3.0.2 sections 3.2 "common states" and 4.2 "co-simulation state machine"):
+# the calls each state lists as allowed return fmi3OK, every other call fmi3Error. The FMU has no
+# event mode, clocks, configuration mode, intermediate update or model exchange, so the calls of
+# those states are allowed in none. "TerminatedByError" is Terminated entered through an fmi3Error
+# (a model failure in fmi3ExitInitializationMode): the same calls as Terminated.
+I3, IM3, SM3, T3, E3 = "Instantiated", "InitializationMode", "StepMode", "Terminated", "TerminatedByError"
+ANY3 = {I3, IM3, SM3, T3, E3}
+ALLOWED3 = {
+    "fmi3SetDebugLogging": ANY3,
+    "fmi3EnterInitializationMode": {I3},
+    "fmi3ExitInitializationMode": {IM3},
+    "fmi3Terminate": {SM3},  # the Initialized super state
+    "fmi3Reset": ANY3,
+    # getters everywhere (Instantiated: start values; Terminated: for debugging)
+    "fmi3GetFloat64(output)": ANY3,
+    "fmi3GetFloat64(time)": ANY3,
+    "fmi3GetBoolean": ANY3,
+    "fmi3GetInt32": ANY3,
+    # inputs in Instantiated, Initialization Mode and Step Mode; fixed parameters before Step Mode
+    "fmi3SetFloat64(input)": {I3, IM3, SM3},
+    "fmi3SetFloat64(parameter)": {I3, IM3},
+    "fmi3SetInt32(parameter)": {I3, IM3},
+    "fmi3SetFloat64(time)": set(),  # the independent variable is never set
+    # scalars only, and no variables of the other types
+    "fmi3GetFloat64(2 values for 1 vr)": set(),
+    **{f: set() for f in ["fmi3GetFloat32", "fmi3GetInt8", "fmi3GetUInt8", "fmi3GetInt16", "fmi3GetUInt16",
+                          "fmi3GetUInt32", "fmi3GetInt64", "fmi3GetUInt64", "fmi3GetString", "fmi3GetBinary",
+                          "fmi3SetFloat32", "fmi3SetInt64", "fmi3SetBoolean(Float64 vr)", "fmi3SetString",
+                          "fmi3SetBinary"]},
+    # FMU state: the FMUStateSettable super state, i.e. every state
+    **{f: ANY3 for f in ["fmi3GetFMUState", "fmi3SerializedFMUStateSize", "fmi3SerializeFMUState",
+                         "fmi3DeserializeFMUState", "fmi3SetFMUState", "fmi3FreeFMUState"]},
+    "fmi3DoStep": {SM3},
+    # maxOutputDerivativeOrder = 0: only the empty call, in Step Mode and Terminated
+    "fmi3GetOutputDerivatives(none)": {SM3, T3, E3},
+    "fmi3GetOutputDerivatives(order 1)": set(),
+    # not provided: event mode, clocks, configuration mode, derivatives, dependencies,
+    # model exchange, scheduled execution
+    **{f: set() for f in [
+        "fmi3EnterEventMode", "fmi3EnterStepMode", "fmi3UpdateDiscreteStates", "fmi3EvaluateDiscreteStates",
+        "fmi3EnterConfigurationMode", "fmi3ExitConfigurationMode", "fmi3GetClock", "fmi3SetClock",
+        "fmi3GetIntervalDecimal", "fmi3GetIntervalFraction", "fmi3GetShiftDecimal", "fmi3GetShiftFraction",
+        "fmi3SetIntervalDecimal", "fmi3SetIntervalFraction", "fmi3SetShiftDecimal", "fmi3SetShiftFraction",
+        "fmi3GetDirectionalDerivative", "fmi3GetAdjointDerivative", "fmi3GetNumberOfVariableDependencies",
+        "fmi3GetVariableDependencies", "fmi3EnterContinuousTimeMode", "fmi3CompletedIntegratorStep",
+        "fmi3SetTime", "fmi3SetContinuousStates", "fmi3GetContinuousStateDerivatives", "fmi3GetEventIndicators",
+        "fmi3GetContinuousStates", "fmi3GetNominalsOfContinuousStates", "fmi3GetNumberOfEventIndicators",
+        "fmi3GetNumberOfContinuousStates", "fmi3ActivateModelPartition"]},
+}
+# instantiate calls that must return NULL (True) or an instance (False)
+INSTANTIATE3 = {"ModelExchange": True, "ScheduledExecution": True, "CoSimulation(eventModeUsed)": True,
+                "CoSimulation(requiredIntermediateVariables)": True, "CoSimulation(wrong token)": True,
+                "CoSimulation(blank name)": True, "CoSimulation(valid)": False}
+
+
+@pytest.mark.parametrize("name", sorted(POISON))
+def test_misuse_matrix_fmi3(name):
+    script = Path(__file__).with_name("misuse_matrix3.py")
+    p = subprocess.run([sys.executable, str(script), str(fmu_path(name, 3)), json.dumps(POISON[name])],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, f"matrix process failed (exit {p.returncode}):\n{p.stderr[-2000:]}"
+    got = json.loads(p.stdout.strip().splitlines()[-1])
+    assert got.pop("instantiate") == INSTANTIATE3
+    int32_rows = {"fmi3GetInt32", "fmi3SetInt32(parameter)"}
+    expected = {f for f in ALLOWED3 if f not in int32_rows or f in got}
+    assert set(got) == expected, "the matrix and the table name the same calls"
+    wrong = []
+    for func, allowed in ALLOWED3.items():
+        for state, status in got.get(func, {}).items():
+            want = OK if state in allowed else ERR
+            if status != want:
+                wrong.append(f"{func} in {state}: got {status}, want {want}")
+    assert not wrong, "\n".join(wrong)
+    assert len(got) * 5 >= 300, "every call in each of the five states"

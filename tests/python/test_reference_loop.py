@@ -41,6 +41,7 @@ from pathlib import Path
 import pytest
 
 from conftest import ROOT, fmu_path
+from test_crossval_master import reach_binary
 
 REFERENCE = ROOT / "benches" / "reference" / "numpy_loop.py"
 CYCLES = 5000  # first reward at cycle ~2400 with seed 1: about half the run is learning
@@ -55,13 +56,6 @@ MIN_CONTACTS = 2  # rewarded trials that must lie inside the compared window
 # move the EPs by 3.4e-5 (cutoff) to 6e-2 rad within this run, all but one from the first
 # learning step on (cycle 2406); one wrong noise sample moves an EP by ~1e-2 rad.
 EP_TOL = 1e-5
-
-
-def reach_binary() -> Path:
-    exe = Path(os.environ.get("REACH_BIN", ROOT / "target" / "release" / "reach"))
-    if not exe.exists():
-        subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "reach"], cwd=ROOT, check=True)
-    return exe
 
 
 def read_rows(path: Path):

@@ -1,11 +1,11 @@
 //! `ArmPlantAnalytic.fmu`: binds [`reach_models::ArmPlantAnalytic`] (the Lagrangian 2-link
 //! arm, hand lumped rigidly onto the forearm, RK4, geometric touches without collision
-//! response, the same eye) to the FMI 2.0 export layer. Its variables are ArmPlant's
-//! contract (DESIGN.md) with the same names, causalities, types, units and defaults, less
+//! response, the same eye) to the export layer (FMI 2.0 and 3.0). Its variables are ArmPlant's
+//! contract (docs/design.md) with the same names, causalities, types, units and defaults, less
 //! ArmPlant's rapier-specific `substeps` and `finger_joints`, so it can replace ArmPlant in
 //! any system.
 
-use fmi2_export::{export_fmu, Logger, Model, ModelInfo, Values};
+use fmi_export_layer::{export_fmu, Logger, Model, ModelInfo, Values};
 use reach_models::{ArmConfig, ArmPlantAnalytic};
 use std::sync::OnceLock;
 

@@ -1,8 +1,8 @@
-//! `ArmPlant.fmu`: binds [`reach_models::ArmPlant`] to the FMI 2.0 export layer.
-//! This crate holds only the variable table (the interface contract of DESIGN.md) and
-//! the mapping between variables and the model; the FMI machinery is in `fmi2-export`.
+//! `ArmPlant.fmu`: binds [`reach_models::ArmPlant`] to the export layer (FMI 2.0 and 3.0 co-simulation).
+//! This crate holds only the variable table (the interface contract of docs/design.md) and
+//! the mapping between variables and the model; the FMI machinery is in `fmi-export-layer`.
 
-use fmi2_export::{export_fmu, Logger, Model, ModelInfo, Values, Variable};
+use fmi_export_layer::{export_fmu, Logger, Model, ModelInfo, Values, Variable};
 use reach_models::{ArmConfig, ArmPlant};
 use std::sync::OnceLock;
 
@@ -12,6 +12,23 @@ pub mod vr {
     pub use plant_contract::vr::*;
     pub const SUBSTEPS: u32 = CONTRACT_END;
     pub const FINGER_JOINTS: u32 = CONTRACT_END + 1;
+    pub const HANDLE_ANGLE: u32 = CONTRACT_END + 2;
+    pub const MIRROR: u32 = CONTRACT_END + 3;
+    pub const HAND_SCALE: u32 = CONTRACT_END + 4;
+    pub const CUP_FRICTION: u32 = CONTRACT_END + 5;
+    pub const CUP_RESTITUTION: u32 = CONTRACT_END + 6;
+    pub const HANDLE_FRICTION: u32 = CONTRACT_END + 7;
+    pub const HANDLE_RESTITUTION: u32 = CONTRACT_END + 8;
+    pub const CONTACT_FREQUENCY: u32 = CONTRACT_END + 9;
+    pub const MUSCLE_TORQUE_MAX: u32 = CONTRACT_END + 10;
+    pub const JOINT_FRICTION: u32 = CONTRACT_END + 11;
+    pub const CUP_CONTACT_PARTS: u32 = CONTRACT_END + 12;
+    pub const GAZE_START_X: u32 = CONTRACT_END + 13;
+    pub const GAZE_START_Y: u32 = CONTRACT_END + 14;
+    pub const GAZE_START_Z: u32 = CONTRACT_END + 15;
+    pub const FINGER_STIFFNESS: u32 = CONTRACT_END + 16;
+    /// One past the last value reference.
+    pub const END: u32 = CONTRACT_END + 17;
 }
 
 /// The variable table of ArmPlant.
@@ -40,6 +57,59 @@ pub fn info() -> &'static ModelInfo {
                     d.finger_joints as i32,
                     "Compliant finger joints: 0 rigid hand, 1 one joint for all four fingers (default), 4 one per finger",
                 ));
+                // The open choices of issue 15 (models/README.md "Open choices"): defaults keep
+                // the documented plant.
+                let m = Some("m");
+                v.push(Variable::real_parameter(
+                    "handle_angle",
+                    d.handle_angle,
+                    Some("rad"),
+                    "Handle centre on the cup wall, angle about the cup axis counter-clockwise from +x (0: the +x wall, pi: the -x wall)",
+                ));
+                v.push(Variable::bool_parameter(
+                    "mirror",
+                    d.mirror,
+                    "Left arm: the mirror image of the plant (angles mirrored); cup, handle and gaze target stay in the world frame",
+                ));
+                v.push(
+                    Variable::real_parameter("hand_scale", d.hand_scale, None, "Scale of the palm and fingers (lengths, widths, radii; masses unchanged)")
+                        .with_range(0.25, 3.0),
+                );
+                v.push(Variable::real_parameter("cup_friction", d.cup_friction, None, "Friction coefficient of arm-cup contacts").with_range(0.0, 1e3));
+                v.push(Variable::real_parameter("cup_restitution", d.cup_restitution, None, "Restitution of arm-cup contacts").with_range(0.0, 1.0));
+                v.push(Variable::real_parameter("handle_friction", d.handle_friction, None, "Friction coefficient of hand-handle contacts").with_range(0.0, 1e3));
+                v.push(Variable::real_parameter("handle_restitution", d.handle_restitution, None, "Restitution of hand-handle contacts").with_range(0.0, 1.0));
+                v.push(
+                    Variable::real_parameter(
+                        "contact_frequency",
+                        d.contact_frequency,
+                        Some("Hz"),
+                        "Natural frequency of the contact constraints (stiffness: larger = less penetration)",
+                    )
+                    .with_range(1.0, 1e5),
+                );
+                v.push(
+                    Variable::real_parameter(
+                        "muscle_torque_max",
+                        d.muscle_torque_max,
+                        Some("N.m"),
+                        "Limit of the muscles' elastic torque |kp (EP - q)|; 0 = no limit (eq. 2 as printed)",
+                    )
+                    .with_range(0.0, 1e6),
+                );
+                v.push(Variable::real_parameter("joint_friction", d.joint_friction, Some("N.m"), "Coulomb friction torque of shoulder and elbow; 0 = none").with_range(0.0, 1e6));
+                v.push(Variable::int_parameter(
+                    "cup_contact_parts",
+                    d.cup_contact_parts as i32,
+                    "Parts whose touch sets cup_contact during a step: 0 any part of the arm or hand (default), 1 the hand only",
+                ));
+                v.push(Variable::real_parameter("gaze_start_x", d.gaze_start_target[0], m, "Point the gaze looks at when a trial starts, world x"));
+                v.push(Variable::real_parameter("gaze_start_y", d.gaze_start_target[1], m, "Point the gaze looks at when a trial starts, world y"));
+                v.push(Variable::real_parameter("gaze_start_z", d.gaze_start_target[2], m, "Point the gaze looks at when a trial starts, world z"));
+                v.push(
+                    Variable::real_parameter("finger_stiffness", d.finger_stiffness, Some("N.m/rad"), "Spring holding each finger open")
+                        .with_range(1e-3, 1e6),
+                );
                 v
             },
         }
@@ -56,6 +126,19 @@ fn config(v: &Values) -> ArmConfig {
     ArmConfig {
         substeps: v.integer(vr::SUBSTEPS).max(0) as u32,
         finger_joints: u32::try_from(v.integer(vr::FINGER_JOINTS)).unwrap_or(u32::MAX),
+        handle_angle: v.real(vr::HANDLE_ANGLE),
+        mirror: v.boolean(vr::MIRROR),
+        hand_scale: v.real(vr::HAND_SCALE),
+        cup_friction: v.real(vr::CUP_FRICTION),
+        cup_restitution: v.real(vr::CUP_RESTITUTION),
+        handle_friction: v.real(vr::HANDLE_FRICTION),
+        handle_restitution: v.real(vr::HANDLE_RESTITUTION),
+        contact_frequency: v.real(vr::CONTACT_FREQUENCY),
+        muscle_torque_max: v.real(vr::MUSCLE_TORQUE_MAX),
+        joint_friction: v.real(vr::JOINT_FRICTION),
+        cup_contact_parts: u32::try_from(v.integer(vr::CUP_CONTACT_PARTS)).unwrap_or(u32::MAX),
+        gaze_start_target: [v.real(vr::GAZE_START_X), v.real(vr::GAZE_START_Y), v.real(vr::GAZE_START_Z)],
+        finger_stiffness: v.real(vr::FINGER_STIFFNESS),
         ..plant_contract::config(v)
     }
 }
@@ -132,6 +215,75 @@ mod tests {
         plant_contract::check_table(&i.variables).unwrap();
         assert_eq!(i.variables[vr::SUBSTEPS as usize].name, "substeps");
         assert_eq!(i.variables[vr::FINGER_JOINTS as usize].name, "finger_joints");
-        assert_eq!(i.variables.len(), vr::FINGER_JOINTS as usize + 1);
+        for (r, name) in [
+            (vr::HANDLE_ANGLE, "handle_angle"),
+            (vr::MIRROR, "mirror"),
+            (vr::HAND_SCALE, "hand_scale"),
+            (vr::CUP_FRICTION, "cup_friction"),
+            (vr::CUP_RESTITUTION, "cup_restitution"),
+            (vr::HANDLE_FRICTION, "handle_friction"),
+            (vr::HANDLE_RESTITUTION, "handle_restitution"),
+            (vr::CONTACT_FREQUENCY, "contact_frequency"),
+            (vr::MUSCLE_TORQUE_MAX, "muscle_torque_max"),
+            (vr::JOINT_FRICTION, "joint_friction"),
+            (vr::CUP_CONTACT_PARTS, "cup_contact_parts"),
+            (vr::GAZE_START_X, "gaze_start_x"),
+            (vr::GAZE_START_Y, "gaze_start_y"),
+            (vr::GAZE_START_Z, "gaze_start_z"),
+            (vr::FINGER_STIFFNESS, "finger_stiffness"),
+        ] {
+            assert_eq!(i.variables[r as usize].name, name, "vr {r}");
+        }
+        assert_eq!(i.variables.len(), vr::END as usize);
+    }
+
+    /// Every open-choice parameter reaches its field of the plant's configuration, and the
+    /// start values are the documented defaults.
+    #[test]
+    fn open_choice_parameters_map_onto_the_config() {
+        let mut v = Values::start(info());
+        assert_eq!(config(&v), ArmConfig::default());
+        let set: [(u32, f64); 15] = [
+            (vr::HANDLE_ANGLE, 3.0),
+            (vr::MIRROR, 1.0),
+            (vr::HAND_SCALE, 1.25),
+            (vr::CUP_FRICTION, 0.9),
+            (vr::CUP_RESTITUTION, 0.3),
+            (vr::HANDLE_FRICTION, 0.1),
+            (vr::HANDLE_RESTITUTION, 0.2),
+            (vr::CONTACT_FREQUENCY, 60.0),
+            (vr::MUSCLE_TORQUE_MAX, 70.0),
+            (vr::JOINT_FRICTION, 2.0),
+            (vr::CUP_CONTACT_PARTS, 1.0),
+            (vr::GAZE_START_X, -0.1),
+            (vr::GAZE_START_Y, 0.25),
+            (vr::GAZE_START_Z, -0.03),
+            (vr::FINGER_STIFFNESS, 0.5),
+        ];
+        for (r, x) in set {
+            v.set_real(r, x);
+        }
+        let c = config(&v);
+        let got = [
+            c.handle_angle,
+            c.mirror as u8 as f64,
+            c.hand_scale,
+            c.cup_friction,
+            c.cup_restitution,
+            c.handle_friction,
+            c.handle_restitution,
+            c.contact_frequency,
+            c.muscle_torque_max,
+            c.joint_friction,
+            c.cup_contact_parts as f64,
+            c.gaze_start_target[0],
+            c.gaze_start_target[1],
+            c.gaze_start_target[2],
+            c.finger_stiffness,
+        ];
+        for ((r, x), g) in set.iter().zip(got) {
+            assert_eq!(*x, g, "vr {r} ({})", info().variables[*r as usize].name);
+        }
+        c.validate().unwrap();
     }
 }

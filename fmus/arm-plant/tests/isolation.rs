@@ -10,5 +10,5 @@ fn floating_point_environment_and_threads() {
         vec![(vr::EP_SHOULDER, s), (vr::EP_ELBOW, e)]
     };
     let outs = [vr::SHOULDER, vr::ELBOW, vr::FINGERTIP_X, vr::FINGERTIP_Y, vr::GAZE_PAN, vr::REWARD];
-    fmi2_export::testing::check_isolation::<ArmPlantFmu>(&[(vr::SHOULDER_START, 1.0)], &inputs, 400, &outs);
+    fmi_export_layer::testing::check_isolation::<ArmPlantFmu>(&[(vr::SHOULDER_START, 1.0)], &inputs, 400, &outs);
 }

@@ -1,20 +1,24 @@
-//! What an FMU says about itself: [`ModelInfo`], the GUID derived from it, and
-//! `modelDescription.xml` written from it with quick-xml.
+//! What an FMU says about itself: [`ModelInfo`], the GUID derived from it (FMI 2.0 `guid`,
+//! FMI 3.0 `instantiationToken`), the parts of `modelDescription.xml` both versions write
+//! alike, and `documentation/index.html`. The version-specific XML is in
+//! [`crate::fmi2::xml`] and [`crate::fmi3::xml`]; all of it is written with quick-xml.
 
+use crate::instance::FmiVersion;
 use crate::variables::{Causality, Kind, Variable, UNITS};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
 use sha2::{Digest, Sha256};
 
 /// Version of the export layer's interface conventions. It enters the GUID, so a change
-/// in how variables are exposed changes every GUID.
+/// in how variables are exposed changes every GUID. (The GUID's text still starts with the
+/// layer's first name, `fmi2-export`, so that renaming the crate changed no GUID.)
 pub const LAYER_VERSION: u32 = 1;
 
-/// The log categories every FMU of this layer declares.
+/// The log categories every FMU of this layer declares (in both versions).
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logStatusError", "Calls that return fmi2Error or fmi2Fatal (always reported)"),
-    ("logStatusWarning", "Calls that return fmi2Warning"),
-    ("logCalls", "Every fmi2 function call with its arguments"),
+    ("logStatusError", "Calls that return Error or Fatal (always reported)"),
+    ("logStatusWarning", "Calls that return Warning"),
+    ("logCalls", "Every FMI function call and its status"),
     ("logEvents", "Model events (contacts, trial starts)"),
 ];
 
@@ -89,161 +93,94 @@ impl ModelInfo {
         format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
     }
 
-    /// `modelDescription.xml`, generated from the variable table.
-    pub fn model_description_xml(&self) -> String {
-        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-        let guid = self.guid();
-        let tool = format!("fmi2-export {}", env!("CARGO_PKG_VERSION"));
-        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))).unwrap();
-        let mut root = BytesStart::new("fmiModelDescription");
-        root.push_attribute(("fmiVersion", "2.0"));
-        root.push_attribute(("modelName", self.model_identifier));
-        root.push_attribute(("guid", guid.as_str()));
-        root.push_attribute(("description", self.description));
-        root.push_attribute(("version", self.version));
-        root.push_attribute(("generationTool", tool.as_str()));
-        root.push_attribute(("variableNamingConvention", "flat"));
-        root.push_attribute(("numberOfEventIndicators", "0"));
-        w.write_event(Event::Start(root)).unwrap();
-
-        let mut cs = BytesStart::new("CoSimulation");
-        cs.push_attribute(("modelIdentifier", self.model_identifier));
-        cs.push_attribute(("canHandleVariableCommunicationStepSize", "true"));
-        cs.push_attribute(("canInterpolateInputs", "false"));
-        cs.push_attribute(("maxOutputDerivativeOrder", "0"));
-        cs.push_attribute(("canRunAsynchronuously", "false"));
-        cs.push_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"));
-        cs.push_attribute(("canNotUseMemoryManagementFunctions", "true"));
-        cs.push_attribute(("canGetAndSetFMUstate", "true"));
-        cs.push_attribute(("canSerializeFMUstate", "true"));
-        cs.push_attribute(("providesDirectionalDerivative", "false"));
-        w.write_event(Event::Empty(cs)).unwrap();
-
-        // Units actually used, in table order.
-        let used: Vec<&str> = UNITS
-            .iter()
-            .map(|u| u.0)
-            .filter(|u| self.variables.iter().any(|v| matches!(v.kind, Kind::Real { unit: Some(x), .. } if x == *u)))
-            .collect();
-        if !used.is_empty() {
-            w.write_event(Event::Start(BytesStart::new("UnitDefinitions"))).unwrap();
-            for name in used {
-                let (_, exps, display) = crate::variables::unit(name).unwrap();
-                let mut u = BytesStart::new("Unit");
-                u.push_attribute(("name", name));
-                w.write_event(Event::Start(u)).unwrap();
-                let mut base = BytesStart::new("BaseUnit");
-                let labels = ["kg", "m", "s", "rad"];
-                let strs: Vec<String> = exps.iter().map(|e| e.to_string()).collect();
-                for (i, e) in exps.iter().enumerate() {
-                    if *e != 0 {
-                        base.push_attribute((labels[i], strs[i].as_str()));
-                    }
-                }
-                w.write_event(Event::Empty(base)).unwrap();
-                if let Some((dname, factor)) = display {
-                    let mut d = BytesStart::new("DisplayUnit");
-                    let f = fmt_f64(*factor);
-                    d.push_attribute(("name", *dname));
-                    d.push_attribute(("factor", f.as_str()));
-                    w.write_event(Event::Empty(d)).unwrap();
-                }
-                w.write_event(Event::End(BytesEnd::new("Unit"))).unwrap();
-            }
-            w.write_event(Event::End(BytesEnd::new("UnitDefinitions"))).unwrap();
-        }
-
-        w.write_event(Event::Start(BytesStart::new("LogCategories"))).unwrap();
-        for (name, desc) in LOG_CATEGORIES {
-            let mut c = BytesStart::new("Category");
-            c.push_attribute(("name", *name));
-            c.push_attribute(("description", *desc));
-            w.write_event(Event::Empty(c)).unwrap();
-        }
-        w.write_event(Event::End(BytesEnd::new("LogCategories"))).unwrap();
-
-        let mut de = BytesStart::new("DefaultExperiment");
-        let stop = fmt_f64(self.default_stop_time);
-        let step = fmt_f64(self.default_step_size);
-        de.push_attribute(("startTime", "0"));
-        de.push_attribute(("stopTime", stop.as_str()));
-        de.push_attribute(("stepSize", step.as_str()));
-        w.write_event(Event::Empty(de)).unwrap();
-
-        w.write_event(Event::Start(BytesStart::new("ModelVariables"))).unwrap();
-        for (vr, v) in self.variables.iter().enumerate() {
-            w.write_event(Event::Comment(BytesText::new(&format!(" index {} ", vr + 1)))).unwrap();
-            let vrs = vr.to_string();
-            let mut sv = BytesStart::new("ScalarVariable");
-            sv.push_attribute(("name", v.name));
-            sv.push_attribute(("valueReference", vrs.as_str()));
-            sv.push_attribute(("description", v.description));
-            sv.push_attribute(("causality", v.causality.as_str()));
-            sv.push_attribute(("variability", v.variability().as_str()));
-            if let Some(init) = v.initial() {
-                sv.push_attribute(("initial", init));
-            }
-            w.write_event(Event::Start(sv)).unwrap();
-            let mut t = BytesStart::new(v.kind.type_name());
-            let start = match &v.kind {
-                Kind::Real { start, unit } => {
-                    if let Some(u) = unit {
-                        t.push_attribute(("unit", *u));
-                        if let Some((_, _, Some((d, _)))) = crate::variables::unit(u) {
-                            t.push_attribute(("displayUnit", *d));
-                        }
-                    }
-                    if let Some((lo, hi)) = v.range {
-                        t.push_attribute(("min", fmt_f64(lo).as_str()));
-                        t.push_attribute(("max", fmt_f64(hi).as_str()));
-                    }
-                    fmt_f64(*start)
-                }
-                Kind::Integer { start } => start.to_string(),
-                Kind::Boolean { start } => start.to_string(),
-            };
-            if v.has_start() {
-                t.push_attribute(("start", start.as_str()));
-            }
-            w.write_event(Event::Empty(t)).unwrap();
-            w.write_event(Event::End(BytesEnd::new("ScalarVariable"))).unwrap();
-        }
-        w.write_event(Event::End(BytesEnd::new("ModelVariables"))).unwrap();
-
-        w.write_event(Event::Start(BytesStart::new("ModelStructure"))).unwrap();
-        let outputs: Vec<usize> = (0..self.variables.len())
-            .filter(|&i| self.variables[i].causality == Causality::Output)
-            .collect();
-        for section in ["Outputs", "InitialUnknowns"] {
-            if outputs.is_empty() {
-                continue;
-            }
-            w.write_event(Event::Start(BytesStart::new(section))).unwrap();
-            for i in &outputs {
-                let idx = (i + 1).to_string();
-                let mut u = BytesStart::new("Unknown");
-                u.push_attribute(("index", idx.as_str()));
-                w.write_event(Event::Empty(u)).unwrap();
-            }
-            w.write_event(Event::End(BytesEnd::new(section))).unwrap();
-        }
-        w.write_event(Event::End(BytesEnd::new("ModelStructure"))).unwrap();
-        w.write_event(Event::End(BytesEnd::new("fmiModelDescription"))).unwrap();
-        let mut s = String::from_utf8(w.into_inner()).expect("quick-xml writes UTF-8");
-        s.push('\n');
-        s
+    /// The value reference of FMI 3.0's independent variable `time`: the first after the
+    /// table, so that every variable has the same value reference in both versions.
+    pub fn time_vr(&self) -> u32 {
+        self.variables.len() as u32
     }
 
-    /// `documentation/index.html`: the variable table and the model's documentation text.
-    pub fn documentation_html(&self) -> String {
+    /// The units the variables use, in [`UNITS`] order, plus `extra` (FMI 3.0 adds `s`
+    /// for `time`).
+    pub(crate) fn units_used(&self, extra: &[&str]) -> Vec<&'static str> {
+        UNITS
+            .iter()
+            .map(|u| u.0)
+            .filter(|u| {
+                extra.contains(u)
+                    || self.variables.iter().any(|v| matches!(v.kind, Kind::Real { unit: Some(x), .. } if x == *u))
+            })
+            .collect()
+    }
+
+    /// Value references of the outputs (both versions' ModelStructure lists them as
+    /// Outputs and as InitialUnknowns: all are `initial="calculated"`).
+    pub(crate) fn output_vrs(&self) -> Vec<u32> {
+        (0..self.variables.len() as u32)
+            .filter(|&i| self.variables[i as usize].causality == Causality::Output)
+            .collect()
+    }
+
+    /// The parts of `modelDescription.xml` that FMI 2.0 and 3.0 write alike, between the
+    /// `<CoSimulation>` element and `<ModelVariables>`: `UnitDefinitions`, `LogCategories`
+    /// and `DefaultExperiment`.
+    pub(crate) fn write_common_sections(&self, w: &mut Xml, extra_units: &[&str]) {
+        let used = self.units_used(extra_units);
+        if !used.is_empty() {
+            w.start("UnitDefinitions", &[]);
+            for name in used {
+                let (_, exps, display) = crate::variables::unit(name).expect("a unit of UNITS");
+                w.start("Unit", &[("name", name.to_string())]);
+                let labels = ["kg", "m", "s", "rad"];
+                let base: Vec<(&str, String)> = exps
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, e)| **e != 0)
+                    .map(|(i, e)| (labels[i], e.to_string()))
+                    .collect();
+                w.empty("BaseUnit", &base);
+                if let Some((dname, factor)) = display {
+                    w.empty("DisplayUnit", &[("name", dname.to_string()), ("factor", fmt_f64(*factor))]);
+                }
+                w.end("Unit");
+            }
+            w.end("UnitDefinitions");
+        }
+        w.start("LogCategories", &[]);
+        for (name, desc) in LOG_CATEGORIES {
+            w.empty("Category", &[("name", name.to_string()), ("description", desc.to_string())]);
+        }
+        w.end("LogCategories");
+        w.empty(
+            "DefaultExperiment",
+            &[
+                ("startTime", "0".to_string()),
+                ("stopTime", fmt_f64(self.default_stop_time)),
+                ("stepSize", fmt_f64(self.default_step_size)),
+            ],
+        );
+    }
+
+    /// `generationTool`.
+    pub(crate) fn generation_tool() -> String {
+        format!("fmi-export-layer {}", env!("CARGO_PKG_VERSION"))
+    }
+
+    /// `documentation/index.html` of the FMU of `version`: the variable table and the
+    /// model's documentation text.
+    pub fn documentation_html(&self, version: FmiVersion) -> String {
         let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
         let mut h = String::new();
         h.push_str(&format!(
-            "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title></head><body>\n<h1>{id}</h1>\n<p>{d}</p>\n<p>GUID {g}, version {v}, FMI 2.0 co-simulation.</p>\n",
+            "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title></head><body>\n<h1>{id}</h1>\n<p>{d}</p>\n<p>{token} {g}, version {v}, FMI {n} co-simulation.</p>\n",
             id = self.model_identifier,
             d = esc(self.description),
+            token = match version {
+                FmiVersion::V2 => "GUID",
+                FmiVersion::V3 => "instantiationToken",
+            },
             g = self.guid(),
-            v = self.version
+            v = self.version,
+            n = version.number(),
         ));
         for para in self.documentation.split("\n\n") {
             h.push_str(&format!("<p>{}</p>\n", esc(para.trim())));
@@ -260,12 +197,62 @@ impl ModelInfo {
                 "<tr><td>{vr}</td><td>{}</td><td>{}</td><td>{}</td><td>{start}</td><td>{unit}</td><td>{}</td></tr>\n",
                 v.name,
                 v.causality.as_str(),
-                v.kind.type_name(),
+                v.kind.base_type().name(version),
                 esc(v.description)
+            ));
+        }
+        if version == FmiVersion::V3 {
+            h.push_str(&format!(
+                "<tr><td>{}</td><td>time</td><td>independent</td><td>Float64</td><td></td><td>s</td><td>Simulation time</td></tr>\n",
+                self.time_vr()
             ));
         }
         h.push_str("</table>\n</body></html>\n");
         h
+    }
+}
+
+/// A small quick-xml writer for the description: elements with attributes in the given
+/// order, indented by two spaces.
+pub(crate) struct Xml {
+    w: Writer<Vec<u8>>,
+}
+
+impl Xml {
+    /// A document with the XML declaration.
+    pub(crate) fn new() -> Self {
+        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))).expect("writing to a Vec");
+        Xml { w }
+    }
+    fn element<'a>(name: &'a str, attrs: &[(&str, String)]) -> BytesStart<'a> {
+        let mut e = BytesStart::new(name);
+        for (k, v) in attrs {
+            e.push_attribute((*k, v.as_str()));
+        }
+        e
+    }
+    /// `<name attrs...>`.
+    pub(crate) fn start(&mut self, name: &str, attrs: &[(&str, String)]) {
+        self.w.write_event(Event::Start(Self::element(name, attrs))).expect("writing to a Vec");
+    }
+    /// `<name attrs.../>`.
+    pub(crate) fn empty(&mut self, name: &str, attrs: &[(&str, String)]) {
+        self.w.write_event(Event::Empty(Self::element(name, attrs))).expect("writing to a Vec");
+    }
+    /// `</name>`.
+    pub(crate) fn end(&mut self, name: &str) {
+        self.w.write_event(Event::End(BytesEnd::new(name))).expect("writing to a Vec");
+    }
+    /// `<!-- text -->`.
+    pub(crate) fn comment(&mut self, text: &str) {
+        self.w.write_event(Event::Comment(BytesText::new(text))).expect("writing to a Vec");
+    }
+    /// The document, with a final newline.
+    pub(crate) fn finish(self) -> String {
+        let mut s = String::from_utf8(self.w.into_inner()).expect("quick-xml writes UTF-8");
+        s.push('\n');
+        s
     }
 }
 

@@ -1,27 +1,24 @@
-//! The C ABI: generic implementations of all 34 FMI 2.0 co-simulation functions. The
-//! [`export_fmu!`](crate::export_fmu) macro instantiates them for one model under the
-//! standard's symbol names. Every function checks its pointers, catches panics, and
-//! returns a status; none unwinds into the importer.
+//! The C-ABI core both versions' exported functions go through, written once: pointer and
+//! array checks, the instance-handle check, panic catching, instantiation checks, the
+//! typed getters and setters, and the six FMU-state functions. [`crate::fmi2`] and
+//! [`crate::fmi3`] are thin wrappers that adapt the argument lists and the status type.
+//!
+//! Every function here checks its pointers, catches panics and returns a [`Status`]; none
+//! unwinds into the importer.
 
-use crate::description::LOG_CATEGORIES;
-use crate::instance::{refuse, FsmState, Instance, LogSink, Model, Op, INSTANCE_MAGIC};
+use crate::description::ModelInfo;
+use crate::instance::{refuse, Callback, FmiVersion, FsmState, Instance, LogSink, Model, Op, Status, INSTANCE_MAGIC};
 use crate::state::{Snapshot, SNAPSHOT_MAGIC};
-use crate::types::*;
-use std::ffi::{CStr, CString};
-use std::os::raw::c_char;
+use crate::variables::BaseType;
+use std::ffi::CStr;
+use std::os::raw::{c_char, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// `fmi2GetTypesPlatform`.
-pub fn types_platform() -> *const c_char {
-    c"default".as_ptr()
-}
-
-/// `fmi2GetVersion`.
-pub fn version() -> *const c_char {
-    c"2.0".as_ptr()
-}
-
-unsafe fn cstr<'a>(p: *const c_char) -> Option<&'a str> {
+/// A NUL-terminated UTF-8 string, or `None` for NULL or invalid UTF-8.
+///
+/// # Safety
+/// `p` is NULL or points to a NUL-terminated string.
+pub(crate) unsafe fn cstr<'a>(p: *const c_char) -> Option<&'a str> {
     if p.is_null() {
         None
     } else {
@@ -29,7 +26,11 @@ unsafe fn cstr<'a>(p: *const c_char) -> Option<&'a str> {
     }
 }
 
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+/// An input array of `n` elements (`n == 0` needs no pointer), or `None` for NULL.
+///
+/// # Safety
+/// `p` is NULL or points to `n` elements.
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
@@ -39,7 +40,11 @@ unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     }
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+/// An output array of `n` elements, or `None` for NULL.
+///
+/// # Safety
+/// `p` is NULL or points to `n` writable elements.
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
@@ -49,101 +54,120 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     }
 }
 
-/// Validates the component pointer, runs `f` with panics caught, logs and returns.
-unsafe fn call<M: Model>(
-    c: fmi2Component,
+/// The message of a caught panic.
+fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Validates the instance handle (not NULL, an instance of this layer, created through
+/// `version`), runs `f` with panics caught, logs and returns.
+///
+/// # Safety
+/// `c` is NULL or a handle returned by this layer's instantiate functions, not yet freed.
+pub(crate) unsafe fn call<M: Model>(
+    version: FmiVersion,
+    c: *mut c_void,
     func: &str,
-    f: impl FnOnce(&mut Instance<M>) -> Op<fmi2Status>,
-) -> fmi2Status {
+    f: impl FnOnce(&mut Instance<M>) -> Op<Status>,
+) -> Status {
     if c.is_null() {
-        return fmi2Status::Error;
+        return Status::Error;
     }
     let inst = c as *mut Instance<M>;
     if (*inst).magic != INSTANCE_MAGIC {
-        return fmi2Status::Error;
+        return Status::Error;
     }
     let r = catch_unwind(AssertUnwindSafe(|| {
         let i = &mut *inst;
+        if i.version != version {
+            return refuse(format!(
+                "the instance was created through FMI {}, not FMI {}",
+                i.version.number(),
+                version.number()
+            ));
+        }
         if i.fsm == FsmState::Fatal {
-            return Err((fmi2Status::Error, "the instance is in state fatal after an internal error".to_string()));
+            return refuse("the instance is in state fatal after an internal error");
         }
         f(i)
     }));
     match r {
         Ok(op) => (*inst).finish(func, op),
         Err(p) => {
-            let what = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
+            let what = panic_text(&*p);
             let i = &mut *inst;
             i.fsm = FsmState::Fatal;
-            i.finish(func, Err((fmi2Status::Fatal, format!("internal error (panic): {what}"))))
+            i.finish(func, Err((Status::Fatal, format!("internal error (panic): {what}"))))
         }
     }
 }
 
-/// `fmi2Instantiate`.
+/// Refuses a function the FMU does not provide (FMI 3.0 model exchange, clocks, event
+/// mode, ...), after the same handle checks as every other call.
 ///
 /// # Safety
-/// Pointers as the FMI 2.0 standard specifies (NULL is tolerated and refused).
-pub unsafe fn instantiate<M: Model>(
-    instance_name: fmi2String,
-    fmu_type: fmi2Type,
-    guid: fmi2String,
-    _resource_location: fmi2String,
-    functions: *const fmi2CallbackFunctions,
-    _visible: fmi2Boolean,
-    logging_on: fmi2Boolean,
-) -> fmi2Component {
+/// As [`call`].
+pub(crate) unsafe fn not_provided<M: Model>(version: FmiVersion, c: *mut c_void, func: &str, why: &str) -> Status {
+    call::<M>(version, c, func, |_| refuse(why.to_string()))
+}
+
+/// The checks both versions make before creating an instance: a non-blank instance name
+/// and the instantiation token (FMI 2.0 GUID) of this binary; `own` holds the version's
+/// own checks (fmuType; eventModeUsed, ...), made between the two. Returns the new
+/// instance, or NULL after logging the reason through `callback`.
+///
+/// # Safety
+/// The pointers are NULL or valid C strings.
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn instantiate<M: Model>(
+    version: FmiVersion,
+    func: &str,
+    token_name: &str,
+    instance_name: *const c_char,
+    token: *const c_char,
+    callback: Callback,
+    env: *mut c_void,
+    logging_on: bool,
+    own: impl FnOnce(&ModelInfo) -> Result<(), String>,
+) -> *mut c_void {
     let r = catch_unwind(AssertUnwindSafe(|| {
-        let (logger, env) = if functions.is_null() { (None, std::ptr::null_mut()) } else {
-            ((*functions).logger, (*functions).component_environment)
-        };
         let name = cstr(instance_name).unwrap_or("");
-        let sink = LogSink {
-            logger,
-            env,
-            name: CString::new(name).unwrap_or_default(),
-            logging_on: logging_on != 0,
-            categories: [true; LOG_CATEGORIES.len()],
-        };
-        let info = M::info();
+        let sink = LogSink::new(callback, env, name, logging_on);
         let fail = |msg: String| {
-            sink.log(fmi2Status::Error, 0, &format!("fmi2Instantiate: {msg}"));
+            sink.log(Status::Error, 0, &format!("{func}: {msg}"));
             std::ptr::null_mut()
         };
-        if functions.is_null() {
-            return std::ptr::null_mut();
-        }
-        if instance_name.is_null() || name.is_empty() {
+        let info = M::info();
+        if name.trim().is_empty() {
             return fail("instanceName must be a non-empty string".into());
         }
-        if fmu_type != FMI2_COSIMULATION {
-            return fail(format!("{} supports co-simulation only (fmuType = {fmu_type})", info.model_identifier));
+        if let Err(e) = own(info) {
+            return fail(e);
         }
         let ours = info.guid();
-        match cstr(guid) {
+        match cstr(token) {
             Some(g) if g == ours => {}
             other => {
                 return fail(format!(
-                    "GUID {} does not match this binary's {ours}: modelDescription.xml and binary are from different builds",
+                    "{token_name} {} does not match this binary's {ours}: modelDescription.xml and binary are from different builds",
                     other.unwrap_or("(NULL)")
                 ))
             }
         }
-        let inst: Instance<M> = Instance::new(sink);
-        Box::into_raw(Box::new(inst)) as fmi2Component
+        let inst: Instance<M> = Instance::new(version, sink);
+        Box::into_raw(Box::new(inst)) as *mut c_void
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
 
-/// `fmi2FreeInstance`.
+/// Frees an instance of either version (NULL and foreign handles are ignored).
 ///
 /// # Safety
-/// `c` must be NULL or a pointer returned by [`instantiate`] and not yet freed.
-pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+/// `c` is NULL or a handle returned by this layer, not yet freed.
+pub(crate) unsafe fn free_instance<M: Model>(c: *mut c_void) {
     if c.is_null() {
         return;
     }
@@ -157,472 +181,199 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     }));
 }
 
-/// `fmi2SetDebugLogging`.
+/// The typed getters: `nvr` value references into `nvalues` values. Every variable of the
+/// layer is a scalar, so `nvalues` must equal `nvr` (FMI 2.0 passes one count for both).
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status {
-    call::<M>(c, "fmi2SetDebugLogging", |i| {
-        let Some(cats) = slice(cats, n) else { return refuse("categories is NULL") };
-        let mut names = Vec::with_capacity(n);
-        for &p in cats {
-            match cstr(p) {
-                Some(s) => names.push(s),
-                None => return refuse("a category is NULL or not UTF-8"),
-            }
+/// As [`call`]; the arrays hold `nvr` / `nvalues` elements.
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn get<M: Model, T>(
+    version: FmiVersion,
+    c: *mut c_void,
+    func: &str,
+    ty: BaseType,
+    vr: *const u32,
+    nvr: usize,
+    out: *mut T,
+    nvalues: usize,
+    conv: impl Fn(f64) -> T,
+) -> Status {
+    call::<M>(version, c, func, |i| {
+        if nvalues != nvr {
+            return refuse(scalars_only(nvr, nvalues));
         }
-        i.set_debug_logging(on != 0, &names)
+        let (Some(vr), Some(out)) = (slice(vr, nvr), slice_mut(out, nvr)) else { return refuse("NULL array") };
+        i.get(func, ty, vr, &mut |k, x| out[k] = conv(x))
     })
 }
 
-/// `fmi2SetupExperiment`.
+/// The typed setters, as [`get`].
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn setup_experiment<M: Model>(
-    c: fmi2Component,
-    _tolerance_defined: fmi2Boolean,
-    _tolerance: fmi2Real,
-    start: fmi2Real,
-    stop_defined: fmi2Boolean,
-    stop: fmi2Real,
-) -> fmi2Status {
-    call::<M>(c, "fmi2SetupExperiment", |i| i.setup_experiment(start, (stop_defined != 0).then_some(stop)))
-}
-
-/// `fmi2EnterInitializationMode`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2EnterInitializationMode", |i| i.enter_initialization_mode())
-}
-
-/// `fmi2ExitInitializationMode`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode())
-}
-
-/// `fmi2Terminate`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2Terminate", |i| i.terminate())
-}
-
-/// `fmi2Reset`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2Reset", |i| i.reset())
-}
-
-/// `fmi2GetReal`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2Real) -> fmi2Status {
-    call::<M>(c, "fmi2GetReal", |i| {
-        let (Some(vr), Some(out)) = (slice(vr, n), slice_mut(out, n)) else { return refuse("NULL array") };
-        i.get("fmi2GetReal", "Real", vr, &mut |k, x| out[k] = x)
+/// As [`get`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn set<M: Model, T: Copy>(
+    version: FmiVersion,
+    c: *mut c_void,
+    func: &str,
+    ty: BaseType,
+    vr: *const u32,
+    nvr: usize,
+    values: *const T,
+    nvalues: usize,
+    conv: impl Fn(T) -> f64,
+) -> Status {
+    call::<M>(version, c, func, |i| {
+        if nvalues != nvr {
+            return refuse(scalars_only(nvr, nvalues));
+        }
+        let (Some(vr), Some(v)) = (slice(vr, nvr), slice(values, nvr)) else { return refuse("NULL array") };
+        let vals: Vec<f64> = v.iter().map(|&x| conv(x)).collect();
+        i.set(func, ty, vr, &vals)
     })
 }
 
-/// `fmi2GetInteger`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn get_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2Integer) -> fmi2Status {
-    call::<M>(c, "fmi2GetInteger", |i| {
-        let (Some(vr), Some(out)) = (slice(vr, n), slice_mut(out, n)) else { return refuse("NULL array") };
-        i.get("fmi2GetInteger", "Integer", vr, &mut |k, x| out[k] = x as fmi2Integer)
-    })
+fn scalars_only(nvr: usize, nvalues: usize) -> String {
+    format!("{nvr} value references but {nvalues} values: every variable of this FMU is a scalar (no arrays)")
 }
 
-/// `fmi2GetBoolean`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn get_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2Boolean) -> fmi2Status {
-    call::<M>(c, "fmi2GetBoolean", |i| {
-        let (Some(vr), Some(out)) = (slice(vr, n), slice_mut(out, n)) else { return refuse("NULL array") };
-        i.get("fmi2GetBoolean", "Boolean", vr, &mut |k, x| out[k] = (x != 0.0) as fmi2Boolean)
-    })
-}
-
-/// `fmi2GetString` (these models have no String variables).
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2String) -> fmi2Status {
-    call::<M>(c, "fmi2GetString", |i| {
-        let (Some(vr), Some(_)) = (slice(vr, n), slice_mut(out, n)) else { return refuse("NULL array") };
-        i.get("fmi2GetString", "String", vr, &mut |_, _| {})
-    })
-}
-
-/// `fmi2SetReal`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status {
-    call::<M>(c, "fmi2SetReal", |i| {
-        let (Some(vr), Some(v)) = (slice(vr, n), slice(v, n)) else { return refuse("NULL array") };
-        i.set("fmi2SetReal", "Real", vr, v)
-    })
-}
-
-/// `fmi2SetInteger`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status {
-    call::<M>(c, "fmi2SetInteger", |i| {
-        let (Some(vr), Some(v)) = (slice(vr, n), slice(v, n)) else { return refuse("NULL array") };
-        let vals: Vec<f64> = v.iter().map(|&x| f64::from(x)).collect();
-        i.set("fmi2SetInteger", "Integer", vr, &vals)
-    })
-}
-
-/// `fmi2SetBoolean`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status {
-    call::<M>(c, "fmi2SetBoolean", |i| {
-        let (Some(vr), Some(v)) = (slice(vr, n), slice(v, n)) else { return refuse("NULL array") };
-        let vals: Vec<f64> = v.iter().map(|&x| if x != 0 { 1.0 } else { 0.0 }).collect();
-        i.set("fmi2SetBoolean", "Boolean", vr, &vals)
-    })
-}
-
-/// `fmi2SetString` (no String variables).
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status {
-    call::<M>(c, "fmi2SetString", |i| {
-        let (Some(vr), Some(_)) = (slice(vr, n), slice(v, n)) else { return refuse("NULL array") };
-        i.set("fmi2SetString", "String", vr, &vec![0.0; n])
-    })
-}
-
-unsafe fn snapshot_ref<'a, M: Model>(s: fmi2FMUstate) -> Op<&'a mut Snapshot<M>> {
+unsafe fn snapshot_ref<'a, M: Model>(s: *mut c_void) -> Op<&'a mut Snapshot<M>> {
     if s.is_null() {
-        return refuse("FMUstate is NULL");
+        return refuse("FMUState is NULL");
     }
     let p = s as *mut Snapshot<M>;
     if (*p).magic != SNAPSHOT_MAGIC {
-        return refuse("FMUstate was not created by this FMU (or was freed)");
+        return refuse("FMUState was not created by this FMU (or was freed)");
     }
     Ok(&mut *p)
 }
 
-/// `fmi2GetFMUstate`: allocates a snapshot, or overwrites `*state` if it is one.
+/// GetFMUState: allocates a snapshot, or overwrites `*state` if it is one.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    call::<M>(c, "fmi2GetFMUstate", |i| {
-        i.check_state("fmi2GetFMUstate", crate::instance::allowed::FMU_STATE)?;
+/// As [`call`]; `state` is NULL or points to NULL or a snapshot of this FMU.
+pub(crate) unsafe fn get_fmu_state<M: Model>(version: FmiVersion, c: *mut c_void, func: &str, state: *mut *mut c_void) -> Status {
+    call::<M>(version, c, func, |i| {
+        i.check_state(func, crate::instance::allowed::FMU_STATE)?;
         if state.is_null() {
-            return refuse("FMUstate pointer is NULL");
+            return refuse("FMUState pointer is NULL");
         }
         if (*state).is_null() {
-            *state = Box::into_raw(Box::new(i.snapshot())) as fmi2FMUstate;
+            *state = Box::into_raw(Box::new(i.snapshot())) as *mut c_void;
         } else {
             *snapshot_ref::<M>(*state)? = i.snapshot();
         }
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     })
 }
 
-/// `fmi2SetFMUstate`.
+/// SetFMUState.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    call::<M>(c, "fmi2SetFMUstate", |i| {
-        i.check_state("fmi2SetFMUstate", crate::instance::allowed::FMU_STATE)?;
+/// As [`get_fmu_state`].
+pub(crate) unsafe fn set_fmu_state<M: Model>(version: FmiVersion, c: *mut c_void, func: &str, state: *mut c_void) -> Status {
+    call::<M>(version, c, func, |i| {
+        i.check_state(func, crate::instance::allowed::FMU_STATE)?;
         let s = snapshot_ref::<M>(state)?;
         i.restore(s);
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     })
 }
 
-/// `fmi2FreeFMUstate`.
+/// FreeFMUState (a NULL `*state` is a no-op; `*state` is NULL afterwards).
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    call::<M>(c, "fmi2FreeFMUstate", |i| {
-        i.check_state("fmi2FreeFMUstate", crate::instance::allowed::FMU_STATE)?;
+/// As [`get_fmu_state`].
+pub(crate) unsafe fn free_fmu_state<M: Model>(version: FmiVersion, c: *mut c_void, func: &str, state: *mut *mut c_void) -> Status {
+    call::<M>(version, c, func, |i| {
+        i.check_state(func, crate::instance::allowed::FMU_STATE)?;
         if state.is_null() {
-            return refuse("FMUstate pointer is NULL");
+            return refuse("FMUState pointer is NULL");
         }
         if (*state).is_null() {
-            return Ok(fmi2Status::OK);
+            return Ok(Status::OK);
         }
         let s = snapshot_ref::<M>(*state)?;
         s.magic = 0;
         drop(Box::from_raw(s as *mut Snapshot<M>));
         *state = std::ptr::null_mut();
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     })
 }
 
-/// `fmi2SerializedFMUstateSize`.
+/// SerializedFMUStateSize.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-    call::<M>(c, "fmi2SerializedFMUstateSize", |i| {
-        i.check_state("fmi2SerializedFMUstateSize", crate::instance::allowed::FMU_STATE)?;
+/// As [`get_fmu_state`]; `size` is NULL or writable.
+pub(crate) unsafe fn serialized_fmu_state_size<M: Model>(
+    version: FmiVersion,
+    c: *mut c_void,
+    func: &str,
+    state: *mut c_void,
+    size: *mut usize,
+) -> Status {
+    call::<M>(version, c, func, |i| {
+        i.check_state(func, crate::instance::allowed::FMU_STATE)?;
         let s = snapshot_ref::<M>(state)?;
         if size.is_null() {
             return refuse("size pointer is NULL");
         }
         *size = s.bytes().len();
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     })
 }
 
-/// `fmi2SerializeFMUstate`.
+/// SerializeFMUState: `size` must be what SerializedFMUStateSize said.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
-    call::<M>(c, "fmi2SerializeFMUstate", |i| {
-        i.check_state("fmi2SerializeFMUstate", crate::instance::allowed::FMU_STATE)?;
+/// As [`get_fmu_state`]; `bytes` holds `size` writable bytes.
+pub(crate) unsafe fn serialize_fmu_state<M: Model>(
+    version: FmiVersion,
+    c: *mut c_void,
+    func: &str,
+    size_func: &str,
+    state: *mut c_void,
+    bytes: *mut u8,
+    size: usize,
+) -> Status {
+    call::<M>(version, c, func, |i| {
+        i.check_state(func, crate::instance::allowed::FMU_STATE)?;
         let s = snapshot_ref::<M>(state)?;
         let b = s.bytes();
         if b.len() != size {
-            return refuse(format!("buffer holds {size} bytes, the state needs {} (fmi2SerializedFMUstateSize)", b.len()));
+            return refuse(format!("buffer holds {size} bytes, the state needs {} ({size_func})", b.len()));
         }
-        let Some(out) = slice_mut(bytes as *mut u8, size) else { return refuse("bytes is NULL") };
+        let Some(out) = slice_mut(bytes, size) else { return refuse("bytes is NULL") };
         out.copy_from_slice(b);
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     })
 }
 
-/// `fmi2DeSerializeFMUstate`.
+/// DeserializeFMUState: bytes of another FMU, format version, truncated or corrupt bytes
+/// are refused with a message saying which, and `*state` is left as it was.
 ///
 /// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
-    call::<M>(c, "fmi2DeSerializeFMUstate", |i| {
-        i.check_state("fmi2DeSerializeFMUstate", crate::instance::allowed::FMU_STATE)?;
-        let Some(b) = slice(bytes as *const u8, size) else { return refuse("bytes is NULL") };
+/// As [`get_fmu_state`]; `bytes` holds `size` bytes.
+pub(crate) unsafe fn deserialize_fmu_state<M: Model>(
+    version: FmiVersion,
+    c: *mut c_void,
+    func: &str,
+    bytes: *const u8,
+    size: usize,
+    state: *mut *mut c_void,
+) -> Status {
+    call::<M>(version, c, func, |i| {
+        i.check_state(func, crate::instance::allowed::FMU_STATE)?;
+        let Some(b) = slice(bytes, size) else { return refuse("bytes is NULL") };
         if state.is_null() {
-            return refuse("FMUstate pointer is NULL");
+            return refuse("FMUState pointer is NULL");
         }
-        let snap = Snapshot::<M>::from_bytes(b).map_err(|e| (fmi2Status::Error, e))?;
+        let snap = Snapshot::<M>::from_bytes(b).map_err(|e| (Status::Error, e))?;
         if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+            *state = Box::into_raw(Box::new(snap)) as *mut c_void;
         } else {
             *snapshot_ref::<M>(*state)? = snap;
         }
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     })
 }
-
-/// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2GetDirectionalDerivative", |i| {
-        i.check_state("fmi2GetDirectionalDerivative", crate::instance::allowed::DIRECTIONAL)?;
-        refuse("directional derivatives are not provided (providesDirectionalDerivative=\"false\")")
-    })
-}
-
-/// `fmi2SetRealInputDerivatives`: only the empty call succeeds (`canInterpolateInputs="false"`).
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component, n: usize) -> fmi2Status {
-    call::<M>(c, "fmi2SetRealInputDerivatives", |i| {
-        i.check_state("fmi2SetRealInputDerivatives", crate::instance::allowed::SET_INPUT_DERIVATIVES)?;
-        if n == 0 { Ok(fmi2Status::OK) } else { refuse("input derivatives are not supported (canInterpolateInputs=\"false\")") }
-    })
-}
-
-/// `fmi2GetRealOutputDerivatives`: only the empty call succeeds (`maxOutputDerivativeOrder="0"`).
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component, n: usize) -> fmi2Status {
-    call::<M>(c, "fmi2GetRealOutputDerivatives", |i| {
-        i.check_state("fmi2GetRealOutputDerivatives", crate::instance::allowed::GET_OUTPUT_DERIVATIVES)?;
-        if n == 0 { Ok(fmi2Status::OK) } else { refuse("output derivatives are not provided (maxOutputDerivativeOrder=\"0\")") }
-    })
-}
-
-/// `fmi2DoStep`.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn do_step<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_set_prior: fmi2Boolean) -> fmi2Status {
-    call::<M>(c, "fmi2DoStep", |i| i.do_step(t, h))
-}
-
-/// `fmi2CancelStep`: there is never an asynchronous step to cancel.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2CancelStep", |i| {
-        i.check_state("fmi2CancelStep", crate::instance::allowed::CANCEL_STEP)?;
-        Ok(fmi2Status::OK)
-    })
-}
-
-/// The `fmi2Get*Status` family. Only `fmi2LastSuccessfulTime` (Real) and
-/// `fmi2Terminated` (Boolean, always false) are available; other kinds return
-/// `fmi2Discard` as the standard prescribes for unavailable information.
-///
-/// # Safety
-/// FMI 2.0 pointer rules.
-pub unsafe fn get_status<M: Model>(c: fmi2Component, func: &str, kind: fmi2StatusKind, mut write: impl FnMut(&Instance<M>) -> bool) -> fmi2Status {
-    call::<M>(c, func, |i| {
-        i.check_state(func, crate::instance::allowed::GET_STATUS)?;
-        let _ = kind;
-        Ok(if write(i) { fmi2Status::OK } else { fmi2Status::Discard })
-    })
-}
-
-/// The time of the last completed step (for `fmi2GetRealStatus`).
-pub fn instance_time<M: Model>(i: &Instance<M>) -> f64 {
-    i.time
-}
-
-/// Implements the 34 FMI 2.0 co-simulation functions for a [`Model`](crate::Model) type,
-/// under their standard (unprefixed) names, plus `reach_fmu_model_description` and
-/// `reach_fmu_documentation` that return the generated XML and HTML for the packager.
-/// Use once per cdylib crate.
-#[macro_export]
-macro_rules! export_fmu {
-    ($model:ty) => {
-        /// The exported FMI 2.0 functions (callable from Rust too, e.g. in tests).
-        pub mod fmi2_exports {
-            #![allow(non_snake_case, clippy::missing_safety_doc)]
-            use super::*;
-            use std::os::raw::c_char;
-            use $crate::ffi;
-            use $crate::types::*;
-            type M = $model;
-
-            /// The generated modelDescription.xml (NUL-terminated, static).
-            #[no_mangle]
-            pub extern "C" fn reach_fmu_model_description() -> *const c_char {
-                static XML: std::sync::OnceLock<std::ffi::CString> = std::sync::OnceLock::new();
-                XML.get_or_init(|| {
-                    std::ffi::CString::new(<M as $crate::Model>::info().model_description_xml()).unwrap_or_default()
-                })
-                .as_ptr()
-            }
-            /// The generated documentation/index.html.
-            #[no_mangle]
-            pub extern "C" fn reach_fmu_documentation() -> *const c_char {
-                static HTML: std::sync::OnceLock<std::ffi::CString> = std::sync::OnceLock::new();
-                HTML.get_or_init(|| {
-                    std::ffi::CString::new(<M as $crate::Model>::info().documentation_html()).unwrap_or_default()
-                })
-                .as_ptr()
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char { ffi::types_platform() }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetVersion() -> *const c_char { ffi::version() }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status { ffi::set_debug_logging::<M>(c, on, n, cats) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, res: fmi2String, f: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging: fmi2Boolean) -> fmi2Component { ffi::instantiate::<M>(name, ty, guid, res, f, visible, logging) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) { ffi::free_instance::<M>(c) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: fmi2Component, td: fmi2Boolean, tol: fmi2Real, t0: fmi2Real, sd: fmi2Boolean, t1: fmi2Real) -> fmi2Status { ffi::setup_experiment::<M>(c, td, tol, t0, sd, t1) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status { ffi::enter_initialization_mode::<M>(c) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status { ffi::exit_initialization_mode::<M>(c) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status { ffi::terminate::<M>(c) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status { ffi::reset::<M>(c) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status { ffi::get_real::<M>(c, vr, n, v) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status { ffi::get_integer::<M>(c, vr, n, v) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status { ffi::get_boolean::<M>(c, vr, n, v) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status { ffi::get_string::<M>(c, vr, n, v) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status { ffi::set_real::<M>(c, vr, n, v) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status { ffi::set_integer::<M>(c, vr, n, v) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status { ffi::set_boolean::<M>(c, vr, n, v) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status { ffi::set_string::<M>(c, vr, n, v) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { ffi::get_fmu_state::<M>(c, s) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status { ffi::set_fmu_state::<M>(c, s) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { ffi::free_fmu_state::<M>(c, s) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status { ffi::serialized_fmu_state_size::<M>(c, s, size) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status { ffi::serialize_fmu_state::<M>(c, s, b, size) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, b: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status { ffi::deserialize_fmu_state::<M>(c, b, size, s) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize, _z: *const fmi2ValueReference, _nz: usize, _dv: *const fmi2Real, _dz: *mut fmi2Real) -> fmi2Status { ffi::get_directional_derivative::<M>(c) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, n: usize, _o: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status { ffi::set_real_input_derivatives::<M>(c, n) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, n: usize, _o: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status { ffi::get_real_output_derivatives::<M>(c, n) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, p: fmi2Boolean) -> fmi2Status { ffi::do_step::<M>(c, t, h, p) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status { ffi::cancel_step::<M>(c) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status { ffi::get_status::<M>(c, "fmi2GetStatus", k, |_| { let _ = v; false }) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status {
-                ffi::get_status::<M>(c, "fmi2GetRealStatus", k, |i| {
-                    if k == FMI2_LAST_SUCCESSFUL_TIME && !v.is_null() { *v = ffi::instance_time(i); true } else { false }
-                })
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, _v: *mut fmi2Integer) -> fmi2Status { ffi::get_status::<M>(c, "fmi2GetIntegerStatus", k, |_| false) }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
-                ffi::get_status::<M>(c, "fmi2GetBooleanStatus", k, |_| {
-                    if k == FMI2_TERMINATED && !v.is_null() { *v = 0; true } else { false }
-                })
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, _v: *mut fmi2String) -> fmi2Status { ffi::get_status::<M>(c, "fmi2GetStringStatus", k, |_| false) }
-        }
-    };
-}
-
-/// The 34 function names an FMI 2.0 co-simulation FMU must export (what fmpy checks).
-pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
-    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
-    "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger",
-    "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus",
-    "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
-];

@@ -1,22 +1,74 @@
-//! One FMU instance: the FMI 2.0 co-simulation state machine, value storage, argument
-//! checks and logging, in safe Rust. The C ABI in [`crate::ffi`] only converts pointers.
+//! One FMU instance: the co-simulation state machine of FMI 2.0 and 3.0, value storage,
+//! argument checks and logging, in safe Rust, written once for both versions. The C ABIs
+//! in [`crate::fmi2`] and [`crate::fmi3`] only convert pointers and call these methods.
 //!
-//! Conventions (documented in the project README):
+//! The two versions' co-simulation state machines have the same states for an FMU without
+//! event mode, clocks or asynchronous steps: instantiated, initialization mode, step
+//! complete (FMI 3.0: Step Mode), terminated, and the state after a model failure (FMI 2.0:
+//! error; FMI 3.0: Terminated, entered through an `fmi3Error`). They differ in one rule
+//! that matters here: FMI 3.0 allows the getters in Instantiated (start values). The
+//! masks of [`allowed`] encode both.
+//!
+//! Conventions (documented in the project README), the same in both versions:
 //! - a call the standard forbids in the current state, or a call with bad arguments
 //!   (unknown value reference, wrong type, non-finite Real, setting an output or a fixed
-//!   parameter after initialization) returns `fmi2Error`, is logged, and changes nothing:
+//!   parameter after initialization) returns Error, is logged, and changes nothing:
 //!   the instance stays in its state and the importer may correct the call;
 //! - a failure of the model itself (invalid parameters at initialization, a step that
-//!   fails) returns `fmi2Error` and puts the instance into the error state, from which
-//!   only `fmi2Reset`, `fmi2SetFMUstate`, the getters and `fmi2FreeInstance` lead out;
-//! - a panic anywhere returns `fmi2Fatal` and the instance is unusable.
+//!   fails) returns Error and puts the instance into the error state, from which
+//!   only Reset, SetFMUState, the getters and FreeInstance lead out;
+//! - a panic anywhere returns Fatal and the instance is unusable.
 
 use crate::description::{ModelInfo, LOG_CATEGORIES};
+use crate::fmi2::types::{fmi2CallbackLogger, fmi2Status};
+use crate::fmi3::types::{fmi3LogMessageCallback, fmi3Status};
 use crate::state;
-use crate::types::fmi2Status;
-use crate::types::*;
-use crate::variables::{Causality, Kind};
+use crate::variables::{BaseType, Causality, Kind};
 use std::ffi::CString;
+use std::os::raw::c_void;
+
+/// The FMI version an instance was created through (by `fmi2Instantiate` or
+/// `fmi3InstantiateCoSimulation`); it selects names in messages and the getter rule.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FmiVersion {
+    /// FMI 2.0.
+    V2,
+    /// FMI 3.0.
+    V3,
+}
+
+impl FmiVersion {
+    /// The function-name prefix, `fmi2` or `fmi3`.
+    pub fn prefix(self) -> &'static str {
+        match self {
+            FmiVersion::V2 => "fmi2",
+            FmiVersion::V3 => "fmi3",
+        }
+    }
+    /// `2.0` or `3.0`.
+    pub fn number(self) -> &'static str {
+        match self {
+            FmiVersion::V2 => "2.0",
+            FmiVersion::V3 => "3.0",
+        }
+    }
+}
+
+/// The status of a call in both versions (`fmi2Status` and `fmi3Status` number these five
+/// the same; FMI 2.0's `fmi2Pending` is never returned).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    /// All well.
+    OK,
+    /// Something questionable, results usable.
+    Warning,
+    /// The call was refused; the instance can go on.
+    Discard,
+    /// The call failed; see the log.
+    Error,
+    /// The instance is unusable.
+    Fatal,
+}
 
 /// Values of all scalar variables, indexed by value reference. Reals are stored as they
 /// are, Integers exactly, Booleans as 0.0 / 1.0.
@@ -78,13 +130,13 @@ impl Logger<'_> {
     /// Sends a `logEvents` message (if enabled).
     pub fn event(&self, msg: &str) {
         if self.events_enabled() {
-            self.sink.log(fmi2Status::OK, 3, msg);
+            self.sink.log(Status::OK, 3, msg);
         }
     }
     /// Sends a warning (category `logStatusWarning`, if enabled).
     pub fn warning(&self, msg: &str) {
         if self.sink.enabled(1) {
-            self.sink.log(fmi2Status::Warning, 1, msg);
+            self.sink.log(Status::Warning, 1, msg);
         }
     }
 }
@@ -95,10 +147,10 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// The static description (identifier, variable table).
     fn info() -> &'static ModelInfo;
     /// Builds the model from the current values (parameters, inputs) and writes its
-    /// outputs. Called at `fmi2ExitInitializationMode`, and in initialization mode when an
-    /// output is read after a parameter changed. An `Err` names what was wrong.
+    /// outputs. Called at ExitInitializationMode (either version), and in initialization
+    /// mode when an output is read after a parameter changed. An `Err` names what was wrong.
     fn initialize(values: &mut Values, log: &Logger) -> Result<Self, String>;
-    /// Rebuilds an existing model (of this instance, from before `fmi2Reset` or from an
+    /// Rebuilds an existing model (of this instance, from before a reset or from an
     /// earlier initialization) from the current values, as [`Model::initialize`] would:
     /// the result must be indistinguishable from a freshly initialized model (bit-identical
     /// outputs and continuations). Models override it when they can reuse structure, e.g.
@@ -110,6 +162,12 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// Advances from `time` by `h` seconds reading inputs from and writing outputs to
     /// `values`. On `Err` the instance enters the error state.
     fn do_step(&mut self, values: &mut Values, time: f64, h: f64, log: &Logger) -> Result<(), String>;
+    /// True if the model asks to end the simulation after its last step (FMI 2.0:
+    /// `fmi2DoStep` returns `fmi2Discard` and `fmi2Terminated` is true; FMI 3.0:
+    /// `terminateSimulation`). Derived from the model's state, so FMU states keep it.
+    fn terminated(&self) -> bool {
+        false
+    }
     /// Appends the model's complete dynamic state to `out` (exact: restoring it must give
     /// bit-identical continuations).
     fn serialize(&self, out: &mut Vec<u8>);
@@ -118,22 +176,25 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn deserialize(values: &Values, bytes: &[u8]) -> Result<Self, String>;
 }
 
-/// The states of the FMI 2.0 co-simulation state machine that this layer implements
-/// (no asynchronous stepping, so no `stepInProgress` / `stepCanceled`).
+/// The states of the co-simulation state machine that this layer implements, named as
+/// FMI 2.0 names them (no asynchronous stepping, so no `stepInProgress` / `stepCanceled`;
+/// no event mode, configuration mode or intermediate update mode in FMI 3.0).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum FsmState {
-    /// After `fmi2Instantiate` or `fmi2Reset`.
+    /// After Instantiate or Reset.
     Instantiated = 0,
-    /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
+    /// Between EnterInitializationMode and ExitInitializationMode.
     InitializationMode = 1,
-    /// Initialized; `fmi2DoStep` may be called.
+    /// Initialized; DoStep may be called (FMI 3.0: Step Mode).
     StepComplete = 2,
-    /// A step returned Discard (never produced by our models, kept for the table).
+    /// A step returned Discard: FMI 2.0, the model ended the simulation
+    /// ([`Model::terminated`]); not entered in FMI 3.0 (Step Discarded), which reports the
+    /// end through `terminateSimulation`.
     StepFailed = 3,
-    /// After `fmi2Terminate`.
+    /// After Terminate.
     Terminated = 4,
-    /// After a model failure.
+    /// After a model failure (FMI 3.0: Terminated, entered by an `fmi3Error`).
     Error = 5,
     /// After a panic.
     Fatal = 6,
@@ -156,22 +217,30 @@ impl FsmState {
     fn bit(self) -> u8 {
         1 << (self as u8)
     }
-    /// The state's name as the standard writes it.
-    pub fn name(self) -> &'static str {
-        match self {
-            FsmState::Instantiated => "instantiated",
-            FsmState::InitializationMode => "initializationMode",
-            FsmState::StepComplete => "stepComplete",
-            FsmState::StepFailed => "stepFailed",
-            FsmState::Terminated => "terminated",
-            FsmState::Error => "error",
-            FsmState::Fatal => "fatal",
+    /// The state's name as the standard of `version` writes it.
+    pub fn name(self, version: FmiVersion) -> &'static str {
+        match (self, version) {
+            (FsmState::Instantiated, FmiVersion::V2) => "instantiated",
+            (FsmState::InitializationMode, FmiVersion::V2) => "initializationMode",
+            (FsmState::StepComplete, FmiVersion::V2) => "stepComplete",
+            (FsmState::StepFailed, FmiVersion::V2) => "stepFailed",
+            (FsmState::Terminated, FmiVersion::V2) => "terminated",
+            (FsmState::Error, FmiVersion::V2) => "error",
+            (FsmState::Fatal, FmiVersion::V2) => "fatal",
+            (FsmState::Instantiated, FmiVersion::V3) => "Instantiated",
+            (FsmState::InitializationMode, FmiVersion::V3) => "Initialization Mode",
+            (FsmState::StepComplete, FmiVersion::V3) => "Step Mode",
+            (FsmState::StepFailed, FmiVersion::V3) => "Step Discarded",
+            (FsmState::Terminated, FmiVersion::V3) => "Terminated",
+            (FsmState::Error, FmiVersion::V3) => "Terminated (after an error)",
+            (FsmState::Fatal, FmiVersion::V3) => "fatal",
         }
     }
 }
 
-/// Sets of states in which a function may be called (FMI 2.0 Table "co-simulation
-/// calling sequence", section 4.2.4).
+/// Sets of states in which a function may be called: FMI 2.0 section 4.2.4 (table
+/// "co-simulation calling sequence") and FMI 3.0 sections 3.2 and 4.2 (the allowed calls
+/// of each state). One mask serves both versions unless it is marked with one.
 pub(crate) mod allowed {
     use super::FsmState::*;
     const fn s(states: &[super::FsmState]) -> u8 {
@@ -189,7 +258,10 @@ pub(crate) mod allowed {
     pub const EXIT_INIT: u8 = s(&[InitializationMode]);
     pub const TERMINATE: u8 = s(&[StepComplete, StepFailed]);
     pub const RESET: u8 = s(&[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error]);
-    pub const GET: u8 = s(&[InitializationMode, StepComplete, StepFailed, Terminated, Error]);
+    /// FMI 2.0: not in instantiated.
+    pub const GET_FMI2: u8 = s(&[InitializationMode, StepComplete, StepFailed, Terminated, Error]);
+    /// FMI 3.0: also in Instantiated ("get variable start values").
+    pub const GET_FMI3: u8 = s(&[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error]);
     pub const SET: u8 = s(&[Instantiated, InitializationMode, StepComplete]);
     pub const FMU_STATE: u8 = s(&[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error]);
     pub const DIRECTIONAL: u8 = s(&[InitializationMode, StepComplete, StepFailed, Terminated, Error]);
@@ -200,10 +272,22 @@ pub(crate) mod allowed {
     pub const GET_STATUS: u8 = s(&[StepComplete, StepFailed, Terminated]);
 }
 
+/// The importer's logging callback, in the form of its FMI version.
+#[derive(Clone, Copy)]
+pub(crate) enum Callback {
+    /// No callback: nothing is delivered.
+    None,
+    /// `fmi2CallbackLogger` (variadic, the message is a printf format).
+    Fmi2(fmi2CallbackLogger),
+    /// `fmi3LogMessageCallback` (the message is plain text; `#` is the escape character of
+    /// value-reference references).
+    Fmi3(fmi3LogMessageCallback),
+}
+
 /// Where log messages go: the importer's callback (if any) and the enabled categories.
 pub struct LogSink {
-    pub(crate) logger: fmi2CallbackLogger,
-    pub(crate) env: fmi2ComponentEnvironment,
+    pub(crate) callback: Callback,
+    pub(crate) env: *mut c_void,
     pub(crate) name: CString,
     pub(crate) logging_on: bool,
     pub(crate) categories: [bool; LOG_CATEGORIES.len()],
@@ -215,43 +299,68 @@ unsafe impl Send for LogSink {}
 impl LogSink {
     /// A sink without a logger (nothing is delivered), e.g. for tests.
     pub fn silent() -> Self {
+        LogSink::new(Callback::None, std::ptr::null_mut(), "silent", false)
+    }
+
+    /// A sink for a new instance: every category on; `logging_on` as the importer asked.
+    pub(crate) fn new(callback: Callback, env: *mut c_void, name: &str, logging_on: bool) -> Self {
+        let callback = match callback {
+            Callback::Fmi2(None) | Callback::Fmi3(None) => Callback::None,
+            c => c,
+        };
         LogSink {
-            logger: None,
-            env: std::ptr::null_mut(),
-            name: CString::new("silent").unwrap(),
-            logging_on: false,
-            categories: [false; LOG_CATEGORIES.len()],
+            callback,
+            env,
+            name: CString::new(name).unwrap_or_default(),
+            logging_on,
+            categories: [true; LOG_CATEGORIES.len()],
         }
     }
 
-    fn enabled(&self, category: usize) -> bool {
-        self.logger.is_some() && self.logging_on && self.categories[category]
+    /// Whether the importer gave a callback.
+    pub(crate) fn has_callback(&self) -> bool {
+        !matches!(self.callback, Callback::None)
     }
 
-    /// Delivers a message. `%` is doubled because the callback treats the message as a
-    /// printf format.
-    pub(crate) fn log(&self, status: fmi2Status, category: usize, msg: &str) {
-        let Some(f) = self.logger else { return };
-        let text = msg.replace('%', "%%").replace('\0', " ");
-        let (Ok(c), Ok(m)) = (CString::new(LOG_CATEGORIES[category].0), CString::new(text)) else { return };
-        // SAFETY: the importer gave us this callback for exactly this use.
-        unsafe { f(self.env, self.name.as_ptr(), status, c.as_ptr(), m.as_ptr()) };
+    fn enabled(&self, category: usize) -> bool {
+        self.has_callback() && self.logging_on && self.categories[category]
+    }
+
+    /// Delivers a message through the version's callback. FMI 2.0: `%` is doubled because
+    /// the callback treats the message as a printf format; FMI 3.0: `#` is doubled because
+    /// `#vr#` refers to a variable there.
+    pub(crate) fn log(&self, status: Status, category: usize, msg: &str) {
+        let Ok(c) = CString::new(LOG_CATEGORIES[category].0) else { return };
+        match self.callback {
+            Callback::None | Callback::Fmi2(None) | Callback::Fmi3(None) => {}
+            Callback::Fmi2(Some(f)) => {
+                let Ok(m) = CString::new(msg.replace('%', "%%").replace('\0', " ")) else { return };
+                // SAFETY: the importer gave us this callback for exactly this use.
+                unsafe { f(self.env, self.name.as_ptr(), fmi2Status::from(status), c.as_ptr(), m.as_ptr()) };
+            }
+            Callback::Fmi3(Some(f)) => {
+                let Ok(m) = CString::new(msg.replace('#', "##").replace('\0', " ")) else { return };
+                // SAFETY: as above.
+                unsafe { f(self.env, fmi3Status::from(status), c.as_ptr(), m.as_ptr()) };
+            }
+        }
     }
 }
 
 /// Magic number at the start of every instance, checked on each call.
 pub(crate) const INSTANCE_MAGIC: u64 = 0x3249_4d46_6863_6552; // "ReachFMI2"
 
-/// One instance of model `M`.
+/// One instance of model `M`, created through either FMI version.
 #[repr(C)]
 pub struct Instance<M: Model> {
     pub(crate) magic: u64,
+    pub(crate) version: FmiVersion,
     pub(crate) sink: LogSink,
     pub(crate) fsm: FsmState,
     pub(crate) time: f64,
     pub(crate) values: Values,
     pub(crate) model: Option<M>,
-    /// The model of before the last `fmi2Reset`, kept for [`Model::reinitialize`] (it only
+    /// The model of before the last reset, kept for [`Model::reinitialize`] (it only
     /// saves work: it is never stepped or read).
     pub(crate) spare: Option<M>,
     /// A parameter or input changed since `model` was built (initialization mode).
@@ -261,17 +370,25 @@ pub struct Instance<M: Model> {
 }
 
 /// Result of a checked operation: `Err((status, message))` is logged by the caller.
-pub(crate) type Op<T> = Result<T, (fmi2Status, String)>;
+pub(crate) type Op<T> = Result<T, (Status, String)>;
 
 pub(crate) fn refuse<T>(msg: impl Into<String>) -> Op<T> {
-    Err((fmi2Status::Error, msg.into()))
+    Err((Status::Error, msg.into()))
+}
+
+/// Where a value reference points: a variable of the table, or FMI 3.0's independent
+/// variable `time` (value reference [`ModelInfo::time_vr`], not in FMI 2.0).
+enum Slot {
+    Var(usize),
+    Time,
 }
 
 impl<M: Model> Instance<M> {
     /// A new instance in state `instantiated` with start values.
-    pub fn new(sink: LogSink) -> Self {
+    pub fn new(version: FmiVersion, sink: LogSink) -> Self {
         Instance {
             magic: INSTANCE_MAGIC,
+            version,
             sink,
             fsm: FsmState::Instantiated,
             time: 0.0,
@@ -288,33 +405,53 @@ impl<M: Model> Instance<M> {
         self.fsm
     }
 
+    /// The FMI version the instance was created through.
+    pub fn version(&self) -> FmiVersion {
+        self.version
+    }
+
+    /// The instance's time (start time, then the end of the last step).
+    /// The model asked to end the simulation ([`Model::terminated`]).
+    pub fn model_terminated(&self) -> bool {
+        self.model.as_ref().is_some_and(|m| m.terminated())
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
     /// Current values (for tests).
     pub fn values(&self) -> &Values {
         &self.values
     }
 
+    /// `fmi2Foo` or `fmi3Foo`.
+    fn fname(&self, name: &str) -> String {
+        format!("{}{name}", self.version.prefix())
+    }
+
     pub(crate) fn check_state(&self, func: &str, mask: u8) -> Op<()> {
         if mask & self.fsm.bit() == 0 {
-            return refuse(format!("{func} is not allowed in state {}", self.fsm.name()));
+            return refuse(format!("{func} is not allowed in state {}", self.fsm.name(self.version)));
         }
         Ok(())
     }
 
     /// Logs the outcome of an operation and converts it to a status.
-    pub(crate) fn finish(&mut self, func: &str, r: Op<fmi2Status>) -> fmi2Status {
+    pub(crate) fn finish(&mut self, func: &str, r: Op<Status>) -> Status {
         match r {
             Ok(st) => {
                 if self.sink.enabled(2) {
-                    self.sink.log(fmi2Status::OK, 2, &format!("{func}: {st:?}"));
+                    self.sink.log(Status::OK, 2, &format!("{func}: {st:?}"));
                 }
                 st
             }
             Err((st, msg)) => {
                 let msg = format!("{func}: {msg}");
                 // Errors are always reported when a logger exists.
-                if self.sink.logger.is_some() {
-                    let cat = if st == fmi2Status::Warning { 1 } else { 0 };
-                    if st != fmi2Status::Warning || self.sink.enabled(1) {
+                if self.sink.has_callback() {
+                    let cat = if st == Status::Warning { 1 } else { 0 };
+                    if st != Status::Warning || self.sink.enabled(1) {
                         self.sink.log(st, cat, &msg);
                     }
                 }
@@ -353,9 +490,9 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2SetDebugLogging`.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Op<fmi2Status> {
-        self.check_state("fmi2SetDebugLogging", allowed::SET_DEBUG_LOGGING)?;
+    /// SetDebugLogging (both versions: with no categories, `on` applies to all).
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Op<Status> {
+        self.check_state(&self.fname("SetDebugLogging"), allowed::SET_DEBUG_LOGGING)?;
         let mut idx = Vec::with_capacity(categories.len());
         for c in categories {
             match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
@@ -372,12 +509,12 @@ impl<M: Model> Instance<M> {
             }
             self.sink.logging_on = self.sink.categories.iter().any(|&b| b);
         }
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     }
 
-    /// `fmi2SetupExperiment`.
-    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Op<fmi2Status> {
-        self.check_state("fmi2SetupExperiment", allowed::SETUP_EXPERIMENT)?;
+    /// The checks of the experiment's start and stop time (FMI 2.0 `fmi2SetupExperiment`,
+    /// FMI 3.0 `fmi3EnterInitializationMode`); sets the instance's time.
+    fn experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Op<()> {
         if !start_time.is_finite() {
             return refuse(format!("startTime {start_time} is not finite"));
         }
@@ -387,35 +524,46 @@ impl<M: Model> Instance<M> {
             }
         }
         self.time = start_time;
-        Ok(fmi2Status::OK)
+        Ok(())
     }
 
-    /// `fmi2EnterInitializationMode`.
-    pub fn enter_initialization_mode(&mut self) -> Op<fmi2Status> {
-        self.check_state("fmi2EnterInitializationMode", allowed::ENTER_INIT)?;
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Op<Status> {
+        self.check_state("fmi2SetupExperiment", allowed::SETUP_EXPERIMENT)?;
+        self.experiment(start_time, stop_time)?;
+        Ok(Status::OK)
+    }
+
+    /// EnterInitializationMode. FMI 3.0 passes the experiment (`Some((start, stop))`),
+    /// which FMI 2.0 gave to `fmi2SetupExperiment` before.
+    pub fn enter_initialization_mode(&mut self, experiment: Option<(f64, Option<f64>)>) -> Op<Status> {
+        self.check_state(&self.fname("EnterInitializationMode"), allowed::ENTER_INIT)?;
+        if let Some((start, stop)) = experiment {
+            self.experiment(start, stop)?;
+        }
         self.fsm = FsmState::InitializationMode;
         self.dirty = true;
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     }
 
-    /// `fmi2ExitInitializationMode`.
-    pub fn exit_initialization_mode(&mut self) -> Op<fmi2Status> {
-        self.check_state("fmi2ExitInitializationMode", allowed::EXIT_INIT)?;
+    /// ExitInitializationMode (FMI 3.0: to Step Mode; there is no event mode).
+    pub fn exit_initialization_mode(&mut self) -> Op<Status> {
+        self.check_state(&self.fname("ExitInitializationMode"), allowed::EXIT_INIT)?;
         self.ensure_model()?;
         self.fsm = FsmState::StepComplete;
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     }
 
-    /// `fmi2Terminate`.
-    pub fn terminate(&mut self) -> Op<fmi2Status> {
-        self.check_state("fmi2Terminate", allowed::TERMINATE)?;
+    /// Terminate.
+    pub fn terminate(&mut self) -> Op<Status> {
+        self.check_state(&self.fname("Terminate"), allowed::TERMINATE)?;
         self.fsm = FsmState::Terminated;
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     }
 
-    /// `fmi2Reset`: back to `instantiated` with start values; logging settings stay.
-    pub fn reset(&mut self) -> Op<fmi2Status> {
-        self.check_state("fmi2Reset", allowed::RESET)?;
+    /// Reset: back to `instantiated` with start values; logging settings stay.
+    pub fn reset(&mut self) -> Op<Status> {
+        self.check_state(&self.fname("Reset"), allowed::RESET)?;
         self.fsm = FsmState::Instantiated;
         self.time = 0.0;
         self.values = Values::start(M::info());
@@ -423,48 +571,68 @@ impl<M: Model> Instance<M> {
             self.spare = Some(m);
         }
         self.dirty = true;
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     }
 
-    fn lookup(&self, func: &str, vr: u32, want: &str) -> Op<usize> {
-        let vars = &M::info().variables;
+    fn lookup(&self, func: &str, vr: u32, want: BaseType) -> Op<Slot> {
+        let info = M::info();
+        let vars = &info.variables;
+        let want_name = want.name(self.version);
+        if self.version == FmiVersion::V3 && vr == info.time_vr() {
+            return if want == BaseType::Real {
+                Ok(Slot::Time)
+            } else {
+                refuse(format!("{func}: value reference {vr} is `time`, a Float64 variable, not {want_name}"))
+            };
+        }
         match vars.get(vr as usize) {
             None => refuse(format!("{func}: unknown value reference {vr}")),
-            Some(v) if v.kind.type_name() != want => refuse(format!(
-                "{func}: value reference {vr} is `{}`, a {} variable, not {want}",
+            Some(v) if v.kind.base_type() != want => refuse(format!(
+                "{func}: value reference {vr} is `{}`, a {} variable, not {want_name}",
                 v.name,
-                v.kind.type_name()
+                v.kind.base_type().name(self.version)
             )),
-            Some(_) => Ok(vr as usize),
+            Some(_) => Ok(Slot::Var(vr as usize)),
         }
     }
 
-    /// `fmi2GetReal` / `fmi2GetInteger` / `fmi2GetBoolean` (values as `f64`).
-    pub fn get(&mut self, func: &str, ty: &str, vrs: &[u32], out: &mut dyn FnMut(usize, f64)) -> Op<fmi2Status> {
-        self.check_state(func, allowed::GET)?;
+    /// The getters of both versions (values as `f64`; FMI 3.0 also `time`).
+    pub fn get(&mut self, func: &str, ty: BaseType, vrs: &[u32], out: &mut dyn FnMut(usize, f64)) -> Op<Status> {
+        let mask = match self.version {
+            FmiVersion::V2 => allowed::GET_FMI2,
+            FmiVersion::V3 => allowed::GET_FMI3,
+        };
+        self.check_state(func, mask)?;
+        let mut needs_model = false;
         for &vr in vrs {
-            self.lookup(func, vr, ty)?;
-        }
-        if self.fsm == FsmState::InitializationMode {
-            let needs_model = vrs.iter().any(|&vr| {
-                matches!(M::info().variables[vr as usize].causality, Causality::Output | Causality::Local)
-            });
-            if needs_model {
-                self.ensure_model()?;
+            if let Slot::Var(i) = self.lookup(func, vr, ty)? {
+                needs_model |= matches!(M::info().variables[i].causality, Causality::Output | Causality::Local);
             }
         }
-        for (i, &vr) in vrs.iter().enumerate() {
-            out(i, self.values.v[vr as usize]);
+        if self.fsm == FsmState::InitializationMode && needs_model {
+            self.ensure_model()?;
         }
-        Ok(fmi2Status::OK)
+        for (k, &vr) in vrs.iter().enumerate() {
+            match self.lookup(func, vr, ty)? {
+                Slot::Var(i) => out(k, self.values.v[i]),
+                Slot::Time => out(k, self.time),
+            }
+        }
+        Ok(Status::OK)
     }
 
-    /// `fmi2SetReal` / `fmi2SetInteger` / `fmi2SetBoolean`. All values are checked before
-    /// any is written, so a refused call changes nothing.
-    pub fn set(&mut self, func: &str, ty: &str, vrs: &[u32], vals: &[f64]) -> Op<fmi2Status> {
+    /// The setters of both versions. All values are checked before any is written, so a
+    /// refused call changes nothing.
+    pub fn set(&mut self, func: &str, ty: BaseType, vrs: &[u32], vals: &[f64]) -> Op<Status> {
         self.check_state(func, allowed::SET)?;
+        if vrs.len() != vals.len() {
+            return refuse(format!("{} value references but {} values", vrs.len(), vals.len()));
+        }
         for (&vr, &x) in vrs.iter().zip(vals) {
-            let i = self.lookup(func, vr, ty)?;
+            let i = match self.lookup(func, vr, ty)? {
+                Slot::Var(i) => i,
+                Slot::Time => return refuse("`time` is the independent variable: it cannot be set"),
+            };
             let var = &M::info().variables[i];
             match var.causality {
                 Causality::Output | Causality::Local => {
@@ -472,8 +640,9 @@ impl<M: Model> Instance<M> {
                 }
                 Causality::Parameter if self.fsm == FsmState::StepComplete => {
                     return refuse(format!(
-                        "`{}` is a fixed parameter: it can only be set before fmi2ExitInitializationMode",
-                        var.name
+                        "`{}` is a fixed parameter: it can only be set before {}",
+                        var.name,
+                        self.fname("ExitInitializationMode")
                     ))
                 }
                 _ => {}
@@ -493,12 +662,12 @@ impl<M: Model> Instance<M> {
         if !vrs.is_empty() && self.fsm != FsmState::StepComplete {
             self.dirty = true;
         }
-        Ok(fmi2Status::OK)
+        Ok(Status::OK)
     }
 
-    /// `fmi2DoStep`.
-    pub fn do_step(&mut self, t: f64, h: f64) -> Op<fmi2Status> {
-        self.check_state("fmi2DoStep", allowed::DO_STEP)?;
+    /// DoStep.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Op<Status> {
+        self.check_state(&self.fname("DoStep"), allowed::DO_STEP)?;
         if !(h > 0.0 && h.is_finite()) {
             return refuse(format!("communicationStepSize {h} must be positive and finite"));
         }
@@ -514,12 +683,30 @@ impl<M: Model> Instance<M> {
         match model.do_step(&mut self.values, t, h, &logger) {
             Ok(()) => {
                 self.time = t + h;
-                Ok(fmi2Status::OK)
+                if model.terminated() && self.version == FmiVersion::V2 {
+                    // FMI 2.0: the end of the simulation is a Discard with fmi2Terminated.
+                    self.fsm = FsmState::StepFailed;
+                    logger.event(&format!("the model ended the simulation at t = {}", self.time));
+                    return Ok(Status::Discard);
+                }
+                Ok(Status::OK)
             }
             Err(e) => {
                 self.fsm = FsmState::Error;
                 refuse(format!("step at t = {t} failed: {e}"))
             }
+        }
+    }
+
+    /// Output derivatives (FMI 2.0 `fmi2GetRealOutputDerivatives`, FMI 3.0
+    /// `fmi3GetOutputDerivatives`): `maxOutputDerivativeOrder="0"`, so only the empty call
+    /// succeeds.
+    pub fn output_derivatives(&mut self, func: &str, n: usize) -> Op<Status> {
+        self.check_state(func, allowed::GET_OUTPUT_DERIVATIVES)?;
+        if n == 0 {
+            Ok(Status::OK)
+        } else {
+            refuse("output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
         }
     }
 

@@ -1,5 +1,6 @@
-//! FMU state snapshots (`fmi2GetFMUstate`) and their versioned byte format
-//! (`fmi2SerializeFMUstate`).
+//! FMU state snapshots (`fmi2GetFMUstate`, `fmi3GetFMUState`) and their versioned byte
+//! format (`fmi2SerializeFMUstate`, `fmi3SerializeFMUState`): the same for both versions, so
+//! bytes serialized through one restore an instance of the other.
 //!
 //! Byte format, little endian:
 //!

@@ -1,8 +1,12 @@
 //! The variable table: one description of every scalar variable of a model, from which
-//! the export layer derives value storage, argument checks, `modelDescription.xml` and
-//! the GUID. A model crate writes its table once; nothing else lists variables.
+//! the export layer derives value storage, argument checks, both versions'
+//! `modelDescription.xml` and the GUID. A model crate writes its table once; nothing else
+//! lists variables.
 
-/// FMI 2.0 causality of a variable.
+use crate::instance::FmiVersion;
+
+/// Causality of a variable (the same four values in FMI 2.0 and 3.0; FMI 3.0's
+/// `independent` variable, time, is added by the layer itself).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Causality {
     /// Set by the environment before initialization; fixed afterwards.
@@ -27,7 +31,7 @@ impl Causality {
     }
 }
 
-/// FMI 2.0 variability of a variable.
+/// Variability of a variable (FMI 2.0 and 3.0 spell it the same).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Variability {
     /// Fixed after initialization (parameters).
@@ -71,13 +75,84 @@ pub enum Kind {
     },
 }
 
+/// The base types an importer can ask for: the three this layer stores and the others of
+/// FMI 2.0 (String) and FMI 3.0, which no variable of the layer has (a call with one of
+/// their value references is refused by the same type check).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    /// FMI 2.0 `Real`, FMI 3.0 `Float64`.
+    Real,
+    /// FMI 2.0 `Integer`, FMI 3.0 `Int32`.
+    Integer,
+    /// `Boolean`.
+    Boolean,
+    /// `String`.
+    String,
+    /// FMI 3.0 only.
+    Float32,
+    /// FMI 3.0 only.
+    Int8,
+    /// FMI 3.0 only.
+    UInt8,
+    /// FMI 3.0 only.
+    Int16,
+    /// FMI 3.0 only.
+    UInt16,
+    /// FMI 3.0 only.
+    UInt32,
+    /// FMI 3.0 only.
+    Int64,
+    /// FMI 3.0 only.
+    UInt64,
+    /// FMI 3.0 only.
+    Binary,
+}
+
+impl BaseType {
+    /// The type's name in the given FMI version (`Real` / `Float64`, `Integer` / `Int32`).
+    pub fn name(self, version: FmiVersion) -> &'static str {
+        use BaseType::*;
+        match (self, version) {
+            (Real, FmiVersion::V2) => "Real",
+            (Real, FmiVersion::V3) => "Float64",
+            (Integer, FmiVersion::V2) => "Integer",
+            (Integer, FmiVersion::V3) => "Int32",
+            (Boolean, _) => "Boolean",
+            (String, _) => "String",
+            (Float32, _) => "Float32",
+            (Int8, _) => "Int8",
+            (UInt8, _) => "UInt8",
+            (Int16, _) => "Int16",
+            (UInt16, _) => "UInt16",
+            (UInt32, _) => "UInt32",
+            (Int64, _) => "Int64",
+            (UInt64, _) => "UInt64",
+            (Binary, _) => "Binary",
+        }
+    }
+}
+
 impl Kind {
-    /// The base type's name as FMI writes it (`Real`, `Integer`, `Boolean`).
-    pub fn type_name(&self) -> &'static str {
+    /// The base type.
+    pub fn base_type(&self) -> BaseType {
         match self {
-            Kind::Real { .. } => "Real",
-            Kind::Integer { .. } => "Integer",
-            Kind::Boolean { .. } => "Boolean",
+            Kind::Real { .. } => BaseType::Real,
+            Kind::Integer { .. } => BaseType::Integer,
+            Kind::Boolean { .. } => BaseType::Boolean,
+        }
+    }
+
+    /// The base type's name as FMI 2.0 writes it (`Real`, `Integer`, `Boolean`).
+    pub fn type_name(&self) -> &'static str {
+        self.base_type().name(FmiVersion::V2)
+    }
+
+    /// The start value as the XML of both versions writes it.
+    pub fn start_text(&self) -> String {
+        match self {
+            Kind::Real { start, .. } => crate::description::fmt_f64(*start),
+            Kind::Integer { start } => start.to_string(),
+            Kind::Boolean { start } => start.to_string(),
         }
     }
 
@@ -150,7 +225,7 @@ impl Variable {
         self
     }
 
-    /// Variability as FMI 2.0 requires it for this causality and type: parameters are
+    /// Variability as FMI 2.0 and 3.0 require it for this causality and type: parameters are
     /// fixed, Reals otherwise continuous, Booleans and Integers discrete.
     pub fn variability(&self) -> Variability {
         match (self.causality, &self.kind) {
@@ -161,7 +236,8 @@ impl Variable {
     }
 
     /// The `initial` attribute: parameters exact, outputs and locals calculated, inputs
-    /// none (FMI 2.0 forbids `initial` on inputs).
+    /// none (FMI 2.0 forbids `initial` on inputs; in FMI 3.0 it would be `exact`, the
+    /// default).
     pub fn initial(&self) -> Option<&'static str> {
         match self.causality {
             Causality::Parameter => Some("exact"),
@@ -173,6 +249,43 @@ impl Variable {
     /// Whether the XML carries a `start` attribute (everything but calculated values).
     pub fn has_start(&self) -> bool {
         matches!(self.causality, Causality::Parameter | Causality::Input)
+    }
+
+    /// The attributes both versions write on the variable itself, in this order: `name`,
+    /// `valueReference`, `description`, `causality`, `variability`, `initial`.
+    pub(crate) fn common_attributes(&self, vr: u32) -> Vec<(&'static str, String)> {
+        let mut a = vec![
+            ("name", self.name.to_string()),
+            ("valueReference", vr.to_string()),
+            ("description", self.description.to_string()),
+            ("causality", self.causality.as_str().to_string()),
+            ("variability", self.variability().as_str().to_string()),
+        ];
+        if let Some(init) = self.initial() {
+            a.push(("initial", init.to_string()));
+        }
+        a
+    }
+
+    /// The type attributes both versions write (FMI 2.0 on the `<Real>` child, FMI 3.0 on
+    /// the `<Float64>` element itself), in this order: `unit`, `displayUnit`, `min`, `max`,
+    /// `start`.
+    pub(crate) fn type_attributes(&self) -> Vec<(&'static str, String)> {
+        let mut a = Vec::new();
+        if let Kind::Real { unit: Some(u), .. } = &self.kind {
+            a.push(("unit", u.to_string()));
+            if let Some((_, _, Some((d, _)))) = unit(u) {
+                a.push(("displayUnit", d.to_string()));
+            }
+        }
+        if let (Kind::Real { .. }, Some((lo, hi))) = (&self.kind, self.range) {
+            a.push(("min", crate::description::fmt_f64(lo)));
+            a.push(("max", crate::description::fmt_f64(hi)));
+        }
+        if self.has_start() {
+            a.push(("start", self.kind.start_text()));
+        }
+        a
     }
 }
 
@@ -187,6 +300,8 @@ pub const UNITS: &[(&str, [i32; 4], Option<(&str, f64)>)] = &[
     ("s", [0, 0, 1, 0], None),
     ("N.m/rad", [1, 2, -2, -1], None),
     ("N.m.s/rad", [1, 2, -1, -1], None),
+    ("N.m", [1, 2, -2, 0], None),
+    ("Hz", [0, 0, -1, 0], None),
 ];
 
 /// Looks up a unit declared in [`UNITS`].

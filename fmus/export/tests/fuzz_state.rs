@@ -4,17 +4,17 @@
 
 mod common;
 use common::*;
-use fmi2_export::state::Snapshot;
-use fmi2_export::{Instance, Model};
+use fmi_export_layer::state::Snapshot;
+use fmi_export_layer::{Instance, Model};
 use proptest::prelude::*;
 
 fn valid_bytes() -> Vec<u8> {
-    let sink = fmi2_export::instance::LogSink::silent();
-    let mut i: Instance<Lag> = Instance::new(sink);
+    let sink = fmi_export_layer::instance::LogSink::silent();
+    let mut i: Instance<Lag> = Instance::new(fmi_export_layer::FmiVersion::V2, sink);
     i.setup_experiment(0.0, None).unwrap();
-    i.enter_initialization_mode().unwrap();
+    i.enter_initialization_mode(None).unwrap();
     i.exit_initialization_mode().unwrap();
-    i.set("fmi2SetReal", "Real", &[U], &[1.0]).unwrap();
+    i.set("fmi2SetReal", fmi_export_layer::BaseType::Real, &[U], &[1.0]).unwrap();
     i.do_step(0.0, 0.1).unwrap();
     i.snapshot().to_bytes()
 }

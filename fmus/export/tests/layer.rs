@@ -1,8 +1,8 @@
 //! The export layer against a toy model (a first-order lag, exact discretisation), driven
 //! through the same generic C-ABI functions the FMUs export.
 
-use fmi2_export::ffi;
-use fmi2_export::types::*;
+use fmi_export_layer::fmi2 as ffi;
+use fmi_export_layer::fmi2::types::*;
 use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;

@@ -1,4 +1,4 @@
-//! The ArmPlant interface contract of DESIGN.md, written once for every plant FMU binding
+//! The ArmPlant interface contract of docs/design.md, written once for every plant FMU binding
 //! (`ArmPlant.fmu`, `ArmPlantAnalytic.fmu`): the value references and variable table of the
 //! 24 contract variables, the mapping of their parameters onto [`ArmConfig`], and the writer
 //! of [`ArmOutputs`] into the variable store. A binding appends its own parameters after
@@ -7,7 +7,7 @@
 //! (A plain library crate: FMU crates cannot depend on each other, since each one exports
 //! the same 34 `fmi2*` symbols.)
 
-use fmi2_export::{Logger, Values, Variable};
+use fmi_export_layer::{Logger, Values, Variable};
 use reach_models::{ArmConfig, ArmOutputs};
 
 /// Value references of the contract variables, in table order.

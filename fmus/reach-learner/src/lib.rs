@@ -1,8 +1,8 @@
-//! `ReachLearner.fmu`: binds [`reach_learner::Learner`] to the FMI 2.0 export layer.
-//! This crate holds only the variable table (the contract of DESIGN.md) and the mapping
-//! between variables and the library; the FMI machinery is in `fmi2-export`.
+//! `ReachLearner.fmu`: binds [`reach_learner::Learner`] to the export layer (FMI 2.0 and 3.0 co-simulation).
+//! This crate holds only the variable table (the contract of docs/design.md) and the mapping
+//! between variables and the library; the FMI machinery is in `fmi-export-layer`.
 
-use fmi2_export::{export_fmu, Logger, Model, ModelInfo, Values, Variable};
+use fmi_export_layer::{export_fmu, Logger, Model, ModelInfo, Values, Variable};
 use reach_learner::{Learner, LearnerConfig, StepInput};
 use std::sync::OnceLock;
 
@@ -44,6 +44,8 @@ pub mod vr {
     pub const CLAMP_ELBOW: u32 = 32;
     pub const DENSE_UPDATES: u32 = 33;
     pub const INPUT_CUTOFF: u32 = 34;
+    pub const NOISE_BUFFER: u32 = 35;
+    pub const EVAL_NOISE_SCALE: u32 = 36;
 }
 
 const RAD: Option<&str> = Some("rad");
@@ -65,7 +67,8 @@ pub fn info() -> &'static ModelInfo {
             documentation: "One doStep is one learner cycle: encode the inputs on the arm and gaze maps, compute the \
                             critic's value and the surprise (eq. 4), update the weights with the previous step's \
                             eligibility traces (eqs. 5, 6) if learning, read out the actor's EP, add exploration \
-                            noise (eq. 3), update the traces, and output the EPs. All angles in rad. The whole \
+                            noise (eq. 3), update the traces if learning, and output the EPs. With learning \
+                            off no weight or trace changes, not even on a trial start. All angles in rad. The whole \
                             learner (weights, traces, noise buffer, random generator) is the FMU state: \
                             fmi2GetFMUstate / fmi2SerializeFMUstate save and restore it exactly.",
             variables: vec![
@@ -76,7 +79,7 @@ pub fn info() -> &'static ModelInfo {
                 Variable::real_input("reward", 0.0, None, "Reward r_t"),
                 Variable::bool_input("trial_start", false, "True on the first step of a trial (traces zeroed, surprise 0)"),
                 Variable::real_input("ability", 0.1, None, "Ability A of eq. 3 (0 = all noise, 1 = no noise)").with_range(0.0, 1.0),
-                Variable::bool_input("learning", true, "False freezes every weight (evaluation)"),
+                Variable::bool_input("learning", true, "False freezes every weight and trace (evaluation)"),
                 Variable::real_output("ep_shoulder", RAD, "Noisy shoulder EP_n sent to the muscles"),
                 Variable::real_output("ep_elbow", RAD, "Noisy elbow EP_n sent to the muscles"),
                 Variable::real_output("ep_desired_shoulder", RAD, "Actor's desired shoulder EP_d"),
@@ -104,6 +107,19 @@ pub fn info() -> &'static ModelInfo {
                 Variable::real_parameter("clamp_elbow", d.clamp_elbow, RAD, "Clamped elbow EP_d"),
                 Variable::bool_parameter("dense_updates", d.dense_updates, "Use the dense reference updates instead of the fast sparse path"),
                 Variable::real_parameter("input_cutoff", d.input_cutoff, None, "Fast path: inputs below this are treated as 0").with_range(0.0, 1.0),
+                Variable::int_parameter(
+                    "noise_buffer",
+                    d.noise_buffer as i32,
+                    "Reading of eq. 3's noise buffer: 0 as printed (default), 1 unit power (N^rand a random direction of \
+                     length sqrt((2 - sigma) / sigma)), 2 accumulating (N^b = N^n + sigma N^rand), 3 unit length (N^n always normalised)",
+                ),
+                Variable::real_parameter(
+                    "eval_noise_scale",
+                    d.eval_noise_scale,
+                    None,
+                    "Factor on the noise of eq. 3 in steps with learning off (evaluations; not with clamp_desired); 1 = as in training",
+                )
+                .with_range(0.0, 1e3),
             ],
         }
     })
@@ -139,6 +155,8 @@ fn config(v: &Values) -> LearnerConfig {
         clamp_elbow: v.real(vr::CLAMP_ELBOW),
         dense_updates: v.boolean(vr::DENSE_UPDATES),
         input_cutoff: v.real(vr::INPUT_CUTOFF),
+        noise_buffer: u32::try_from(v.integer(vr::NOISE_BUFFER)).unwrap_or(u32::MAX),
+        eval_noise_scale: v.real(vr::EVAL_NOISE_SCALE),
     }
 }
 
@@ -170,7 +188,7 @@ impl Model for ReachLearnerFmu {
 
     fn do_step(&mut self, values: &mut Values, _time: f64, _h: f64, _log: &Logger) -> Result<(), String> {
         // One doStep is one learner cycle whatever h is: the learner is a discrete-time
-        // system clocked by the master (DESIGN.md: 0.01 s master step).
+        // system clocked by the master (docs/design.md: 0.01 s master step).
         let input = StepInput {
             shoulder: values.real(vr::SHOULDER),
             elbow: values.real(vr::ELBOW),
@@ -214,7 +232,8 @@ mod tests {
             "ep_shoulder", "ep_elbow", "ep_desired_shoulder", "ep_desired_elbow", "value", "surprise", "eta",
             "gamma", "lambda", "sigma", "noise_max", "actor_weight_start", "critic_weight_start", "seed",
             "shoulder_min", "shoulder_max", "elbow_min", "elbow_max", "pan_min", "pan_max", "tilt_min", "tilt_max",
-            "clamp_desired", "clamp_shoulder", "clamp_elbow", "dense_updates", "input_cutoff",
+            "clamp_desired", "clamp_shoulder", "clamp_elbow", "dense_updates", "input_cutoff", "noise_buffer",
+            "eval_noise_scale",
         ];
         assert_eq!(names.len(), i.variables.len());
         for (k, n) in names.iter().enumerate() {
@@ -222,5 +241,18 @@ mod tests {
         }
         assert_eq!(i.vr("seed"), Some(vr::SEED));
         assert_eq!(i.vr("input_cutoff"), Some(vr::INPUT_CUTOFF));
+    }
+
+    /// The open-choice parameters reach the learner's configuration; the start values are
+    /// the defaults.
+    #[test]
+    fn open_choice_parameters_map_onto_the_config() {
+        let mut v = Values::start(info());
+        assert_eq!(config(&v), LearnerConfig::default());
+        v.set_real(vr::NOISE_BUFFER, 2.0);
+        v.set_real(vr::EVAL_NOISE_SCALE, 0.5);
+        let c = config(&v);
+        assert_eq!((c.noise_buffer, c.eval_noise_scale), (2, 0.5));
+        c.validate().unwrap();
     }
 }

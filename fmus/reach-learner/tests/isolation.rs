@@ -15,5 +15,5 @@ fn floating_point_environment_and_threads() {
     };
     let outs = [vr::EP_SHOULDER, vr::EP_ELBOW, vr::VALUE, vr::SURPRISE];
     // long enough for idle traces to decay towards subnormals
-    fmi2_export::testing::check_isolation::<ReachLearnerFmu>(&[], &inputs, 3000, &outs);
+    fmi_export_layer::testing::check_isolation::<ReachLearnerFmu>(&[], &inputs, 3000, &outs);
 }

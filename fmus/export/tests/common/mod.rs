@@ -2,7 +2,7 @@
 //! discretised exactly.
 #![allow(dead_code)]
 
-use fmi2_export::{Logger, Model, ModelInfo, Values, Variable};
+use fmi_export_layer::{Logger, Model, ModelInfo, Values, Variable};
 use std::sync::OnceLock;
 
 pub const U: u32 = 0;

@@ -1,0 +1,309 @@
+//! A system of FMUs wired from an SSP system structure.
+//!
+//! Connections are resolved once into value references and slots of a typed value
+//! store; one master step of a component is then: gather its inputs from the store,
+//! fmi2Set*, fmi2DoStep, fmi2Get* of its outputs into the store. No allocation, no
+//! string lookup.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context, Result};
+
+use crate::fmu::{Fmu, FmuCallError};
+use crate::wiring;
+use ssp::{SystemStructure, Value};
+
+/// A slot in the value store.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot {
+    Real(usize),
+    Integer(usize),
+    Boolean(usize),
+}
+
+#[derive(Debug, Default)]
+pub(crate) struct Plan {
+    pub(crate) out_r_vrs: Vec<u32>,
+    pub(crate) out_r_off: usize,
+    pub(crate) out_i_vrs: Vec<u32>,
+    pub(crate) out_i_off: usize,
+    pub(crate) out_b_vrs: Vec<u32>,
+    pub(crate) out_b_off: usize,
+    pub(crate) in_r_vrs: Vec<u32>,
+    pub(crate) in_r_src: Vec<usize>,
+    pub(crate) in_r_buf: Vec<f64>,
+    pub(crate) in_i_vrs: Vec<u32>,
+    pub(crate) in_i_src: Vec<usize>,
+    pub(crate) in_i_buf: Vec<i32>,
+    pub(crate) in_b_vrs: Vec<u32>,
+    pub(crate) in_b_src: Vec<usize>,
+    pub(crate) in_b_buf: Vec<i32>,
+    /// (variable name, slot) of everything read into the store.
+    pub(crate) read: Vec<(String, Slot)>,
+    /// (connected input, slot of its source).
+    pub(crate) sources: Vec<(String, Slot)>,
+}
+
+/// Resolved parameters of one component: (variable, value) after checks.
+pub type Params = Vec<(String, Value)>;
+
+pub struct System {
+    pub structure: SystemStructure,
+    pub comps: Vec<Fmu>,
+    pub params: Vec<Params>,
+    pub real: Vec<f64>,
+    pub int: Vec<i32>,
+    pub boolean: Vec<i32>,
+    plans: Vec<Plan>,
+}
+
+/// How to find the FMU files: overrides per component name, and a fallback folder
+/// searched by file name when a source does not exist.
+#[derive(Debug, Clone, Default)]
+pub struct Sources {
+    pub overrides: BTreeMap<String, PathBuf>,
+    pub fallback_dirs: Vec<PathBuf>,
+}
+
+impl Sources {
+    pub fn resolve(&self, ss: &SystemStructure, comp: &str) -> Result<PathBuf> {
+        if let Some(p) = self.overrides.get(comp) {
+            return Ok(p.clone());
+        }
+        let c = ss
+            .component(comp)
+            .ok_or_else(|| anyhow!("{}: no component '{comp}'", ss.path.display()))?;
+        let p = ss.source_path(c);
+        if p.is_file() {
+            return Ok(p);
+        }
+        if let Some(fname) = Path::new(&c.source).file_name() {
+            for d in &self.fallback_dirs {
+                let q = d.join(fname);
+                if q.is_file() {
+                    return Ok(q);
+                }
+            }
+        }
+        Ok(p)
+    }
+}
+
+impl System {
+    /// Load every component's FMU, check the connections against the FMUs and resolve
+    /// them. `monitor` lists extra (component, variable) pairs to read after each step.
+    pub fn build(
+        structure: SystemStructure,
+        sources: &Sources,
+        monitor: &[(&str, &str)],
+        logging_on: bool,
+    ) -> Result<System> {
+        Self::build_checked(structure, sources, monitor, logging_on, &|_, _| Ok(()))
+    }
+
+    /// [`Self::build`] with a check of each FMU right after it is loaded (before any
+    /// wiring), e.g. a contract check.
+    pub fn build_checked(
+        structure: SystemStructure,
+        sources: &Sources,
+        monitor: &[(&str, &str)],
+        logging_on: bool,
+        precheck: &dyn Fn(&str, &Fmu) -> Result<()>,
+    ) -> Result<System> {
+        wiring::check_structure(&structure, sources)?;
+        let mut comps = Vec::new();
+        for c in &structure.components {
+            let path = sources.resolve(&structure, &c.name)?;
+            let fmu = Fmu::load(&path, &c.name, logging_on)
+                .with_context(|| format!("component '{}' of {}", c.name, structure.path.display()))?;
+            precheck(&c.name, &fmu)?;
+            comps.push(fmu);
+        }
+        wiring::check_connectors(&structure, &comps)?;
+        let params = wiring::parameters(&structure, &comps)?;
+        let conns = wiring::connections(&structure, &comps)?;
+        let reads = wiring::reads(&structure, &comps, &conns, monitor)?;
+        let (plans, sizes) = wiring::plans(&comps, &conns, &reads);
+        Ok(System {
+            structure,
+            comps,
+            params,
+            real: vec![0.0; sizes.0],
+            int: vec![0; sizes.1],
+            boolean: vec![0; sizes.2],
+            plans,
+        })
+    }
+
+    pub fn index(&self, comp: &str) -> Option<usize> {
+        self.structure
+            .components
+            .iter()
+            .position(|c| c.name == comp)
+    }
+
+    /// The store slot of a variable that is read (connected output or monitored).
+    pub fn slot(&self, comp: usize, var: &str) -> Option<Slot> {
+        self.plans[comp]
+            .read
+            .iter()
+            .find(|(n, _)| n == var)
+            .map(|(_, s)| *s)
+    }
+
+    /// The store slot feeding a connected input.
+    pub fn source_slot(&self, comp: usize, input: &str) -> Option<Slot> {
+        self.plans[comp]
+            .sources
+            .iter()
+            .find(|(n, _)| n == input)
+            .map(|(_, s)| *s)
+    }
+
+    /// Set every store value to zero.
+    pub fn zero_store(&mut self) {
+        self.real.iter_mut().for_each(|x| *x = 0.0);
+        self.int.iter_mut().for_each(|x| *x = 0);
+        self.boolean.iter_mut().for_each(|x| *x = 0);
+    }
+
+    /// Every (component, variable, slot) read into the store, in store order.
+    pub fn read_slots(&self) -> Vec<(String, String, Slot)> {
+        let mut out = Vec::new();
+        for (ci, p) in self.plans.iter().enumerate() {
+            for (n, s) in &p.read {
+                out.push((self.structure.components[ci].name.clone(), n.clone(), *s));
+            }
+        }
+        out
+    }
+
+    #[inline]
+    pub fn value(&self, s: Slot) -> f64 {
+        match s {
+            Slot::Real(i) => self.real[i],
+            Slot::Integer(i) => self.int[i] as f64,
+            Slot::Boolean(i) => self.boolean[i] as f64,
+        }
+    }
+
+    /// Apply the system's parameters plus `extra` values to component `c` (before
+    /// initialization).
+    pub fn apply_parameters(&mut self, c: usize, extra: &[(&str, Value)], t: f64) -> Result<()> {
+        let params = self.params[c].clone();
+        for (n, v) in &params {
+            self.comps[c]
+                .set_value(n, v, t)
+                .with_context(|| format!("setting parameter {}.{n}", self.comps[c].name))?;
+        }
+        for (n, v) in extra {
+            self.comps[c]
+                .set_value(n, v, t)
+                .with_context(|| format!("setting {}.{n}", self.comps[c].name))?;
+        }
+        Ok(())
+    }
+
+    /// Initialize component `c`: parameters and `extra`, fmi2SetupExperiment(t0),
+    /// Enter/ExitInitializationMode, then read its outputs.
+    pub fn initialize(&mut self, c: usize, t0: f64, extra: &[(&str, Value)]) -> Result<()> {
+        self.comps[c].setup_experiment(None, t0, None)?;
+        self.apply_parameters(c, extra, t0)?;
+        self.comps[c].enter_initialization_mode(t0)?;
+        self.comps[c].exit_initialization_mode(t0)?;
+        self.read_outputs(c, t0)?;
+        Ok(())
+    }
+
+    /// fmi2Reset then [`Self::initialize`].
+    pub fn reinitialize(&mut self, c: usize, t0: f64, extra: &[(&str, Value)]) -> Result<()> {
+        self.comps[c].reset(t0)?;
+        self.initialize(c, t0, extra)
+    }
+
+    /// Copy the connected inputs of `c` from the store into its buffers.
+    #[inline]
+    pub fn gather(&mut self, c: usize) {
+        let p = &mut self.plans[c];
+        for (b, &s) in p.in_r_buf.iter_mut().zip(&p.in_r_src) {
+            *b = self.real[s];
+        }
+        for (b, &s) in p.in_i_buf.iter_mut().zip(&p.in_i_src) {
+            *b = self.int[s];
+        }
+        for (b, &s) in p.in_b_buf.iter_mut().zip(&p.in_b_src) {
+            *b = self.boolean[s];
+        }
+    }
+
+    /// fmi2Set* the gathered inputs of `c`.
+    #[inline]
+    pub fn set_inputs(&mut self, c: usize, t: f64) -> Result<(), FmuCallError> {
+        let p = &self.plans[c];
+        let f = &mut self.comps[c];
+        if !p.in_r_vrs.is_empty() {
+            f.set_real(&p.in_r_vrs, &p.in_r_buf, t)?;
+        }
+        if !p.in_i_vrs.is_empty() {
+            f.set_integer(&p.in_i_vrs, &p.in_i_buf, t)?;
+        }
+        if !p.in_b_vrs.is_empty() {
+            f.set_boolean(&p.in_b_vrs, &p.in_b_buf, t)?;
+        }
+        Ok(())
+    }
+
+    /// fmi2Get* everything `c` contributes to the store.
+    #[inline]
+    pub fn read_outputs(&mut self, c: usize, t: f64) -> Result<(), FmuCallError> {
+        let p = &self.plans[c];
+        let f = &mut self.comps[c];
+        if !p.out_r_vrs.is_empty() {
+            let n = p.out_r_vrs.len();
+            f.get_real(
+                &p.out_r_vrs,
+                &mut self.real[p.out_r_off..p.out_r_off + n],
+                t,
+            )?;
+        }
+        if !p.out_i_vrs.is_empty() {
+            let n = p.out_i_vrs.len();
+            f.get_integer(&p.out_i_vrs, &mut self.int[p.out_i_off..p.out_i_off + n], t)?;
+        }
+        if !p.out_b_vrs.is_empty() {
+            let n = p.out_b_vrs.len();
+            f.get_boolean(
+                &p.out_b_vrs,
+                &mut self.boolean[p.out_b_off..p.out_b_off + n],
+                t,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// One step of component `c` (Gauss-Seidel: inputs from the current store).
+    #[inline]
+    pub fn step(&mut self, c: usize, t: f64, h: f64) -> Result<(), FmuCallError> {
+        self.gather(c);
+        self.set_inputs(c, t)?;
+        self.comps[c].do_step(t, h)?;
+        self.read_outputs(c, t + h)
+    }
+
+    /// One step of `c` with inputs gathered earlier (Jacobi).
+    #[inline]
+    pub fn step_gathered(&mut self, c: usize, t: f64, h: f64) -> Result<(), FmuCallError> {
+        self.set_inputs(c, t)?;
+        self.comps[c].do_step(t, h)?;
+        self.read_outputs(c, t + h)
+    }
+
+    /// Describe a variable for error messages.
+    pub fn describe(&self, c: usize, var: &str) -> String {
+        match self.comps[c].var(var) {
+            Some(v) => format!("{}.{var} ({})", self.comps[c].name, v.describe()),
+            None => format!("{}.{var} (missing)", self.comps[c].name),
+        }
+    }
+}

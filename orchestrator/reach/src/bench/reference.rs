@@ -1,0 +1,146 @@
+//! The NumPy+fmpy reference loop (`benches/reference/numpy_loop.py`), run as a child
+//! process on the same plant FMU.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::ReferenceOptions;
+use crate::locate;
+
+/// The reference loop, relative to the repository root.
+pub const REFERENCE_SCRIPT: &str = "benches/reference/numpy_loop.py";
+
+/// What `numpy_loop.py --json` reported.
+#[derive(Debug, Clone, Serialize)]
+pub struct Reference {
+    pub cycles: u64,
+    pub reference_us: f64,
+    pub learner_us: Option<f64>,
+    pub plant_us: Option<f64>,
+    pub trials: Option<u64>,
+    pub dtype: Option<String>,
+    pub python: String,
+    pub python_version: Option<String>,
+    pub numpy: Option<String>,
+    pub fmpy: Option<String>,
+    pub wall_s: f64,
+}
+
+/// The interpreter for the reference: `--python`, `$REACH_PYTHON`, the repository's
+/// `.venv/bin/python`, `python3`.
+fn python(explicit: Option<&Path>, repo: Option<&Path>) -> PathBuf {
+    if let Some(p) = explicit {
+        return p.to_owned();
+    }
+    if let Some(p) = std::env::var_os("REACH_PYTHON").filter(|p| !p.is_empty()) {
+        return PathBuf::from(p);
+    }
+    if let Some(r) = repo {
+        let v = r.join(".venv/bin/python");
+        if v.exists() {
+            return v;
+        }
+    }
+    PathBuf::from("python3")
+}
+
+fn short(s: &str) -> String {
+    let s = s.trim();
+    if s.chars().count() > 300 {
+        format!("{}...", s.chars().take(300).collect::<String>())
+    } else {
+        s.to_owned()
+    }
+}
+
+/// Run `numpy_loop.py --json` on `plant`; `Err(reason)` if it cannot be measured.
+pub fn run_reference(
+    opts: &ReferenceOptions,
+    plant: &Path,
+    seed: u64,
+    verbose: bool,
+) -> std::result::Result<Reference, String> {
+    if opts.cycles == 0 {
+        return Err("--reference-cycles is 0".into());
+    }
+    let script = locate::find_upwards(REFERENCE_SCRIPT).ok_or_else(|| {
+        format!("{REFERENCE_SCRIPT} not found above the current folder or the reach executable")
+    })?;
+    let repo = script.ancestors().nth(3).map(Path::to_owned);
+    let py = python(opts.python.as_deref(), repo.as_deref());
+    if verbose {
+        eprintln!(
+            "reference: {} {} cycles with {} (a few ms per cycle) ...",
+            REFERENCE_SCRIPT,
+            opts.cycles,
+            py.display()
+        );
+    }
+    let t0 = Instant::now();
+    let out = Command::new(&py)
+        .arg(&script)
+        .arg("--fmu")
+        .arg(plant)
+        .args(["--cycles", &opts.cycles.to_string()])
+        .args(["--seed", &seed.to_string()])
+        .arg("--json")
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", py.display()))?;
+    let wall = t0.elapsed().as_secs_f64();
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        let last = err
+            .lines()
+            .rev()
+            .find(|l| !l.trim().is_empty())
+            .unwrap_or("");
+        return Err(format!(
+            "{} {REFERENCE_SCRIPT} failed ({}){}{}",
+            py.display(),
+            out.status,
+            if last.is_empty() { "" } else { ": " },
+            short(last)
+        ));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text
+        .lines()
+        .rev()
+        .find(|l| l.trim_start().starts_with('{'))
+        .unwrap_or("");
+    let v: serde_json::Value = serde_json::from_str(line).map_err(|e| {
+        format!(
+            "{REFERENCE_SCRIPT} printed no JSON object ({e}): {}",
+            short(&text)
+        )
+    })?;
+    let num = |k: &str| v.get(k).and_then(|x| x.as_f64()).filter(|x| x.is_finite());
+    let string = |k: &str| v.get(k).and_then(|x| x.as_str()).map(str::to_owned);
+    let reference_us = num("reference_us").filter(|x| *x > 0.0).ok_or_else(|| {
+        format!(
+            "{REFERENCE_SCRIPT} reported no positive reference_us: {}",
+            short(line)
+        )
+    })?;
+    Ok(Reference {
+        cycles: v
+            .get("cycles")
+            .and_then(|x| x.as_u64())
+            .unwrap_or(opts.cycles),
+        reference_us,
+        learner_us: num("learner_us"),
+        plant_us: num("plant_us"),
+        trials: v.get("trials").and_then(|x| x.as_u64()),
+        dtype: string("dtype"),
+        python: py.display().to_string(),
+        python_version: string("python"),
+        numpy: string("numpy"),
+        fmpy: string("fmpy"),
+        wall_s: wall,
+    })
+}
+

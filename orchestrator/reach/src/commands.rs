@@ -1,0 +1,344 @@
+//! One small function per subcommand: turn the parsed options into the library's
+//! settings, run, print what a user needs to know.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Result};
+
+use fmu_host::{cosim, simulate, Sources};
+
+use crate::bench;
+use crate::cli::{
+    BenchArgs, Cli, Command, EvaluateArgs, ExportArgs, FmuArgs, ReportArgs, RunArgs, SimulateArgs, SweepArgs, SystemArgs,
+    TrainArgs,
+};
+use crate::sweep::{self, spec::SweepSpec};
+use crate::locate::{self, absolute};
+use crate::protocol::rig;
+use crate::protocol::trainer::evaluate_state;
+use crate::protocol::{RunConfig, Trainer};
+use crate::report;
+use crate::runfolder::Summary;
+use crate::seeds;
+
+/// The paper's training cycles.
+pub const PAPER_CYCLES: u64 = 400_000;
+/// `reach bench`'s closed-loop cycles.
+pub const BENCH_CYCLES: u64 = 20_000;
+
+/// Run a parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    let (quiet, fmu_log) = (cli.quiet, cli.fmu_log);
+    match cli.command {
+        Command::Train(a) => train(a, quiet, fmu_log),
+        Command::Evaluate(a) => evaluate(a, quiet, fmu_log),
+        Command::Simulate(a) => simulate_one(a, quiet, fmu_log),
+        Command::Run(a) => run_system(a, quiet, fmu_log),
+        Command::Bench(a) => bench_run(a, quiet, fmu_log),
+        Command::ExportSsp(a) => export_ssp(a, quiet),
+        Command::Report(a) => report_run(a, quiet),
+        Command::Sweep(a) => sweep_run(a, quiet),
+    }
+}
+
+/// A UTC time stamp `YYYYMMDD-HHMMSS` for default output folders.
+pub fn utc_stamp() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0) as i64;
+    let days = secs.div_euclid(86_400);
+    let rem = secs.rem_euclid(86_400);
+    // civil from days (H. Hinnant)
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let y = yoe + era * 400;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = if m <= 2 { y + 1 } else { y };
+    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, (rem / 60) % 60, rem % 60)
+}
+
+fn default_out(out: &Option<PathBuf>, kind: &str) -> PathBuf {
+    out.clone().unwrap_or_else(|| PathBuf::from(format!("runs/{kind}-{}", utc_stamp())))
+}
+
+/// The run settings from the system options.
+fn config(sys: &SystemArgs, cycles: u64, seed: u64, fmu_log: bool) -> RunConfig {
+    let mut cfg = RunConfig::paper(cycles, seed);
+    cfg.system = sys.system.as_deref().map(absolute);
+    cfg.plant = sys.fmus.plant.as_deref().map(absolute);
+    cfg.learner = sys.fmus.learner.as_deref().map(absolute);
+    cfg.fmu_logging = fmu_log;
+    cfg.set = sys.set.set.clone();
+    cfg
+}
+
+/// FMU sources with `--plant` / `--learner` replacements.
+fn sources(f: &FmuArgs) -> Sources {
+    rig::sources(f.plant.as_deref(), f.learner.as_deref())
+}
+
+fn print_summary(s: &Summary, out: &Path) {
+    eprintln!(
+        "trained {} cycles in {} trials ({} contacts, {} invalid start postures redrawn) in {:.1} s ({:.1} s of it evaluating): {:.0} training cycles/s",
+        s.cycles, s.trials, s.contacts, s.invalid_draws, s.elapsed_s, s.evaluation_s, s.cycles_per_s
+    );
+    for e in &s.evaluations {
+        eprintln!(
+            "  {:<17} ability {:.3} at cycle {:>7}: mean time to reach {:.2} s, {} of {} valid postures hit the cup",
+            e.condition, e.ability, e.at_cycle, e.mean_time_s, e.cup_hits, e.valid_postures
+        );
+    }
+    if s.reward_without_handle_contact > 0 {
+        eprintln!("  warning: {} steps had reward != handle_contact", s.reward_without_handle_contact);
+    }
+    eprintln!("results in {}", out.display());
+}
+
+fn print_report(md: &Path, html: &Path, quiet: bool) {
+    if quiet {
+        // The one line a quiet run prints: where the report is.
+        println!("{}", md.display());
+    } else {
+        eprintln!("report: {} (and {})", md.display(), html.display());
+    }
+}
+
+fn report_of(dir: &Path, quiet: bool) -> Result<()> {
+    if !quiet {
+        eprintln!("drawing the figures (and the Fig. 7/8 co-simulations) ...");
+    }
+    let r = report::write_report(dir)?;
+    print_report(&r.markdown, &r.html, quiet);
+    Ok(())
+}
+
+fn train(a: TrainArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+    if let Some(dir) = &a.resume {
+        let trainer = Trainer::resume(dir, quiet)?;
+        if !quiet {
+            eprintln!("resuming {}", dir.display());
+        }
+        let s = trainer.run()?;
+        if !quiet {
+            print_summary(&s, dir);
+        }
+        return if a.no_report { Ok(()) } else { report_of(dir, quiet) };
+    }
+    let mut cfg = config(&a.system, a.cycles.unwrap_or(PAPER_CYCLES), a.seed.unwrap_or(1), fmu_log);
+    cfg.postures = a.postures.as_deref().map(absolute);
+    cfg.checkpoint_every = a.checkpoint_every;
+    cfg.trace = a.trace;
+    if let Some(n) = a.seeds {
+        let out = default_out(&a.out, "seeds");
+        let r = seeds::run(&cfg, n, &out, a.threads.unwrap_or(0), quiet)?;
+        print_report(&r.markdown, &r.html, quiet);
+        return Ok(());
+    }
+    let out = default_out(&a.out, "train");
+    if !quiet {
+        eprintln!("reach train: {} cycles, seed {}, into {}", cfg.cycles, cfg.seed, out.display());
+    }
+    let s = Trainer::start(cfg, &out, quiet)?.run()?;
+    if !quiet {
+        print_summary(&s, &out);
+    }
+    if a.no_report {
+        Ok(())
+    } else {
+        report_of(&out, quiet)
+    }
+}
+
+fn evaluate(a: EvaluateArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+    let cfg = config(&a.system, PAPER_CYCLES, 1, fmu_log);
+    let out = default_out(&a.out, "evaluate");
+    let c = evaluate_state(&cfg, &a.state, &out, a.ability, &a.name)?;
+    if !quiet {
+        eprintln!(
+            "evaluation '{}' (ability {}): mean time to reach {:.2} s, {} cup hits, {} valid postures; results in {}",
+            a.name,
+            a.ability,
+            c.mean_time_s,
+            c.cup_hits,
+            c.valid_postures,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn simulate_one(a: SimulateArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+    let mut starts = Vec::new();
+    for kv in &a.start {
+        let (k, v) = kv.split_once('=').ok_or_else(|| anyhow!("--start {kv}: expected NAME=VALUE"))?;
+        starts.push((k.trim().to_owned(), v.trim().to_owned()));
+    }
+    let r = simulate::simulate(&simulate::SimulateArgs {
+        fmu: a.fmu.clone(),
+        input: a.input,
+        output: a.output.clone(),
+        stop_time: a.stop_time,
+        step: a.step,
+        start_time: a.start_time,
+        start_values: starts,
+        record: a.record,
+        logging_on: fmu_log,
+    })?;
+    if let Some(t) = r.ended_at {
+        eprintln!("note: {} ended the simulation at t = {t} s (before the stop time)", a.fmu.display());
+    }
+    if !quiet {
+        eprintln!("wrote {} rows to {}", r.rows, a.output.display());
+    }
+    Ok(())
+}
+
+fn run_system(a: RunArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+    let opened = ssp::archive::open(&a.system_file)?;
+    let mut structure = opened.structure.clone();
+    structure.apply_set_args(&a.set.set)?;
+    let r = cosim::run(cosim::RunArgs {
+        structure,
+        sources: sources(&a.fmus),
+        stop_time: a.stop_time,
+        step: a.step,
+        output: a.output.clone(),
+        jacobi: a.jacobi,
+        fmpy_like: a.fmpy_like,
+        logging_on: fmu_log,
+    })?;
+    drop(opened);
+    if let Some((c, t)) = &r.ended {
+        eprintln!("note: component '{c}' ended the simulation in the step from t = {t} s; the rows up to t = {t} s are written");
+    }
+    if !quiet {
+        eprintln!("wrote {} rows to {}", r.rows, a.output.display());
+    }
+    Ok(())
+}
+
+fn bench_run(a: BenchArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+    let cycles = a.cycles.unwrap_or(BENCH_CYCLES);
+    let cfg = config(&a.system, cycles, a.seed.unwrap_or(1), fmu_log);
+    let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
+    let scaling = (a.scaling || a.seeds.is_some()).then(|| bench::ScalingOptions {
+        seeds: a.seeds.unwrap_or(cores.max(2) as u64),
+        threads: bench::default_thread_counts(cores),
+    });
+    let opts = bench::Options {
+        cycles,
+        reference: (!a.no_reference).then(|| bench::ReferenceOptions {
+            cycles: a.reference_cycles,
+            python: a.python.clone(),
+        }),
+        scaling,
+        verbose: !quiet,
+    };
+    let r = bench::run(&cfg, &opts)?;
+    if let Some(why) = &r.reference_missing {
+        if !quiet && !a.no_reference {
+            eprintln!("reference loop not measured: {why}");
+        }
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        print!("{}", r.table());
+    }
+    Ok(())
+}
+
+fn export_ssp(a: ExportArgs, quiet: bool) -> Result<()> {
+    let system = match &a.system.system {
+        Some(p) => p.clone(),
+        None => locate::default_system()?,
+    };
+    let mut ss = ssp::SystemStructure::read(&system)?;
+    ss.apply_set_args(&a.system.set.set)?;
+    cosim::export_ssp(&ss, &sources(&a.system.fmus), &a.output)?;
+    if let Some(ssv) = &a.ssv {
+        cosim::write_ssv(&ss, ssv)?;
+    }
+    if !quiet {
+        eprintln!("wrote {}", a.output.display());
+    }
+    Ok(())
+}
+
+fn report_run(a: ReportArgs, quiet: bool) -> Result<()> {
+    let r = report::write_report(&a.dir)?;
+    print_report(&r.markdown, &r.html, quiet);
+    Ok(())
+}
+
+/// The sweep of `reach sweep`'s options (or its `--spec` file), backend options applied.
+fn sweep_spec(a: &SweepArgs) -> Result<SweepSpec> {
+    let mut spec = match &a.spec {
+        Some(p) => SweepSpec::read(p)?,
+        None => SweepSpec {
+            format: sweep::spec::SPEC_FORMAT,
+            seeds: a.seeds.ok_or_else(|| anyhow!("reach sweep needs --seeds N (or --spec FILE.toml)"))?,
+            seed: a.seed.unwrap_or(1),
+            cycles: a.cycles.unwrap_or(PAPER_CYCLES),
+            system: a.system.system.clone(),
+            plant: a.system.fmus.plant.clone(),
+            learner: a.system.fmus.learner.clone(),
+            set: a.system.set.set.clone(),
+            report: a.report,
+            grid: a.grid.clone(),
+            backend: Default::default(),
+        },
+    };
+    let b = &mut spec.backend;
+    if let Some(k) = a.backend {
+        b.kind = k;
+    }
+    if let Some(t) = a.threads {
+        b.threads = t;
+    }
+    if let Some(m) = a.max_array {
+        b.max_array = m;
+    }
+    if let Some(c) = a.cpus_per_task {
+        b.cpus_per_task = c;
+    }
+    for (dst, src) in [(&mut b.partition, &a.partition), (&mut b.time, &a.time), (&mut b.mem, &a.mem)] {
+        if src.is_some() {
+            dst.clone_from(src);
+        }
+    }
+    Ok(spec)
+}
+
+fn sweep_run(a: SweepArgs, quiet: bool) -> Result<()> {
+    if let Some(dir) = &a.collect {
+        let c = sweep::collect_dir(dir)?;
+        print_report(&c.markdown, &c.markdown.with_extension("html"), quiet);
+        return Ok(());
+    }
+    if let (Some(k), Some(dir)) = (a.task, &a.dir) {
+        return sweep::task(dir, k, quiet);
+    }
+    if a.dir.is_some() {
+        anyhow::bail!("a sweep folder is given with --out DIR (a positional DIR goes with --task K)");
+    }
+    let spec = sweep_spec(&a)?;
+    if a.submit && spec.backend.kind != sweep::spec::BackendKind::Slurm {
+        anyhow::bail!("--submit goes with --backend slurm");
+    }
+    let out = default_out(&a.out, "sweep");
+    match sweep::run(spec, &out, a.submit, quiet)? {
+        sweep::Outcome::Collected(c) => print_report(&c.markdown, &c.markdown.with_extension("html"), quiet),
+        sweep::Outcome::Slurm { script, job } => match job {
+            Some(id) => println!("submitted job {id} ({}); when it is done: reach sweep --collect {}", script.display(), out.display()),
+            None => println!("wrote {}; submit it with `sbatch {}`, then `reach sweep --collect {}`", script.display(), script.display(), out.display()),
+        },
+    }
+    Ok(())
+}

@@ -1,0 +1,316 @@
+//! Figures drawn with plotters, each as PNG and SVG from one description.
+//!
+//! A [`Figure`] is a grid of [`Panel`]s: top views of the workspace (cup, handle and
+//! working-space edge, plus lines, dots and density cells; [`scene`]), bar charts, time
+//! series, curves with a confidence band and heat maps ([`charts`]). Text in PNGs uses
+//! the embedded DejaVu Sans (no system fonts).
+
+mod charts;
+mod scene;
+
+use std::path::Path;
+use std::sync::Once;
+
+use anyhow::{anyhow, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+
+/// Cup and handle as seen from above (m, world frame).
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+pub struct Geometry {
+    pub cup_x: f64,
+    pub cup_y: f64,
+    pub cup_radius: f64,
+    pub handle_radius: f64,
+    /// Where the handle sits on the cup wall, rad from +x (0: the +x wall, the default).
+    #[serde(default)]
+    pub handle_angle: f64,
+}
+
+impl Geometry {
+    /// The handle's centre: on the cup wall at `handle_angle`.
+    pub fn handle_centre(&self) -> (f64, f64) {
+        (
+            self.cup_x + self.cup_radius * self.handle_angle.cos(),
+            self.cup_y + self.cup_radius * self.handle_angle.sin(),
+        )
+    }
+}
+
+/// The background of every top view.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// `None`: the plant has no cup parameters; no cup is drawn.
+    pub geometry: Option<Geometry>,
+    /// Working-space edge (closed polyline), m.
+    pub edge: Vec<(f64, f64)>,
+    /// Visible region (x0, x1, y0, y1), m; widened to equal aspect.
+    pub view: (f64, f64, f64, f64),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Marker {
+    Dot,
+    Circle,
+    Triangle,
+    Cross,
+}
+
+#[derive(Debug, Clone)]
+pub struct Line {
+    pub pts: Vec<(f64, f64)>,
+    pub color: RGBColor,
+    pub width: u32,
+    pub dashed: bool,
+    pub label: Option<String>,
+}
+
+impl Line {
+    pub fn new(pts: Vec<(f64, f64)>, color: RGBColor) -> Line {
+        Line {
+            pts,
+            color,
+            width: 1,
+            dashed: false,
+            label: None,
+        }
+    }
+    pub fn width(mut self, w: u32) -> Line {
+        self.width = w;
+        self
+    }
+    pub fn dashed(mut self, d: bool) -> Line {
+        self.dashed = d;
+        self
+    }
+    pub fn label(mut self, l: &str) -> Line {
+        self.label = Some(l.to_owned());
+        self
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Points {
+    pub pts: Vec<(f64, f64)>,
+    pub color: RGBColor,
+    pub size: u32,
+    pub marker: Marker,
+    pub label: Option<String>,
+}
+
+impl Points {
+    pub fn new(pts: Vec<(f64, f64)>, color: RGBColor, size: u32, marker: Marker) -> Points {
+        Points {
+            pts,
+            color,
+            size,
+            marker,
+            label: None,
+        }
+    }
+    pub fn label(mut self, l: &str) -> Points {
+        self.label = Some(l.to_owned());
+        self
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct BarSeries {
+    pub name: String,
+    pub color: RGBColor,
+    pub values: Vec<f64>,
+    /// Half-widths of error bars (NaN: none).
+    pub errors: Vec<f64>,
+}
+
+#[derive(Debug, Clone)]
+pub enum Panel {
+    Scene {
+        title: String,
+        scene: Scene,
+        /// Density cells (x0, y0, x1, y1, intensity 0..1), drawn first.
+        cells: Vec<(f64, f64, f64, f64, f64)>,
+        lines: Vec<Line>,
+        points: Vec<Points>,
+        note: Option<String>,
+    },
+    Bars {
+        title: String,
+        y_label: String,
+        groups: Vec<String>,
+        series: Vec<BarSeries>,
+    },
+    Series {
+        title: String,
+        x_label: String,
+        y_label: String,
+        lines: Vec<Line>,
+        points: Vec<Points>,
+        note: Option<String>,
+    },
+    /// A curve with a shaded band (x, lo, hi), e.g. a mean and its confidence interval,
+    /// plus lines and points.
+    Band {
+        title: String,
+        x_label: String,
+        y_label: String,
+        band: Vec<(f64, f64, f64)>,
+        color: RGBColor,
+        lines: Vec<Line>,
+        points: Vec<Points>,
+    },
+    /// Colored cells with their values printed: `values[row][col]`, row 0 at the bottom
+    /// (`y_ticks[0]`); NaN cells are left white.
+    Heatmap {
+        title: String,
+        x_label: String,
+        y_label: String,
+        x_ticks: Vec<String>,
+        y_ticks: Vec<String>,
+        values: Vec<Vec<f64>>,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct Figure {
+    pub title: String,
+    pub panels: Vec<Panel>,
+    pub cols: usize,
+    pub panel_size: (u32, u32),
+}
+
+pub const BLUE: RGBColor = RGBColor(31, 119, 180);
+pub const ORANGE: RGBColor = RGBColor(255, 127, 14);
+pub const GREEN: RGBColor = RGBColor(44, 160, 44);
+pub const RED: RGBColor = RGBColor(214, 39, 40);
+pub const PURPLE: RGBColor = RGBColor(148, 103, 189);
+pub const GREY: RGBColor = RGBColor(127, 127, 127);
+pub const DARK: RGBColor = RGBColor(30, 30, 30);
+pub const CUP: RGBColor = RGBColor(60, 90, 200);
+
+/// A colour cycle for many trajectories.
+pub fn cycle_color(k: usize) -> RGBColor {
+    const C: [RGBColor; 9] = [
+        BLUE,
+        ORANGE,
+        GREEN,
+        RED,
+        PURPLE,
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    C[k % C.len()]
+}
+
+static FONT: Once = Once::new();
+
+fn register_font() {
+    FONT.call_once(|| {
+        let bytes = dejavu::sans::regular();
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, bytes);
+    });
+}
+
+pub(crate) trait Plot<T> {
+    fn p(self) -> Result<T>;
+}
+impl<T, E: std::fmt::Debug> Plot<T> for std::result::Result<T, E> {
+    fn p(self) -> Result<T> {
+        self.map_err(|e| anyhow!("drawing failed: {e:?}"))
+    }
+}
+
+/// Write `<stem>.png` and `<stem>.svg` into `dir`.
+pub fn save(fig: &Figure, dir: &Path, stem: &str) -> Result<()> {
+    register_font();
+    let rows = fig.panels.len().div_ceil(fig.cols.max(1));
+    let cols = fig.cols.max(1).min(fig.panels.len().max(1));
+    let title_h = if fig.title.is_empty() { 0 } else { 36 };
+    let size = (
+        fig.panel_size.0 * cols as u32,
+        fig.panel_size.1 * rows as u32 + title_h,
+    );
+    let png = dir.join(format!("{stem}.png"));
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        render(fig, root, rows, cols, title_h)?;
+    }
+    let svg = dir.join(format!("{stem}.svg"));
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        render(fig, root, rows, cols, title_h)?;
+    }
+    Ok(())
+}
+
+fn render<DB: DrawingBackend>(
+    fig: &Figure,
+    root: DrawingArea<DB, Shift>,
+    rows: usize,
+    cols: usize,
+    title_h: u32,
+) -> Result<()> {
+    root.fill(&WHITE).p()?;
+    let body = if title_h > 0 {
+        let (top, body) = root.split_vertically(title_h);
+        top.draw(&Text::new(
+            fig.title.clone(),
+            (10, 8),
+            ("sans-serif", 20).into_font().color(&BLACK),
+        ))
+        .p()?;
+        body
+    } else {
+        root.clone()
+    };
+    let areas = body.split_evenly((rows, cols));
+    for (panel, area) in fig.panels.iter().zip(areas) {
+        match panel {
+            Panel::Scene {
+                title,
+                scene,
+                cells,
+                lines,
+                points,
+                note,
+            } => scene::draw_scene(&area, fig.panel_size, title, scene, cells, lines, points, note)?,
+            Panel::Bars {
+                title,
+                y_label,
+                groups,
+                series,
+            } => charts::draw_bars(&area, title, y_label, groups, series)?,
+            Panel::Series {
+                title,
+                x_label,
+                y_label,
+                lines,
+                points,
+                note,
+            } => charts::draw_series(&area, title, x_label, y_label, lines, points, note)?,
+            Panel::Band {
+                title,
+                x_label,
+                y_label,
+                band,
+                color,
+                lines,
+                points,
+            } => charts::draw_band(&area, (title, x_label, y_label), band, *color, lines, points)?,
+            Panel::Heatmap {
+                title,
+                x_label,
+                y_label,
+                x_ticks,
+                y_ticks,
+                values,
+            } => charts::draw_heatmap(&area, (title, x_label, y_label), x_ticks, y_ticks, values)?,
+        }
+    }
+    root.present().p()?;
+    Ok(())
+}

@@ -1,0 +1,31 @@
+//! `reach`: the reaching experiment of Caligiore, Parisi and Baldassarre (2010) as an
+//! FMI 2.0 co-simulation master.
+//!
+//! It drives FMUs only through FMI (the `fmu-host` crate, which imports them with the
+//! `fmi` crate): any plant FMU with the contract's variables can replace ArmPlant.
+//! docs/design.md is the contract; this crate holds the experiment:
+//!
+//! | module | job |
+//! | --- | --- |
+//! | [`protocol`] | the rig, the one trial loop, schedule, postures, evaluations, training, checkpoints |
+//! | [`runfolder`] | the run folder's files, one type per file |
+//! | [`report`] | the paper's figures (a module each) and the report text |
+//! | [`figures`] | drawing figures with plotters (PNG and SVG) |
+//! | [`analysis`] | leads, spreads, confidence intervals, planar kinematics |
+//! | [`bench`] | `reach bench` |
+//! | [`seeds`] | `reach train --seeds N` |
+//! | [`sweep`] | `reach sweep`: parameter grids x seeds, locally or on Slurm |
+//! | [`cli`], [`commands`] | the command line and one function per subcommand |
+//! | [`locate`] | finding the repository's default system and built FMUs |
+
+pub mod analysis;
+pub mod bench;
+pub mod cli;
+pub mod commands;
+pub mod figures;
+pub mod locate;
+pub mod protocol;
+pub mod report;
+pub mod runfolder;
+pub mod seeds;
+pub mod sweep;

@@ -1,0 +1,65 @@
+//! Everything that determines a run.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+/// The settings of a training run, saved in run.json and in every checkpoint, so that
+/// `--resume` continues it with exactly these.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct RunConfig {
+    /// Training cycles of [`super::DT`] (the paper: 400,000).
+    pub cycles: u64,
+    /// Seed of the master RNG (start postures) and the learner's `seed` parameter.
+    pub seed: u64,
+    /// `None`: the default system (systems/paper/SystemStructure.ssd).
+    pub system: Option<PathBuf>,
+    /// Replaces the system's `plant` component.
+    pub plant: Option<PathBuf>,
+    /// Replaces the system's `learner` component.
+    pub learner: Option<PathBuf>,
+    /// A checkpoint at the first trial end after every this many cycles.
+    pub checkpoint_every: u64,
+    /// Start postures from this file instead of random draws.
+    pub postures: Option<PathBuf>,
+    /// Also write trace.csv (one line per training cycle).
+    pub trace: bool,
+    /// Cycles after which a trial ends without reward (the paper: 600).
+    pub timeout_cycles: u32,
+    /// The ability A at cycle 0 (the paper: 0.1).
+    pub ability_start: f64,
+    /// The ability A at the last cycle (the paper: 0.9).
+    pub ability_end: f64,
+    /// Instantiate FMUs with loggingOn = true.
+    pub fmu_logging: bool,
+    /// Parameter overrides `COMPONENT.NAME=VALUE` (`--set`), applied after the system's
+    /// own parameter bindings, in order.
+    #[serde(default)]
+    pub set: Vec<String>,
+}
+
+impl RunConfig {
+    /// The paper's protocol for `cycles` cycles and a seed, on the default system.
+    pub fn paper(cycles: u64, seed: u64) -> RunConfig {
+        RunConfig {
+            cycles,
+            seed,
+            system: None,
+            plant: None,
+            learner: None,
+            checkpoint_every: 20_000,
+            postures: None,
+            trace: false,
+            timeout_cycles: 600,
+            ability_start: 0.1,
+            ability_end: 0.9,
+            fmu_logging: false,
+            set: Vec::new(),
+        }
+    }
+
+    /// The ability schedule of this run.
+    pub fn schedule(&self) -> super::Schedule {
+        super::Schedule::new(self.ability_start, self.ability_end, self.cycles)
+    }
+}

@@ -1,0 +1,405 @@
+//! The rig: the system's two FMUs (`plant`, `learner`) loaded, checked against the
+//! contract, wired, and the learner initialized once; the plant reset and initialized at
+//! each trial's start posture. Everything goes through FMI (`fmu-host`).
+
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Result};
+
+use fmu_host::{Fmu, Slot, Sources, System, VarType};
+use ssp::{SystemStructure, Value};
+
+use super::config::RunConfig;
+use super::contract;
+use super::postures::{PostureSource, Ranges, MAX_INVALID_IN_A_ROW};
+use super::DT;
+use crate::locate;
+use crate::runfolder::TrajRow;
+
+/// FMU-state slots of the learner.
+pub(crate) const EVAL_SLOT: usize = 0;
+pub(crate) const CKPT_SLOT: usize = 1;
+
+/// Store slots and value references the protocol uses, resolved once.
+pub(crate) struct Io {
+    pub plant: usize,
+    pub learner: usize,
+    pub reward: usize,
+    pub handle: usize,
+    pub cup: usize,
+    pub shoulder: usize,
+    pub elbow: usize,
+    pub gaze: [usize; 2],
+    pub tip: [usize; 3],
+    pub ep: [usize; 2],
+    pub ep_desired: [usize; 2],
+    pub l_ability: u32,
+    /// trial_start, learning
+    pub l_flags: [u32; 2],
+}
+
+/// Wall time inside the FMU steps of the trial loop, seconds (`reach bench`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepSplit {
+    pub learner_s: f64,
+    pub plant_s: f64,
+}
+
+/// The FMUs wired for the protocol.
+pub struct Rig {
+    pub sys: System,
+    pub(crate) io: Io,
+    pub ranges: Ranges,
+    plant_initialized: bool,
+    /// Learner steps so far: its communication point is `learner_steps * DT`.
+    pub learner_steps: u64,
+    /// Plant steps whose `reward` disagreed with `handle_contact`.
+    pub reward_mismatch: u64,
+    /// The samples of the last trial run with `record` (see [`Rig::trajectory`]).
+    pub(crate) traj: Vec<TrajRow>,
+    /// When set (by `reach bench`), the trial loop adds the wall time of each learner and
+    /// each plant step (set + doStep + get) here.
+    pub split: Option<StepSplit>,
+}
+
+/// Variables read into the store after every step (the connections add the rest).
+const MONITOR: [(&str, &str); 14] = [
+    ("plant", "shoulder"),
+    ("plant", "elbow"),
+    ("plant", "gaze_pan"),
+    ("plant", "gaze_tilt"),
+    ("plant", "fingertip_x"),
+    ("plant", "fingertip_y"),
+    ("plant", "fingertip_z"),
+    ("plant", "reward"),
+    ("plant", "handle_contact"),
+    ("plant", "cup_contact"),
+    ("learner", "ep_shoulder"),
+    ("learner", "ep_elbow"),
+    ("learner", "ep_desired_shoulder"),
+    ("learner", "ep_desired_elbow"),
+];
+
+/// The learner inputs the protocol sets itself.
+const PROTOCOL_INPUTS: [&str; 3] = ["trial_start", "ability", "learning"];
+
+fn real_slot(sys: &System, c: usize, v: &str) -> Result<usize> {
+    match sys.slot(c, v) {
+        Some(Slot::Real(i)) => Ok(i),
+        _ => Err(anyhow!("{} must be Real", sys.describe(c, v))),
+    }
+}
+
+fn bool_slot(sys: &System, c: usize, v: &str) -> Result<usize> {
+    match sys.slot(c, v) {
+        Some(Slot::Boolean(i)) => Ok(i),
+        _ => Err(anyhow!("{} must be Boolean", sys.describe(c, v))),
+    }
+}
+
+/// A learner range parameter: the system's binding, else the FMU's start value, else
+/// the paper's range.
+fn range_param(sys: &System, l: usize, name: &str, default: f64) -> f64 {
+    if let Some((_, v)) = sys.params[l].iter().find(|(n, _)| n == name) {
+        if let Some(x) = v.as_f64() {
+            return x;
+        }
+    }
+    match sys.comps[l].var(name).and_then(|v| v.start.clone()) {
+        Some(Value::Real(x)) => x,
+        _ => default,
+    }
+}
+
+/// The system of a run: its .ssd with the run's `--set` overrides, checked to have the
+/// two components the protocol drives and no connection to the inputs it sets.
+pub fn read_system(cfg: &RunConfig) -> Result<SystemStructure> {
+    let ssd = match &cfg.system {
+        Some(p) => p.clone(),
+        None => locate::default_system()?,
+    };
+    if ssp::archive::is_archive(&ssd) {
+        bail!(
+            "{}: training reads a .ssd; unpack the .ssp or use `reach run` for archives",
+            ssd.display()
+        );
+    }
+    let mut ss = SystemStructure::read(&ssd)?;
+    ss.apply_set_args(&cfg.set)?;
+    let names: Vec<&str> = ss.components.iter().map(|c| c.name.as_str()).collect();
+    if ss.components.len() != 2 || ss.component("plant").is_none() || ss.component("learner").is_none() {
+        bail!(
+            "{}: the protocol needs exactly two components named 'plant' and 'learner' (found: {})",
+            ss.path.display(),
+            names.join(", ")
+        );
+    }
+    for c in &ss.connections {
+        if c.end.element.as_deref() == Some("learner") && PROTOCOL_INPUTS.contains(&c.end.connector.as_str()) {
+            bail!(
+                "{}: learner.{} is set by the protocol and must not be connected",
+                ss.path.display(),
+                c.end.connector
+            );
+        }
+    }
+    Ok(ss)
+}
+
+/// Where a system's FMUs come from: the replacements for `plant` and `learner`, else the
+/// system's sources (falling back to the repository's built FMUs by file name).
+pub fn sources(plant: Option<&Path>, learner: Option<&Path>) -> Sources {
+    let mut s = Sources {
+        fallback_dirs: locate::fmu_dirs(),
+        ..Default::default()
+    };
+    for (name, p) in [("plant", plant), ("learner", learner)] {
+        if let Some(p) = p {
+            s.overrides.insert(name.into(), p.to_owned());
+        }
+    }
+    s
+}
+
+impl Io {
+    fn resolve(sys: &System) -> Result<Io> {
+        let p = sys.index("plant").expect("checked by read_system");
+        let l = sys.index("learner").expect("checked by read_system");
+        let lf = &sys.comps[l];
+        let vr = |n: &str| lf.var(n).map(|v| v.vr).expect("checked by the contract");
+        Ok(Io {
+            plant: p,
+            learner: l,
+            reward: real_slot(sys, p, "reward")?,
+            handle: bool_slot(sys, p, "handle_contact")?,
+            cup: bool_slot(sys, p, "cup_contact")?,
+            shoulder: real_slot(sys, p, "shoulder")?,
+            elbow: real_slot(sys, p, "elbow")?,
+            gaze: [real_slot(sys, p, "gaze_pan")?, real_slot(sys, p, "gaze_tilt")?],
+            tip: [
+                real_slot(sys, p, "fingertip_x")?,
+                real_slot(sys, p, "fingertip_y")?,
+                real_slot(sys, p, "fingertip_z")?,
+            ],
+            ep: [real_slot(sys, l, "ep_shoulder")?, real_slot(sys, l, "ep_elbow")?],
+            ep_desired: [
+                real_slot(sys, l, "ep_desired_shoulder")?,
+                real_slot(sys, l, "ep_desired_elbow")?,
+            ],
+            l_ability: vr("ability"),
+            l_flags: [vr("trial_start"), vr("learning")],
+        })
+    }
+}
+
+impl Rig {
+    /// Load the system, check both FMUs, wire them and initialize the learner.
+    pub fn new(cfg: &RunConfig) -> Result<Rig> {
+        Rig::new_with(cfg, &[])
+    }
+
+    /// [`Rig::new`] with extra learner parameters set at its initialization (after the
+    /// system's), e.g. `clamp_desired` for the Fig. 7 exploration test.
+    pub fn new_with(cfg: &RunConfig, learner_extra: &[(&str, Value)]) -> Result<Rig> {
+        let ss = read_system(cfg)?;
+        // The contract is checked as each FMU loads, before wiring, so a wrong plant is
+        // refused with every mismatch.
+        let sys = System::build_checked(ss, &sources(cfg.plant.as_deref(), cfg.learner.as_deref()), &MONITOR, cfg.fmu_logging, &|name, f| {
+            contract::check(name, f)?;
+            if name == "learner" {
+                f.require_states(true).map_err(|e| anyhow!(e))?;
+            }
+            Ok(())
+        })?;
+        let io = Io::resolve(&sys)?;
+        let l = io.learner;
+        let ranges = Ranges {
+            shoulder: (
+                range_param(&sys, l, "shoulder_min", 0.0),
+                range_param(&sys, l, "shoulder_max", 180f64.to_radians()),
+            ),
+            elbow: (
+                range_param(&sys, l, "elbow_min", 0.0),
+                range_param(&sys, l, "elbow_max", 160f64.to_radians()),
+            ),
+        };
+        let mut rig = Rig {
+            sys,
+            io,
+            ranges,
+            plant_initialized: false,
+            learner_steps: 0,
+            reward_mismatch: 0,
+            traj: Vec::with_capacity(cfg.timeout_cycles as usize + 2),
+            split: None,
+        };
+        // The learner: instantiated and initialized once, never reset.
+        let mut extra: Vec<(&str, Value)> = Vec::new();
+        if rig.learner().var("seed").is_some_and(|v| v.ty == VarType::Integer) {
+            extra.push(("seed", Value::Integer((cfg.seed % (i32::MAX as u64)) as i64)));
+        }
+        extra.extend(learner_extra.iter().cloned());
+        rig.sys.initialize(l, 0.0, &extra)?;
+        Ok(rig)
+    }
+
+    pub fn plant(&self) -> &Fmu {
+        &self.sys.comps[self.io.plant]
+    }
+
+    pub fn learner(&self) -> &Fmu {
+        &self.sys.comps[self.io.learner]
+    }
+
+    /// The learner's communication point.
+    pub fn learner_time(&self) -> f64 {
+        self.learner_steps as f64 * DT
+    }
+
+    /// Reset and initialize the plant at a posture. Returns false if the posture is
+    /// invalid (cup or handle contact, or reward, right after initialization).
+    pub fn start_plant(&mut self, shoulder: f64, elbow: f64) -> Result<bool> {
+        let p = self.io.plant;
+        let extra = [
+            ("shoulder_start", Value::Real(shoulder)),
+            ("elbow_start", Value::Real(elbow)),
+        ];
+        if self.plant_initialized {
+            self.sys.reinitialize(p, 0.0, &extra)?;
+        } else {
+            self.sys.initialize(p, 0.0, &extra)?;
+            self.plant_initialized = true;
+        }
+        Ok(self.sys.boolean[self.io.cup] == 0
+            && self.sys.boolean[self.io.handle] == 0
+            && self.sys.real[self.io.reward] < 0.5)
+    }
+
+    /// Start the plant at the next valid posture of `source`, counting the invalid ones
+    /// drawn before it in `invalid_draws`. `None` when the source is exhausted; an error
+    /// after [`MAX_INVALID_IN_A_ROW`] invalid postures in a row.
+    pub fn start_next(
+        &mut self,
+        source: &mut PostureSource,
+        invalid_draws: &mut u64,
+    ) -> Result<Option<(f64, f64)>> {
+        let mut in_a_row = 0u64;
+        loop {
+            let Some((s, e)) = source.next_posture() else {
+                return Ok(None);
+            };
+            if self.start_plant(s, e)? {
+                return Ok(Some((s, e)));
+            }
+            *invalid_draws += 1;
+            in_a_row += 1;
+            if in_a_row >= MAX_INVALID_IN_A_ROW {
+                bail!(
+                    "{MAX_INVALID_IN_A_ROW} start postures in a row touch the cup or handle right after initialization: check the plant's geometry"
+                );
+            }
+        }
+    }
+
+    /// The plant's current outputs as trajectory row `k` (EPs not yet known: NaN).
+    #[inline]
+    pub fn sample(&self, k: u32) -> TrajRow {
+        let s = &self.sys;
+        let io = &self.io;
+        TrajRow {
+            time: k as f64 * DT,
+            shoulder: s.real[io.shoulder],
+            elbow: s.real[io.elbow],
+            tip: [s.real[io.tip[0]], s.real[io.tip[1]], s.real[io.tip[2]]],
+            gaze: [s.real[io.gaze[0]], s.real[io.gaze[1]]],
+            ep: [f64::NAN; 2],
+            ep_desired: [f64::NAN; 2],
+            cup_contact: s.boolean[io.cup] != 0,
+            handle_contact: s.boolean[io.handle] != 0,
+            reward: s.real[io.reward],
+        }
+    }
+
+    /// The samples of the last trial run with `record`: one per plant output, the first
+    /// at the start posture; each row carries the EPs the learner issued at it (the last
+    /// one none, NaN, unless the trial ended on a reward).
+    pub fn trajectory(&self) -> &[TrajRow] {
+        &self.traj
+    }
+
+    /// The EPs the plant was stepped with in the last trial run with `record` (one per
+    /// plant step, in order): for replaying the plant alone (`reach bench`).
+    pub fn recorded_eps(&self) -> Vec<[f64; 2]> {
+        let n = self.traj.len().saturating_sub(1);
+        self.traj[..n].iter().map(|r| r.ep).collect()
+    }
+
+    /// One learner step with these plant outputs in the store (the slots the learner's
+    /// inputs are connected to), learning on: for replaying the learner alone (`reach
+    /// bench`).
+    pub fn step_learner_with(&mut self, row: &TrajRow, trial_start: bool, ability: f64) -> Result<()> {
+        let io = &self.io;
+        let s = &mut self.sys;
+        s.real[io.shoulder] = row.shoulder;
+        s.real[io.elbow] = row.elbow;
+        s.real[io.gaze[0]] = row.gaze[0];
+        s.real[io.gaze[1]] = row.gaze[1];
+        s.real[io.reward] = row.reward;
+        let tl = self.learner_steps as f64 * DT;
+        let f = &mut self.sys.comps[self.io.learner];
+        f.set_real(&[self.io.l_ability], &[ability], tl)?;
+        f.set_boolean(&self.io.l_flags, &[trial_start as i32, 1], tl)?;
+        self.sys.step(self.io.learner, tl, DT)?;
+        self.learner_steps += 1;
+        Ok(())
+    }
+
+    /// One plant step at cycle `k` of a trial with these EPs in the learner's output
+    /// slots (which the plant's inputs are connected to), the learner not stepped.
+    pub fn step_plant_with(&mut self, k: u32, ep: [f64; 2]) -> Result<()> {
+        self.sys.real[self.io.ep[0]] = ep[0];
+        self.sys.real[self.io.ep[1]] = ep[1];
+        self.sys.step(self.io.plant, k as f64 * DT, DT)?;
+        Ok(())
+    }
+
+    /// A Real plant variable through fmi2GetReal (e.g. a geometry parameter).
+    pub fn plant_real(&mut self, name: &str) -> Result<f64> {
+        let p = self.io.plant;
+        match self.sys.comps[p].get_value(name, 0.0)? {
+            Value::Real(x) => Ok(x),
+            v => Err(anyhow!("plant.{name} is not Real ({v})")),
+        }
+    }
+
+    /// Serialize the learner's current state.
+    pub fn learner_state(&mut self) -> Result<Vec<u8>> {
+        let l = self.io.learner;
+        let t = self.learner_time();
+        self.sys.comps[l].save_state(CKPT_SLOT, t)?;
+        Ok(self.sys.comps[l].serialize_state(CKPT_SLOT, t)?)
+    }
+
+    /// Replace the learner's state by serialized bytes.
+    pub fn set_learner_state(&mut self, bytes: &[u8]) -> Result<()> {
+        let l = self.io.learner;
+        let t = self.learner_time();
+        Ok(self.sys.comps[l].load_serialized_state(bytes, t)?)
+    }
+
+    /// A saved learner state and the learner's step count at it.
+    pub fn load_learner(&mut self, state: &[u8], learner_steps: u64) -> Result<()> {
+        self.learner_steps = learner_steps;
+        self.set_learner_state(state)
+    }
+
+    /// fmi2Terminate of both FMUs.
+    pub fn terminate(&mut self) -> Result<()> {
+        let t = self.learner_time();
+        if self.plant_initialized {
+            self.sys.comps[self.io.plant].terminate(0.0)?;
+        }
+        self.sys.comps[self.io.learner].terminate(t)?;
+        Ok(())
+    }
+}

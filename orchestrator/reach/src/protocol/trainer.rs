@@ -1,0 +1,490 @@
+//! A training run (the paper's Sect. III-A): the evaluation before learning, training
+//! trials from random collision-free postures with the ability rising over the cycles,
+//! the evaluation after the third contact and after training; the run folder's files
+//! and checkpoints, and resuming a killed run.
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::checkpoint::{self, CheckpointHeader, Progress, HEADER_FORMAT};
+use super::config::RunConfig;
+use super::postures::{read_postures, PostureSource};
+use super::rig::Rig;
+use super::trial::{Drive, TrialSpec};
+use super::DT;
+use crate::runfolder::{
+    self, Condition, EvalFile, EvalMoment, FmuRecord, LearnerMoment, RunFile, Summary, RUN_FORMAT,
+    TRACE_HEADER, TRIALS_HEADER,
+};
+
+/// Training state while running.
+pub struct Trainer {
+    rig: Rig,
+    cfg: RunConfig,
+    out: PathBuf,
+    postures: PostureSource,
+    prog: Progress,
+    trials_csv: BufWriter<File>,
+    trace: Option<BufWriter<File>>,
+    quiet: bool,
+    eval_time: f64,
+    /// This process wrote the current checkpoint.bin (it need not be read to be kept).
+    wrote_checkpoint: bool,
+}
+
+fn fmu_record(f: &fmu_host::Fmu) -> FmuRecord {
+    FmuRecord {
+        file: f.file.clone(),
+        guid: f.guid.clone(),
+        model_identifier: f.model_identifier.clone(),
+    }
+}
+
+/// The run.json of a run on this rig.
+fn run_file(cfg: &RunConfig, rig: &Rig) -> RunFile {
+    RunFile {
+        format: RUN_FORMAT,
+        config: cfg.clone(),
+        system: rig.sys.structure.path.clone(),
+        plant: fmu_record(rig.plant()),
+        learner: fmu_record(rig.learner()),
+        ranges_rad: rig.ranges,
+        step_s: DT,
+        reach_version: env!("CARGO_PKG_VERSION").to_owned(),
+    }
+}
+
+/// The posture source of a run: its postures file, else random draws from its seed.
+fn posture_source(cfg: &RunConfig, rig: &Rig) -> Result<PostureSource> {
+    Ok(match &cfg.postures {
+        Some(p) => PostureSource::List {
+            postures: read_postures(p)?,
+            next: 0,
+        },
+        None => PostureSource::random(cfg.seed, rig.ranges),
+    })
+}
+
+/// The moment's side file beside a saved learner state.
+fn learner_moment(rig: &Rig) -> LearnerMoment {
+    LearnerMoment {
+        learner_guid: rig.learner().guid.clone(),
+        learner_steps: rig.learner_steps,
+        time_s: rig.learner_time(),
+    }
+}
+
+fn is_nonempty_dir(p: &Path) -> bool {
+    p.exists() && std::fs::read_dir(p).map(|mut d| d.next().is_some()).unwrap_or(true)
+}
+
+impl Trainer {
+    fn with(
+        rig: Rig,
+        cfg: RunConfig,
+        out: &Path,
+        postures: PostureSource,
+        prog: Progress,
+        files: (BufWriter<File>, Option<BufWriter<File>>),
+        quiet: bool,
+    ) -> Trainer {
+        Trainer {
+            rig,
+            cfg,
+            out: out.to_owned(),
+            postures,
+            prog,
+            trials_csv: files.0,
+            trace: files.1,
+            quiet,
+            eval_time: 0.0,
+            wrote_checkpoint: false,
+        }
+    }
+
+    /// A fresh run into `out` (created; must be empty or absent).
+    pub fn start(cfg: RunConfig, out: &Path, quiet: bool) -> Result<Trainer> {
+        Self::start_in(cfg, out, quiet, false)
+    }
+
+    /// [`Self::start`]; with `restart`, in a run folder that exists already (a run killed
+    /// before its first checkpoint: its files are rewritten from cycle 0).
+    fn start_in(cfg: RunConfig, out: &Path, quiet: bool, restart: bool) -> Result<Trainer> {
+        if cfg.cycles == 0 {
+            bail!("--cycles must be at least 1");
+        }
+        if cfg.checkpoint_every == 0 {
+            bail!("--checkpoint-every must be at least 1");
+        }
+        if !restart && is_nonempty_dir(out) {
+            bail!(
+                "output folder {} exists and is not empty (use `reach train --resume {}` to continue it, or another --out)",
+                out.display(),
+                out.display()
+            );
+        }
+        let rig = Rig::new(&cfg)?;
+        let postures = posture_source(&cfg, &rig)?;
+        std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
+        run_file(&cfg, &rig).write(out)?;
+        let create = |name: &str, header: &str| -> Result<BufWriter<File>> {
+            let p = out.join(name);
+            let mut w = BufWriter::new(File::create(&p).with_context(|| format!("cannot write {}", p.display()))?);
+            w.write_all(header.as_bytes())?;
+            Ok(w)
+        };
+        let trials_csv = create("trials.csv", TRIALS_HEADER)?;
+        let trace = if cfg.trace { Some(create("trace.csv", TRACE_HEADER)?) } else { None };
+        let prog = Progress {
+            cycles_done: 0,
+            trials_done: 0,
+            contacts: 0,
+            invalid_draws: 0,
+            reward_mismatch: 0,
+            learner_steps: 0,
+            rng_word_pos: "0".into(),
+            posture_index: 0,
+            trials_csv_len: 0,
+            trace_len: 0,
+            next_checkpoint: cfg.checkpoint_every,
+            before: None,
+            after_3_contacts: None,
+            evaluations: Vec::new(),
+        };
+        let mut t = Trainer::with(rig, cfg, out, postures, prog, (trials_csv, trace), quiet);
+        // A checkpoint at cycle 0, so that a run killed during its first evaluation
+        // can be resumed too.
+        t.checkpoint()?;
+        Ok(t)
+    }
+
+    /// Continue the run in `dir` from its checkpoint.
+    pub fn resume(dir: &Path, quiet: bool) -> Result<Trainer> {
+        if !dir.join(checkpoint::CHECKPOINT).exists()
+            && !dir.join(checkpoint::CHECKPOINT_PREV).exists()
+            && dir.join("run.json").is_file()
+        {
+            // Killed between creating the folder and the cycle-0 checkpoint: nothing was
+            // computed yet, so starting again with the recorded settings is the same run.
+            let cfg = RunFile::read(dir)?.config;
+            eprintln!(
+                "warning: {} has no checkpoint (the run stopped before its first one): starting it again from cycle 0",
+                dir.display()
+            );
+            return Self::start_in(cfg, dir, quiet, true);
+        }
+        let (ck, header, state) = checkpoint::load_checkpoint(dir)?;
+        let cfg = header.config.clone();
+        let mut rig = Rig::new(&cfg)?;
+        for (role, f, then) in [
+            ("plant", rig.plant(), &header.plant_guid),
+            ("learner", rig.learner(), &header.learner_guid),
+        ] {
+            if f.guid != *then {
+                bail!(
+                    "the {role} FMU {} changed since the checkpoint (GUID {} now, {then} then)",
+                    f.file,
+                    f.guid
+                );
+            }
+        }
+        let prog = header.progress;
+        rig.reward_mismatch = prog.reward_mismatch;
+        rig.load_learner(&state, prog.learner_steps)?;
+        let mut postures = posture_source(&cfg, &rig)?;
+        postures
+            .seek(&prog.rng_word_pos, prog.posture_index)
+            .with_context(|| format!("{}", ck.display()))?;
+        let reopen = |name: &str, len: u64| -> Result<BufWriter<File>> {
+            let p = dir.join(name);
+            let f = OpenOptions::new()
+                .write(true)
+                .open(&p)
+                .with_context(|| format!("cannot open {} to resume", p.display()))?;
+            f.set_len(len)?;
+            let f = OpenOptions::new().append(true).open(&p)?;
+            Ok(BufWriter::new(f))
+        };
+        let trials_csv = reopen("trials.csv", prog.trials_csv_len)?;
+        let trace = if cfg.trace { Some(reopen("trace.csv", prog.trace_len)?) } else { None };
+        Ok(Trainer::with(rig, cfg, dir, postures, prog, (trials_csv, trace), quiet))
+    }
+
+    fn checkpoint(&mut self) -> Result<()> {
+        // The files whose lengths the checkpoint records reach the disk before it.
+        self.trials_csv.flush()?;
+        self.trials_csv.get_ref().sync_data()?;
+        self.prog.trials_csv_len = self.trials_csv.get_ref().metadata()?.len();
+        if let Some(t) = self.trace.as_mut() {
+            t.flush()?;
+            t.get_ref().sync_data()?;
+            self.prog.trace_len = t.get_ref().metadata()?.len();
+        }
+        self.prog.learner_steps = self.rig.learner_steps;
+        self.prog.reward_mismatch = self.rig.reward_mismatch;
+        let (word_pos, index) = self.postures.position();
+        self.prog.rng_word_pos = word_pos;
+        self.prog.posture_index = index;
+        let state = self.rig.learner_state()?;
+        let header = CheckpointHeader {
+            format: HEADER_FORMAT,
+            config: self.cfg.clone(),
+            plant_guid: self.rig.plant().guid.clone(),
+            learner_guid: self.rig.learner().guid.clone(),
+            progress: self.prog.clone(),
+        };
+        let bytes = checkpoint::encode_checkpoint(&serde_json::to_value(&header)?, &state);
+        let known = self.wrote_checkpoint.then_some(true);
+        checkpoint::write_checkpoint_after(&self.out, &bytes, known)?;
+        self.wrote_checkpoint = true;
+        log::info!("checkpoint at cycle {}", self.prog.cycles_done);
+        Ok(())
+    }
+
+    /// The 64-trial evaluation `name` now; the learner at this moment is saved beside it
+    /// (for the report's 3 x 3 grid figures; the trained one is learner_state.bin).
+    fn eval(&mut self, name: &str, ability: f64) -> Result<Condition> {
+        let traj = self.out.join(format!("eval_{name}.csv"));
+        let t0 = Instant::now();
+        let c = self.rig.evaluate(ability, self.cfg.timeout_cycles, Some(&traj))?;
+        self.eval_time += t0.elapsed().as_secs_f64();
+        if name != "trained" {
+            self.save_learner(&format!("learner_{name}.bin"))?;
+        }
+        self.prog.evaluations.push((name.to_owned(), ability, self.prog.cycles_done));
+        if !self.quiet {
+            eprintln!(
+                "evaluation '{name}' (ability {ability:.3}, cycle {}): mean time {:.2} s, {} cup hits, {} valid postures",
+                self.prog.cycles_done, c.mean_time_s, c.cup_hits, c.valid_postures
+            );
+        }
+        Ok(c)
+    }
+
+    fn save_learner(&mut self, file: &str) -> Result<()> {
+        let bin = self.out.join(file);
+        let state = self.rig.learner_state()?;
+        runfolder::write_atomic(&bin, &state)?;
+        learner_moment(&self.rig).write(&bin)
+    }
+
+    /// One training trial from the next valid posture. `false` when the postures file is
+    /// exhausted.
+    fn train_one(&mut self) -> Result<bool> {
+        let Some((s, e)) = self.rig.start_next(&mut self.postures, &mut self.prog.invalid_draws)? else {
+            log::warn!("postures file exhausted after {} postures", self.postures.position().1);
+            if !self.quiet {
+                eprintln!(
+                    "the postures file is exhausted: training stops at cycle {}",
+                    self.prog.cycles_done
+                );
+            }
+            return Ok(false);
+        };
+        let trial_no = self.prog.trials_done + 1;
+        let schedule = self.cfg.schedule();
+        let out = self.rig.run_trial(TrialSpec {
+            drive: Drive::Training {
+                schedule,
+                cycles_done: &mut self.prog.cycles_done,
+            },
+            timeout: self.cfg.timeout_cycles,
+            stop_on_reward: true,
+            record: false,
+            trace: self.trace.as_mut().map(|w| (w as &mut dyn Write, trial_no)),
+        })?;
+        self.prog.trials_done = trial_no;
+        writeln!(
+            self.trials_csv,
+            "{trial_no},{},{},{},{},{}",
+            s.to_degrees(),
+            e.to_degrees(),
+            out.cycles,
+            out.reached as u8,
+            out.cup_hit as u8
+        )?;
+        if out.reached {
+            self.prog.contacts += 1;
+        }
+        Ok(true)
+    }
+
+    /// Run to the end: evaluations, training, results.
+    pub fn run(mut self) -> Result<Summary> {
+        let t0 = Instant::now();
+        let start_cycles = self.prog.cycles_done;
+        let schedule = self.cfg.schedule();
+        if self.prog.before.is_none() {
+            let c = self.eval("before", schedule.at(0))?;
+            self.prog.before = Some(c);
+            self.checkpoint()?;
+        }
+        let mut bar = Bar::new(self.cfg.cycles, self.prog.cycles_done, self.eval_time, self.quiet);
+        let n = self.cfg.cycles;
+        while self.prog.cycles_done < n {
+            let contacts = self.prog.contacts;
+            if !self.train_one()? {
+                break;
+            }
+            let reached = self.prog.contacts > contacts;
+            bar.trial(&self.prog, reached, self.eval_time);
+            if reached && self.prog.contacts == 3 && self.prog.after_3_contacts.is_none() {
+                let a = schedule.at(self.prog.cycles_done);
+                let c = bar.pb.suspend(|| self.eval("after_3_contacts", a))?;
+                self.prog.after_3_contacts = Some(c);
+            }
+            if self.prog.cycles_done >= self.prog.next_checkpoint && self.prog.cycles_done < n {
+                while self.prog.next_checkpoint <= self.prog.cycles_done {
+                    self.prog.next_checkpoint += self.cfg.checkpoint_every;
+                }
+                self.checkpoint()?;
+            }
+        }
+        bar.pb.finish_and_clear();
+        let trained = self.eval("trained", schedule.at(n))?;
+        self.finish(trained, t0, start_cycles)
+    }
+
+    /// eval.json, the trained learner, summary.json; terminate the FMUs.
+    fn finish(mut self, trained: Condition, t0: Instant, start_cycles: u64) -> Result<Summary> {
+        self.trials_csv.flush()?;
+        if let Some(t) = self.trace.as_mut() {
+            t.flush()?;
+        }
+        let mut conditions = std::collections::BTreeMap::new();
+        conditions.insert("before".to_owned(), self.prog.before.clone());
+        conditions.insert("after_3_contacts".to_owned(), self.prog.after_3_contacts.clone());
+        conditions.insert("trained".to_owned(), Some(trained.clone()));
+        EvalFile { conditions }.write(&self.out)?;
+        self.save_learner("learner_state.bin")?;
+        let elapsed = t0.elapsed().as_secs_f64();
+        let lookup = |name: &str| -> Option<&Condition> {
+            match name {
+                "before" => self.prog.before.as_ref(),
+                "after_3_contacts" => self.prog.after_3_contacts.as_ref(),
+                "trained" => Some(&trained),
+                _ => None,
+            }
+        };
+        let evaluations = self
+            .prog
+            .evaluations
+            .iter()
+            .filter_map(|(name, ability, at)| {
+                lookup(name).map(|c| EvalMoment {
+                    condition: name.clone(),
+                    ability: *ability,
+                    at_cycle: *at,
+                    mean_time_s: c.mean_time_s,
+                    cup_hits: c.cup_hits,
+                    valid_postures: c.valid_postures,
+                })
+            })
+            .collect();
+        let summary = Summary {
+            cycles: self.prog.cycles_done,
+            trials: self.prog.trials_done,
+            contacts: self.prog.contacts,
+            invalid_draws: self.prog.invalid_draws,
+            reward_without_handle_contact: self.rig.reward_mismatch,
+            learner_steps: self.rig.learner_steps,
+            elapsed_s: elapsed,
+            evaluation_s: self.eval_time,
+            cycles_per_s: (self.prog.cycles_done - start_cycles) as f64 / (elapsed - self.eval_time).max(1e-9),
+            evaluations,
+        };
+        summary.write(&self.out)?;
+        self.rig.terminate()?;
+        Ok(summary)
+    }
+}
+
+/// The progress bar of a training run (hidden when quiet or not on a terminal): cycles,
+/// ETA, training speed (evaluations excluded), success rate of the last 100 trials.
+struct Bar {
+    pb: ProgressBar,
+    t0: Instant,
+    c0: u64,
+    e0: f64,
+    recent: std::collections::VecDeque<bool>,
+}
+
+impl Bar {
+    fn new(total: u64, done: u64, eval_time: f64, quiet: bool) -> Bar {
+        let pb = if quiet || !std::io::stderr().is_terminal() {
+            ProgressBar::hidden()
+        } else {
+            let pb = ProgressBar::new(total);
+            pb.set_style(
+                ProgressStyle::with_template(
+                    "{spinner} [{elapsed_precise}] {bar:30} {human_pos}/{human_len} cycles · ETA {eta} · {msg}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            pb
+        };
+        pb.set_position(done);
+        pb.reset_eta();
+        Bar {
+            pb,
+            t0: Instant::now(),
+            c0: done,
+            e0: eval_time,
+            recent: Default::default(),
+        }
+    }
+
+    fn trial(&mut self, prog: &Progress, reached: bool, eval_time: f64) {
+        self.recent.push_back(reached);
+        if self.recent.len() > 100 {
+            self.recent.pop_front();
+        }
+        if self.pb.is_hidden() {
+            return;
+        }
+        let rate = self.recent.iter().filter(|r| **r).count() as f64 / self.recent.len() as f64;
+        self.pb.set_position(prog.cycles_done);
+        let secs = (self.t0.elapsed().as_secs_f64() - (eval_time - self.e0)).max(1e-9);
+        self.pb.set_message(format!(
+            "{:.0} cycles/s · trial {} · success {:.0}% (last 100) · contacts {}",
+            (prog.cycles_done - self.c0) as f64 / secs,
+            prog.trials_done,
+            rate * 100.0,
+            prog.contacts
+        ));
+    }
+}
+
+/// `reach evaluate`: the 64-trial evaluation of a saved learner state (a run's
+/// learner_*.bin with its .json, or a checkpoint) into `out` as condition `name`.
+pub fn evaluate_state(cfg: &RunConfig, state_file: &Path, out: &Path, ability: f64, name: &str) -> Result<Condition> {
+    let bytes = std::fs::read(state_file).with_context(|| format!("cannot read learner state {}", state_file.display()))?;
+    // The learner's time at the state: the master must continue from it.
+    let (state, steps) = if checkpoint::is_checkpoint(&bytes) {
+        let (h, st) = checkpoint::decode_header(state_file, &bytes)?;
+        (st, h.progress.learner_steps)
+    } else {
+        let side = LearnerMoment::read(state_file).with_context(|| {
+            format!(
+                "the learner's time at {} is read from the .json beside it, written by `reach train`",
+                state_file.display()
+            )
+        })?;
+        (bytes, side.learner_steps)
+    };
+    let mut rig = Rig::new(cfg)?;
+    rig.load_learner(&state, steps)
+        .with_context(|| format!("{} is not a state of {}", state_file.display(), rig.learner().file))?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
+    let c = rig.evaluate(ability, cfg.timeout_cycles, Some(&out.join(format!("eval_{name}.csv"))))?;
+    let mut conditions = std::collections::BTreeMap::new();
+    conditions.insert(name.to_owned(), Some(c.clone()));
+    EvalFile { conditions }.write(out)?;
+    rig.terminate()?;
+    Ok(c)
+}

@@ -1,0 +1,197 @@
+//! The co-simulations the report runs through FMI, beyond the run's own files: the
+//! plant's geometry and kinematics, the 3 x 3 grid at each saved moment (Figs. 3b, 6),
+//! the trained trial from 90/90 deg (Fig. 8) and the exploration test with EP_d clamped
+//! (Fig. 7). All of them are evaluation trials of [`Rig::evaluate_postures`] or the same
+//! trial loop with the reward ignored.
+
+use std::collections::BTreeMap;
+
+use anyhow::{bail, Result};
+
+use ssp::Value;
+
+use super::inputs::RunInputs;
+use super::paper::{FIG7_ABILITIES, FIG7_CYCLES, POSTURE_90_90_DEG};
+use crate::analysis::Kinematics;
+use crate::figures::Geometry;
+use crate::protocol::contract;
+use crate::protocol::evaluation::EvalRun;
+use crate::protocol::{Drive, Ranges, Rig, RunConfig, TrialSpec};
+use crate::runfolder::{LearnerMoment, TrajRow};
+
+/// The saved learner of each moment.
+pub const MOMENTS: [(&str, &str); 3] = [
+    ("before", "learner_before.bin"),
+    ("after_3_contacts", "learner_after_3_contacts.bin"),
+    ("trained", "learner_state.bin"),
+];
+
+const CUP_VARS: [&str; 4] = ["cup_x", "cup_y", "cup_radius", "handle_radius"];
+const CLAMP_VARS: [&str; 3] = ["clamp_desired", "clamp_shoulder", "clamp_elbow"];
+
+/// Everything the co-simulations produced.
+pub struct Sims {
+    pub ranges: Ranges,
+    /// `None`: the plant has no cup parameters.
+    pub geometry: Option<Geometry>,
+    pub kinematics: Kinematics,
+    /// Distance between the kinematics' fingertip and the plant's at a check posture, m.
+    pub fk_residual: f64,
+    /// `forearm_length` of the plant, if it has one (the wrist in the workspace figure).
+    pub forearm_length: Option<f64>,
+    /// The 3 x 3 grid at each moment whose learner was saved.
+    pub grids: BTreeMap<String, Vec<EvalRun>>,
+    /// The trained trial from 90/90 deg (`None`: that posture touches the cup).
+    pub fig8: Option<Vec<TrajRow>>,
+    /// (ability, samples) of the exploration test (`None`: the learner cannot clamp EP_d).
+    pub fig7: Option<Vec<(f64, Vec<TrajRow>)>>,
+    /// What the report leaves out, and why.
+    pub notes: Vec<String>,
+}
+
+fn posture_90_90() -> (f64, f64) {
+    (POSTURE_90_90_DEG.0.to_radians(), POSTURE_90_90_DEG.1.to_radians())
+}
+
+/// The cup from the plant's parameters, if it has them.
+fn geometry(rig: &mut Rig) -> Result<Option<Geometry>> {
+    if !contract::has_all(rig.plant(), &CUP_VARS) {
+        return Ok(None);
+    }
+    let handle_angle = match rig.plant().var("handle_angle") {
+        Some(_) => rig.plant_real("handle_angle")?,
+        None => 0.0,
+    };
+    Ok(Some(Geometry {
+        cup_x: rig.plant_real("cup_x")?,
+        cup_y: rig.plant_real("cup_y")?,
+        cup_radius: rig.plant_real("cup_radius")?,
+        handle_radius: rig.plant_real("handle_radius")?,
+        handle_angle,
+    }))
+}
+
+/// The fingertip's planar kinematics measured through the plant's outputs alone: the tip
+/// at (0, 0) is (L1 + a, b) and at (0, 90 deg) is (L1 - b, a), which gives the upper arm
+/// L1 and the tip offset (a, b) in the forearm frame; a left arm (its x mirrored, e.g.
+/// ArmPlant's `mirror`) shows as a negative x at (0, 0); a third posture checks the model.
+fn kinematics(rig: &mut Rig) -> Result<(Kinematics, f64)> {
+    let tip = |rig: &mut Rig, s: f64, e: f64| -> Result<(f64, f64)> {
+        rig.start_plant(s, e)?;
+        let r = rig.sample(0);
+        Ok((r.tip[0], r.tip[1]))
+    };
+    let t0 = tip(rig, 0.0, 0.0)?;
+    let t1 = tip(rig, 0.0, std::f64::consts::FRAC_PI_2)?;
+    let k = Kinematics::from_tips(t0, t1);
+    let (s, e) = (1.0f64, 1.2f64);
+    let (x, y) = tip(rig, s, e)?;
+    let (xm, ym) = k.tip(s, e);
+    Ok((k, ((x - xm).powi(2) + (y - ym).powi(2)).sqrt()))
+}
+
+/// Load a saved learner (its .bin and the .json beside it) into the rig.
+fn load_moment(rig: &mut Rig, bin: &std::path::Path) -> Result<()> {
+    let bytes = std::fs::read(bin).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", bin.display()))?;
+    let side = LearnerMoment::read(bin)?;
+    let file = rig.learner().file.clone();
+    rig.load_learner(&bytes, side.learner_steps)
+        .map_err(|e| e.context(format!("{} is not a state of {file}", bin.display())))
+}
+
+/// The exploration test of Fig. 7: EP_d clamped at 90/90 deg, learning off, the noise of
+/// eq. 3 at each ability for 3000 cycles, contacts ignored.
+fn fig7(cfg: &RunConfig) -> Result<Vec<(f64, Vec<TrajRow>)>> {
+    let (s, e) = posture_90_90();
+    let clamp = [
+        ("clamp_desired", Value::Boolean(true)),
+        ("clamp_shoulder", Value::Real(s)),
+        ("clamp_elbow", Value::Real(e)),
+    ];
+    let mut rig = Rig::new_with(cfg, &clamp)?;
+    let mut out = Vec::new();
+    for a in FIG7_ABILITIES {
+        if !rig.start_plant(s, e)? {
+            bail!("the Fig. 7 start posture 90/90 deg touches the cup: check the plant geometry");
+        }
+        rig.run_trial(TrialSpec {
+            drive: Drive::Frozen { ability: a },
+            timeout: FIG7_CYCLES,
+            stop_on_reward: false,
+            record: true,
+            trace: None,
+        })?;
+        out.push((a, rig.trajectory().to_vec()));
+    }
+    rig.terminate()?;
+    Ok(out)
+}
+
+/// The Fig. 8 trial: the trained learner (`DIR/learner_state.bin`) from 90/90 deg at
+/// `ability`. `None` without a trained learner, or if that posture touches the cup.
+pub fn fig8_trial(rig: &mut Rig, dir: &std::path::Path, ability: f64, timeout: u32) -> Result<Option<Vec<TrajRow>>> {
+    let trained = dir.join("learner_state.bin");
+    if !trained.is_file() {
+        return Ok(None);
+    }
+    load_moment(rig, &trained)?;
+    let run = rig.evaluate_postures(&[posture_90_90()], ability, timeout, true)?;
+    Ok(run.into_iter().next().filter(|r| r.out.is_some()).map(|r| r.rows))
+}
+
+/// Run every co-simulation of the report.
+pub fn run(inp: &RunInputs) -> Result<Sims> {
+    let cfg = &inp.run.config;
+    let timeout = cfg.timeout_cycles;
+    let mut rig = Rig::new(cfg)?;
+    let mut notes = Vec::new();
+    rig.start_plant(0.0, 0.0)?;
+    let geometry = geometry(&mut rig)?;
+    if geometry.is_none() {
+        notes.push(format!(
+            "The plant has no {} parameters: the figures draw no cup or handle.",
+            CUP_VARS.join(" / ")
+        ));
+    }
+    let forearm_length = match rig.plant().var("forearm_length") {
+        Some(_) => Some(rig.plant_real("forearm_length")?),
+        None => None,
+    };
+    let (kinematics, fk_residual) = kinematics(&mut rig)?;
+    let grid3 = rig.ranges.grid(3);
+    let mut grids = BTreeMap::new();
+    for (name, file) in MOMENTS {
+        let p = inp.dir.join(file);
+        let Some(&(ability, _)) = inp.moments.get(name) else { continue };
+        if !p.is_file() {
+            continue;
+        }
+        load_moment(&mut rig, &p)?;
+        grids.insert(name.to_owned(), rig.evaluate_postures(&grid3, ability, timeout, true)?);
+    }
+    let a = inp.moments.get("trained").map(|m| m.0).unwrap_or(cfg.ability_end);
+    let fig8 = fig8_trial(&mut rig, &inp.dir, a, timeout)?;
+    let ranges = rig.ranges;
+    let can_clamp = contract::has_all(rig.learner(), &CLAMP_VARS);
+    rig.terminate()?;
+    let fig7 = if can_clamp {
+        Some(fig7(cfg)?)
+    } else {
+        notes.push(format!(
+            "The learner has no {} parameters: Fig. 7 (exploration with EP_d clamped) is left out.",
+            CLAMP_VARS.join(" / ")
+        ));
+        None
+    };
+    Ok(Sims {
+        ranges,
+        geometry,
+        kinematics,
+        fk_residual,
+        forearm_length,
+        grids,
+        fig8,
+        fig7,
+        notes,
+    })
+}

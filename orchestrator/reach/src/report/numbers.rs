@@ -1,0 +1,102 @@
+//! The key numbers of one run's report (report.json), also what a seed sweep aggregates.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::paper::PAPER_TIMES;
+use crate::analysis::{self, Kinematics, Lead, MeanCi};
+use crate::figures::Geometry;
+use crate::runfolder::Condition;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ReportNumbers {
+    pub seed: u64,
+    pub cycles: u64,
+    /// By condition.
+    pub conditions: BTreeMap<String, CondNumbers>,
+    pub lead_shoulder: Option<Lead>,
+    pub lead_elbow: Option<Lead>,
+    /// Fig. 8 as the paper measures it: the delay of the joint's direction inversion
+    /// after the EP's (s), see `analysis::inversion_lead`.
+    pub inversion_lead_shoulder_s: Option<f64>,
+    pub inversion_lead_elbow_s: Option<f64>,
+    /// (ability, RMS spread of the fingertip around its mean, m)
+    pub fig7_spread_m: Vec<(f64, f64)>,
+    pub kinematics: Kinematics,
+    /// `None`: the plant has no cup parameters.
+    pub geometry: Option<Geometry>,
+    /// Evaluation postures (of 64) touching the cup at the start.
+    pub invalid_postures: u32,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CondNumbers {
+    pub mean_time_s: f64,
+    pub cup_hits: u32,
+    pub valid_postures: u32,
+    pub timeouts: u32,
+    pub ability: f64,
+    pub at_cycle: u64,
+}
+
+impl ReportNumbers {
+    /// The evaluation numbers of a run (the figures add leads and spreads).
+    pub fn new(
+        seed: u64,
+        cycles: u64,
+        conds: &BTreeMap<String, Condition>,
+        moments: &BTreeMap<String, (f64, u64)>,
+        kinematics: Kinematics,
+        geometry: Option<Geometry>,
+    ) -> ReportNumbers {
+        let mut n = ReportNumbers {
+            seed,
+            cycles,
+            conditions: BTreeMap::new(),
+            lead_shoulder: None,
+            lead_elbow: None,
+            inversion_lead_shoulder_s: None,
+            inversion_lead_elbow_s: None,
+            fig7_spread_m: Vec::new(),
+            kinematics,
+            geometry,
+            invalid_postures: 0,
+        };
+        for (name, c) in conds {
+            let (ability, at) = moments.get(name).copied().unwrap_or((f64::NAN, 0));
+            n.conditions.insert(
+                name.clone(),
+                CondNumbers {
+                    mean_time_s: c.mean_time_s,
+                    cup_hits: c.cup_hits,
+                    valid_postures: c.valid_postures,
+                    timeouts: c.timeouts(),
+                    ability,
+                    at_cycle: at,
+                },
+            );
+            n.invalid_postures = c.trials.iter().filter(|t| !t.valid).count() as u32;
+        }
+        n
+    }
+
+    /// The mean time of a condition (NaN if it did not happen).
+    pub fn time(&self, condition: &str) -> f64 {
+        self.conditions.get(condition).map(|c| c.mean_time_s).unwrap_or(f64::NAN)
+    }
+}
+
+/// Mean and 95 % CI over seeds of each condition's time and cup hits.
+pub fn ci_rows(per_seed: &[ReportNumbers]) -> Vec<(String, MeanCi, MeanCi)> {
+    let mut out = Vec::new();
+    for (name, _) in PAPER_TIMES {
+        let times: Vec<f64> = per_seed.iter().map(|r| r.time(name)).collect();
+        let hits: Vec<f64> = per_seed
+            .iter()
+            .map(|r| r.conditions.get(name).map(|c| c.cup_hits as f64).unwrap_or(f64::NAN))
+            .collect();
+        out.push((name.to_owned(), analysis::mean_ci(&times), analysis::mean_ci(&hits)));
+    }
+    out
+}

@@ -1,0 +1,312 @@
+//! SSP 1.0 parsing: the default system, inline and .ssv parameter bindings,
+//! precedence, writing back, and errors that name the file and the problem.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use ssp::{ConnectorType, Kind, SystemStructure, Value};
+
+/// The repository root: the ancestor of this crate holding `systems/`.
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .find(|a| a.join("systems").is_dir())
+        .expect("the repository root above the crate")
+        .to_owned()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const HEAD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="t">"#;
+
+fn err_of(dir: &Path, body: &str) -> String {
+    let p = write(dir, "SystemStructure.ssd", &format!("{HEAD}{body}"));
+    match SystemStructure::read(&p) {
+        Ok(_) => panic!("expected an error for {body}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn default_system_parses() {
+    let p = repo_root().join("systems/paper/SystemStructure.ssd");
+    let ss = SystemStructure::read(&p).unwrap();
+    assert_eq!(ss.system_name, "reach");
+    let names: Vec<&str> = ss.components.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["learner", "plant"]);
+    let plant = ss.component("plant").unwrap();
+    assert!(plant.source.ends_with("target/fmu/ArmPlant.fmu"));
+    assert!(ss
+        .source_path(plant)
+        .ends_with("systems/paper/../../target/fmu/ArmPlant.fmu"));
+    let hc = plant
+        .connectors
+        .iter()
+        .find(|c| c.name == "handle_contact")
+        .unwrap();
+    assert_eq!(hc.kind, Kind::Output);
+    assert_eq!(hc.ty, Some(ConnectorType::Boolean));
+    // name-to-name connections both ways
+    assert_eq!(ss.connections.len(), 7);
+    for c in &ss.connections {
+        assert_eq!(c.start.connector, c.end.connector);
+    }
+    // parameters from the .ssv
+    let pp = ss.parameters_for("plant");
+    assert_eq!(
+        pp.iter().find(|p| p.name == "kp").unwrap().value,
+        Value::Real(800.0)
+    );
+    assert_eq!(
+        pp.iter().find(|p| p.name == "kd").unwrap().value,
+        Value::Real(40.0)
+    );
+    let lp = ss.parameters_for("learner");
+    let get = |n: &str| {
+        lp.iter()
+            .find(|p| p.name == n)
+            .unwrap()
+            .value
+            .as_f64()
+            .unwrap()
+    };
+    assert_eq!(get("eta"), 0.06);
+    assert_eq!(get("gamma"), 0.99);
+    assert_eq!(get("lambda"), 0.94);
+    assert_eq!(get("sigma"), 0.05);
+    assert_eq!(get("noise_max"), 10.0);
+    assert_eq!(get("actor_weight_start"), 0.001);
+    assert_eq!(get("critic_weight_start"), 0.0);
+    assert!((get("shoulder_max") - std::f64::consts::PI).abs() < 1e-15);
+    assert!((get("elbow_max") - 160f64.to_radians()).abs() < 1e-15);
+    assert!(ss.dangling_parameters().is_empty());
+}
+
+#[test]
+fn inline_bindings_ssv_and_precedence() {
+    let d = tempfile::tempdir().unwrap();
+    write(
+        d.path(),
+        "sys.ssv",
+        r#"<?xml version="1.0"?>
+<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="s">
+  <ssv:Parameters>
+    <ssv:Parameter name="a.k"><ssv:Real value="2.5"/></ssv:Parameter>
+    <ssv:Parameter name="a.n"><ssv:Integer value="7"/></ssv:Parameter>
+    <ssv:Parameter name="b.flag"><ssv:Boolean value="true"/></ssv:Parameter>
+  </ssv:Parameters>
+</ssv:ParameterSet>"#,
+    );
+    let body = r#"
+  <ssd:System name="s">
+    <ssd:ParameterBindings>
+      <ssd:ParameterBinding source="sys.ssv"/>
+    </ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="a" source="a.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="k" kind="parameter"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding prefix="a_">
+            <ssd:ParameterValues>
+              <ssv:ParameterSet version="1.0" name="inline">
+                <ssv:Parameters>
+                  <ssv:Parameter name="a_k"><ssv:Real value="1.0"/></ssv:Parameter>
+                  <ssv:Parameter name="a_m"><ssv:String value="x &amp; y"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="b" source="sub/b.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+      </ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="2"/>
+</ssd:SystemStructureDescription>"#;
+    let p = write(d.path(), "SystemStructure.ssd", &format!("{HEAD}{body}"));
+    let ss = SystemStructure::read(&p).unwrap();
+    let a = ss.parameters_for("a");
+    // the system's .ssv (higher level) overrides the component's inline value
+    assert_eq!(
+        a.iter().find(|p| p.name == "k").unwrap().value,
+        Value::Real(2.5)
+    );
+    assert_eq!(
+        a.iter().find(|p| p.name == "n").unwrap().value,
+        Value::Integer(7)
+    );
+    assert_eq!(
+        a.iter().find(|p| p.name == "m").unwrap().value,
+        Value::String("x & y".into())
+    );
+    let b = ss.parameters_for("b");
+    assert_eq!(
+        b,
+        vec![ssp::Parameter {
+            name: "flag".into(),
+            value: Value::Boolean(true)
+        }]
+    );
+    assert_eq!(
+        ss.source_path(ss.component("b").unwrap()),
+        d.path().join("sub/b.fmu")
+    );
+    assert_eq!(ss.default_experiment.as_ref().unwrap().stop_time, Some(2.0));
+
+    // Round trip through the writer (inline bindings kept).
+    let xml = ss.to_xml(&BTreeMap::new(), ssp::Bindings::AsRead);
+    let p2 = write(d.path(), "again.ssd", &xml);
+    let ss2 = SystemStructure::read(&p2).unwrap();
+    assert_eq!(ss2.components, ss.components);
+    assert_eq!(ss2.connections, ss.connections);
+    assert_eq!(ss2.parameters_for("a"), ss.parameters_for("a"));
+
+    // One .ssv per component with the FMU's names, bound at component level (the form
+    // libcosim and OMSimulator apply): the same effective parameters, no system binding.
+    let mut src = BTreeMap::new();
+    src.insert("a".to_owned(), "resources/a.fmu".to_owned());
+    let mut files = BTreeMap::new();
+    for (c, doc) in ss.component_parameter_sets() {
+        write(d.path(), &format!("{c}.ssv"), &doc);
+        files.insert(c.clone(), format!("{c}.ssv"));
+    }
+    let per = ss.to_xml(&src, ssp::Bindings::PerComponent(&files));
+    let p3 = write(d.path(), "per.ssd", &per);
+    let ss3 = SystemStructure::read(&p3).unwrap();
+    assert_eq!(ss3.component("a").unwrap().source, "resources/a.fmu");
+    assert!(ss3.system_bindings.is_empty());
+    assert_eq!(ss3.component("a").unwrap().bindings.len(), 1);
+    assert_eq!(ss3.component("a").unwrap().bindings[0].source.as_deref(), Some("a.ssv"));
+    assert_eq!(ss3.parameters_for("a"), ss.parameters_for("a"));
+    assert_eq!(ss3.parameters_for("b"), ss.parameters_for("b"));
+    assert!(ss3.component("a").unwrap().bindings[0].parameters.iter().all(|p| !p.name.contains('.')));
+}
+
+#[test]
+fn read_ssv_file() {
+    let p = repo_root().join("systems/paper/plant.ssv");
+    let ps = ssp::read_ssv(&p).unwrap();
+    assert!(ps.iter().any(|p| p.name == "kp" && p.value == Value::Real(800.0)));
+    let p = repo_root().join("systems/paper/learner.ssv");
+    assert!(ssp::read_ssv(&p).unwrap().iter().any(|p| p.name == "eta" && p.value == Value::Real(0.06)));
+}
+
+#[test]
+fn errors_name_the_file_and_the_problem() {
+    let d = tempfile::tempdir().unwrap();
+    let file = d.path().join("SystemStructure.ssd");
+    let fname = file.display().to_string();
+
+    let e = err_of(
+        d.path(),
+        "<ssd:System name=\"s\"><ssd:Elements></ssd:System>",
+    );
+    assert!(e.contains(&fname) && e.contains("malformed XML"), "{e}");
+
+    let e = err_of(
+        d.path(),
+        r#"<ssd:System name="s"><ssd:Elements>
+        <ssd:Component name="a" source="a.fmu"/>
+        </ssd:Elements><ssd:Connections>
+        <ssd:Connection startElement="a" startConnector="y" endElement="zz" endConnector="u"/>
+        </ssd:Connections></ssd:System></ssd:SystemStructureDescription>"#,
+    );
+    assert!(
+        e.contains("a.y -> zz.u") && e.contains("'zz' is not a component"),
+        "{e}"
+    );
+
+    let e = err_of(
+        d.path(),
+        r#"<ssd:System name="s"><ssd:Elements>
+        <ssd:Component name="a" source="a.fmu"><ssd:Connectors>
+          <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector></ssd:Connectors></ssd:Component>
+        <ssd:Component name="b" source="b.fmu"/>
+        </ssd:Elements><ssd:Connections>
+        <ssd:Connection startElement="a" startConnector="nope" endElement="b" endConnector="u"/>
+        </ssd:Connections></ssd:System></ssd:SystemStructureDescription>"#,
+    );
+    assert!(
+        e.contains("a.nope -> b.u") && e.contains("declares no connector 'nope'"),
+        "{e}"
+    );
+
+    let e = err_of(
+        d.path(),
+        r#"<ssd:System name="s"><ssd:Elements>
+        <ssd:Component name="a"/></ssd:Elements></ssd:System></ssd:SystemStructureDescription>"#,
+    );
+    assert!(e.contains("component 'a' has no source"), "{e}");
+
+    let e = err_of(
+        d.path(),
+        r#"<ssd:System name="s"><ssd:ParameterBindings>
+        <ssd:ParameterBinding source="missing.ssv"/></ssd:ParameterBindings>
+        </ssd:System></ssd:SystemStructureDescription>"#,
+    );
+    assert!(e.contains("missing.ssv"), "{e}");
+
+    let e = err_of(
+        d.path(),
+        r#"<ssd:System name="s"><ssd:Elements>
+        <ssd:Component name="a" source="a.fmu"><ssd:Connectors>
+          <ssd:Connector name="y" kind="sideways"/></ssd:Connectors></ssd:Component>
+        </ssd:Elements></ssd:System></ssd:SystemStructureDescription>"#,
+    );
+    assert!(e.contains("unknown kind 'sideways'"), "{e}");
+
+    // bad value in a .ssv: names the .ssv
+    let ssv = write(
+        d.path(),
+        "bad.ssv",
+        r#"<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="s"><ssv:Parameters>
+        <ssv:Parameter name="a.k"><ssv:Real value="fast"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet>"#,
+    );
+    let e = ssp::read_ssv(&ssv).unwrap_err().to_string();
+    assert!(
+        e.contains("bad.ssv") && e.contains("'fast' is not a number"),
+        "{e}"
+    );
+
+    // wrong root
+    let p = write(
+        d.path(),
+        "other.xml",
+        "<fmiModelDescription fmiVersion=\"2.0\"/>",
+    );
+    let e = SystemStructure::read(&p).unwrap_err().to_string();
+    assert!(e.contains("not an SSP system structure"), "{e}");
+
+    // missing file
+    let e = SystemStructure::read(&d.path().join("nothing.ssd"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("nothing.ssd"), "{e}");
+
+    // two drivers for one input
+    let e = err_of(
+        d.path(),
+        r#"<ssd:System name="s"><ssd:Elements>
+        <ssd:Component name="a" source="a.fmu"/><ssd:Component name="b" source="b.fmu"/>
+        </ssd:Elements><ssd:Connections>
+        <ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"/>
+        <ssd:Connection startElement="a" startConnector="z" endElement="b" endConnector="u"/>
+        </ssd:Connections></ssd:System></ssd:SystemStructureDescription>"#,
+    );
+    assert!(e.contains("driven by two connections"), "{e}");
+}
