@@ -3,14 +3,15 @@
 //!
 //! ```sh
 //! cargo run --release -p reach-learner --example inspect -- RUN/learner_after_3_contacts.bin \
-//!     [pan_deg tilt_deg] [--grid N] [--csv] > field.csv
+//!     [pan_deg tilt_deg] [--grid N | --units] [--csv] > field.csv
 //! ```
 //!
 //! The file is a learner state as `reach` writes it (`learner_*.bin`, an FMU state of the
 //! export layer wrapping the learner's own bytes) or a bare [`Learner::to_bytes`] state. The
 //! gaze defaults to the converged gaze of the default plant (pan 0, tilt -46.77 deg).
 //!
-//! For each posture of an N x N grid over the joint ranges (default 9 x 8 cell centres) it
+//! For each posture of an N x N grid over the joint ranges (default 9 x 8 cell centres; with
+//! `--units` the 21 x 21 preferred postures of the arm map's units, shoulder-major) it
 //! computes, from the stored weights directly (no step is taken, nothing changes):
 //! EP_d with both input maps, EP_d with the gaze map alone (what generalises over every
 //! posture), the summed output activation, and the critic's value. `--csv` prints one line
@@ -80,16 +81,18 @@ fn main() {
     let mut pos = Vec::new();
     let mut csv = false;
     let mut grid: Option<usize> = None;
+    let mut units = false;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--csv" => csv = true,
             "--grid" => grid = it.next().and_then(|v| v.parse().ok()),
+            "--units" => units = true,
             _ => pos.push(a.clone()),
         }
     }
     let Some(path) = pos.first() else {
-        eprintln!("usage: inspect STATE.bin [pan_deg tilt_deg] [--grid N] [--csv]");
+        eprintln!("usage: inspect STATE.bin [pan_deg tilt_deg] [--grid N | --units] [--csv]");
         std::process::exit(2);
     };
     let raw = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -109,14 +112,22 @@ fn main() {
         ],
         floor: c.input_cutoff.max(reach_learner::maps::X_FLOOR),
     };
-    // Postures: an N x N grid of cell centres, or the 9 x 8 grid of the issue's measurement.
+    // Postures: an N x N grid of cell centres, the 9 x 8 grid of the issue's measurement, or
+    // the arm map's 21 x 21 units (their preferred postures, both range ends included).
     let (ns, ne) = grid.map(|n| (n, n)).unwrap_or((9, 8));
     let mut rows = Vec::new();
-    for i in 0..ns {
-        for k in 0..ne {
-            let s = c.shoulder_min + (i as f64 + 0.5) * (c.shoulder_max - c.shoulder_min) / ns as f64;
-            let e = c.elbow_min + (k as f64 + 0.5) * (c.elbow_max - c.elbow_min) / ne as f64;
+    if units {
+        for i in 0..UNITS {
+            let (s, e) = (p.axes[0].from_grid((i / 21) as f64), p.axes[1].from_grid((i % 21) as f64));
             rows.push((s, e, p.at(s, e, pan, tilt)));
+        }
+    } else {
+        for i in 0..ns {
+            for k in 0..ne {
+                let s = c.shoulder_min + (i as f64 + 0.5) * (c.shoulder_max - c.shoulder_min) / ns as f64;
+                let e = c.elbow_min + (k as f64 + 0.5) * (c.elbow_max - c.elbow_min) / ne as f64;
+                rows.push((s, e, p.at(s, e, pan, tilt)));
+            }
         }
     }
     if csv {
@@ -124,7 +135,7 @@ fn main() {
         for (s, e, (ep, g, a, v)) in &rows {
             let g = g.unwrap_or([f64::NAN; 2]);
             println!(
-                "{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.5},{:.6}",
+                "{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.9}",
                 s / deg,
                 e / deg,
                 ep[0] / deg,

@@ -229,3 +229,190 @@ fn seed_sweep_of_two_short_seeds_gives_a_ci_table() {
     assert!(md.contains("95%") && md.contains("mean time [95% CI]"), "{md}");
     assert!(out.join("sweep_fig3a.png").is_file() && out.join("report.html").is_file());
 }
+
+/// (header, rows) of a CSV as numbers by column name.
+fn num(h: &[String], r: &[String], c: &str) -> f64 {
+    r[col(h, c)].parse().unwrap_or_else(|_| panic!("{c}: {:?}", r[col(h, c)]))
+}
+
+#[test]
+fn ep_field_and_value_map_read_through_fmi_equal_what_inspect_computes_from_the_weights() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("run");
+    train_ok(&out, &["--cycles", "3000", "--seed", "3"]);
+    let (h, rows) = csv_rows(&out.join("ep_field.csv"));
+    let (hv, vrows) = csv_rows(&out.join("value_map.csv"));
+    assert_eq!(rows.len(), vrows.len());
+    let moments: std::collections::BTreeSet<String> = rows.iter().map(|r| r[col(&h, "moment")].clone()).collect();
+    assert!(moments.contains("before") && moments.contains("trained"), "{moments:?}");
+    // inspect, built from the learner crate, reads the same saved states' weights directly
+    let cargo = std::process::Command::new(env!("CARGO"))
+        .args(["build", "--release", "--quiet", "-p", "reach-learner", "--example", "inspect"])
+        .current_dir(repo_root())
+        .output()
+        .unwrap();
+    assert!(cargo.status.success(), "{}", stderr(&cargo));
+    let target = std::env::var_os("CARGO_TARGET_DIR").map(std::path::PathBuf::from).unwrap_or_else(|| repo_root().join("target"));
+    let inspect = target.join("release").join("examples").join("inspect");
+    for (moment, file) in [("before", "learner_before.bin"), ("after_3_contacts", "learner_after_3_contacts.bin"), ("trained", "learner_state.bin")] {
+        let ours: Vec<&Vec<String>> = rows.iter().filter(|r| r[col(&h, "moment")] == moment).collect();
+        let values: Vec<&Vec<String>> = vrows.iter().filter(|r| r[col(&hv, "moment")] == moment).collect();
+        if !out.join(file).is_file() {
+            assert!(ours.is_empty(), "{moment}: a field without a saved learner");
+            continue;
+        }
+        assert_eq!(ours.len(), 441, "{moment}: the arm map's 21 x 21 units");
+        let (pan, tilt) = (num(&h, ours[0], "gaze_pan_deg"), num(&h, ours[0], "gaze_tilt_deg"));
+        let o = std::process::Command::new(&inspect)
+            .arg(out.join(file))
+            .args([pan.to_string(), tilt.to_string()])
+            .args(["--units", "--csv"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = String::from_utf8(o.stdout).unwrap();
+        let mut lines = text.lines();
+        let ih: Vec<String> = lines.next().unwrap().split(',').map(str::to_owned).collect();
+        let irows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(str::to_owned).collect()).collect();
+        assert_eq!(irows.len(), 441);
+        let mut worst = (0f64, 0f64);
+        for ((r, v), i) in ours.iter().zip(&values).zip(&irows) {
+            for (a, b) in [("shoulder_deg", "shoulder_deg"), ("elbow_deg", "elbow_deg")] {
+                assert!((num(&h, r, a) - num(&ih, i, b)).abs() < 1e-5, "{moment}: postures differ {r:?} {i:?}");
+            }
+            for (a, b) in [("ep_desired_shoulder_deg", "ep_d_shoulder_deg"), ("ep_desired_elbow_deg", "ep_d_elbow_deg")] {
+                worst.0 = worst.0.max((num(&h, r, a) - num(&ih, i, b)).abs());
+            }
+            worst.1 = worst.1.max((num(&hv, v, "value") - num(&ih, i, "value")).abs());
+        }
+        assert!(worst.0 < 1e-3, "{moment}: EP_d through FMI and from the weights differ by {} deg", worst.0);
+        assert!(worst.1 < 1e-6, "{moment}: value through FMI and from the weights differ by {}", worst.1);
+        if moment == "before" {
+            // the initial weights are uniform: EP_d is the middle of the output map, v = 0
+            for (r, v) in ours.iter().zip(&values) {
+                assert!((num(&h, r, "ep_desired_shoulder_deg") - 90.0).abs() < 1e-6, "{r:?}");
+                assert!((num(&h, r, "ep_desired_elbow_deg") - 80.0).abs() < 1e-6, "{r:?}");
+                assert_eq!(num(&hv, v, "value"), 0.0);
+            }
+        }
+    }
+    // the report shows both figures and the table of what the learner knows
+    for stem in ["ep_field", "value_map"] {
+        assert!(std::fs::metadata(out.join(format!("{stem}.png"))).unwrap().len() > 1000);
+        assert!(out.join(format!("{stem}.svg")).is_file());
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("What the learner knows") && md.contains("(ep_field.png)") && md.contains("(value_map.png)"));
+    let rep = json(&out.join("report.json"));
+    let k = &rep["knowledge"]["before"];
+    assert!((k["ep_desired_mean_deg"][0].as_f64().unwrap() - 90.0).abs() < 1e-6, "{k}");
+}
+
+/// The phenomena table has every row of issue 15's table, and the HTML renders the
+/// emphasis of its cells.
+#[test]
+fn phenomena_table_covers_issue_15_and_html_renders_emphasis() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("run");
+    train_ok(&out, &["--cycles", "2000", "--seed", "4"]);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let table: Vec<&str> = md
+        .split("### Do the paper's phenomena appear?")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with('|'))
+        .collect();
+    assert_eq!(table[0], "| phenomenon | paper | this run | verdict |");
+    for needle in [
+        "untrained exploration",
+        "three contacts",
+        "trained reaching",
+        "a minority hit it",
+        "fingertips (Fig. 6)",
+        "touches -- replay RUN trained",
+        "lead both joints (Fig. 8",
+        "covers the working space (Fig. 7)",
+        "time out",
+        "arm-map cells",
+    ] {
+        assert!(table.iter().any(|l| l.contains(needle)), "the table lacks {needle:?}:\n{}", table.join("\n"));
+    }
+    // a 2000-cycle run is far from the paper: some verdict is a bold no
+    assert!(table.iter().any(|l| l.contains("**no**")));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("<strong>no</strong>"), "no emphasis in report.html");
+    assert!(!html.contains("**"), "literal ** in report.html");
+    // the coverage of the untrained evaluation, counted independently from eval_before.csv
+    let (h, rows) = csv_rows(&out.join("eval_before.csv"));
+    let mut cells = std::collections::BTreeSet::new();
+    for r in &rows {
+        let (s, e) = (num(&h, r, "shoulder").to_degrees(), num(&h, r, "elbow").to_degrees());
+        cells.insert(((s / 9.0).round() as i64, (e / 8.0).round() as i64));
+    }
+    let rep = json(&out.join("report.json"));
+    assert_eq!(rep["untrained_cells"].as_u64().unwrap() as usize, cells.len());
+}
+
+/// The planar kinematics the report draws with, against the plant's own fingertip at
+/// every start posture of an evaluation (the formula of docs/design.md's frame).
+fn check_kinematics_against_the_plant(out: &Path) -> f64 {
+    let g = json(&out.join("geometry.json"));
+    let k = &g["kinematics"];
+    let l1 = k["upper_arm_length"].as_f64().unwrap();
+    let (a, b) = (k["tip_offset"][0].as_f64().unwrap(), k["tip_offset"][1].as_f64().unwrap());
+    let m = if k["mirrored"].as_bool().unwrap() { -1.0 } else { 1.0 };
+    let (h, rows) = csv_rows(&out.join("eval_before.csv"));
+    let mut worst = 0f64;
+    let mut n = 0;
+    for r in rows.iter().filter(|r| num(&h, r, "time") == 0.0) {
+        let (s, e) = (num(&h, r, "shoulder"), num(&h, r, "elbow"));
+        let x = l1 * s.cos() + a * (s + e).cos() - b * (s + e).sin();
+        let y = l1 * s.sin() + a * (s + e).sin() + b * (s + e).cos();
+        let d = (m * x - num(&h, r, "fingertip_x")).hypot(y - num(&h, r, "fingertip_y"));
+        worst = worst.max(d);
+        n += 1;
+    }
+    assert!(n > 30, "{n} start postures");
+    worst
+}
+
+#[test]
+fn mirrored_arm_and_turned_handle_are_drawn_where_the_plant_puts_them() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("run");
+    let angle = 2.5f64;
+    let set = format!("plant.handle_angle={angle}");
+    train_ok(&out, &["--cycles", "1500", "--seed", "2", "--set", "plant.mirror=true", "--set", &set]);
+    let g = json(&out.join("geometry.json"));
+    assert!(g["kinematics"]["mirrored"].as_bool().unwrap(), "{g}");
+    let res = g["fk_check_residual_m"].as_f64().unwrap();
+    assert!(res < 2e-3, "fk check residual {res} m under mirror");
+    let worst = check_kinematics_against_the_plant(&out);
+    assert!(worst < 2e-3, "the report's kinematics miss the plant's fingertip by {worst} m");
+    // the handle where handle_angle puts it on the default cup (0, 0.30), radius 0.04
+    let (h, rows) = csv_rows(&out.join("workspace.csv"));
+    let handle = rows.iter().find(|r| r[col(&h, "kind")] == "handle").unwrap();
+    let (hx, hy) = (num(&h, handle, "x"), num(&h, handle, "y"));
+    assert!((hx - 0.04 * angle.cos()).abs() < 1e-9 && (hy - (0.30 + 0.04 * angle.sin())).abs() < 1e-9, "handle at ({hx}, {hy})");
+    // the arm at 90/90 deg: a left arm's forearm points to +x (a right arm's to -x)
+    let arm: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r[col(&h, "kind")] == "arm")
+        .map(|r| (num(&h, r, "x"), num(&h, r, "y")))
+        .collect();
+    assert!(arm.last().unwrap().0 > 0.05, "{arm:?}");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains(&format!("at {:.1} deg about the cup axis", angle.to_degrees())), "report.md does not name the handle angle");
+}
+
+#[test]
+fn default_arm_kinematics_match_the_plant_at_every_start_posture() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("run");
+    train_ok(&out, &["--cycles", "1000", "--seed", "2"]);
+    let g = json(&out.join("geometry.json"));
+    assert!(!g["kinematics"]["mirrored"].as_bool().unwrap(), "{g}");
+    let worst = check_kinematics_against_the_plant(&out);
+    assert!(worst < 2e-3, "the report's kinematics miss the plant's fingertip by {worst} m");
+}

@@ -191,7 +191,6 @@ pub(super) fn draw_band<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Blue (low) to red (high) over [lo, hi].
 /// A titled x-y chart over `x0..x1, y0..y1` with its axes drawn and labelled.
 fn xy_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
@@ -217,10 +216,45 @@ fn xy_chart<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
-fn heat(v: f64, lo: f64, hi: f64) -> RGBColor {
+/// Blue (low) to red (high) over [lo, hi].
+pub(super) fn heat(v: f64, lo: f64, hi: f64) -> RGBColor {
     let t = if hi > lo { ((v - lo) / (hi - lo)).clamp(0.0, 1.0) } else { 0.5 };
     let mix = |a: f64, b: f64| (a + (b - a) * t).round() as u8;
     RGBColor(mix(49.0, 215.0), mix(130.0, 48.0), mix(189.0, 39.0))
+}
+
+/// Coloured cells, then lines and points, over a fixed data range.
+pub(super) fn draw_field<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    labels: (&str, &str, &str),
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    cells: &[(f64, f64, f64, f64, RGBColor)],
+    (lines, points): (&[Line], &[Points]),
+    note: &Option<String>,
+) -> Result<()> {
+    let (title, x_label, y_label) = labels;
+    let mut chart = xy_chart(area, title, (x_label, y_label), (x0, x1, y0, y1))?;
+    chart
+        .draw_series(cells.iter().map(|&(a, b, c, d, col)| Rectangle::new([(a, b), (c, d)], col.filled())))
+        .p()?;
+    let mut legend = false;
+    draw_lines(&mut chart, lines, &mut legend)?;
+    draw_points(&mut chart, points, &mut legend)?;
+    if legend {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(GREY)
+            .label_font(("sans-serif", 11))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .p()?;
+    }
+    if let Some(n) = note {
+        area.draw(&Text::new(n.clone(), (64, 26), ("sans-serif", 12).into_font().color(&DARK)))
+            .p()?;
+    }
+    Ok(())
 }
 
 /// Cells colored by value with the value printed in each.

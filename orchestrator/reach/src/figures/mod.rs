@@ -160,6 +160,18 @@ pub enum Panel {
         lines: Vec<Line>,
         points: Vec<Points>,
     },
+    /// A chart over a fixed data range `view` (x0, x1, y0, y1): coloured cells (x0, y0,
+    /// x1, y1, colour) first, then lines (e.g. [`arrow`]s) and points; a note at the top.
+    Field {
+        title: String,
+        x_label: String,
+        y_label: String,
+        view: (f64, f64, f64, f64),
+        cells: Vec<(f64, f64, f64, f64, RGBColor)>,
+        lines: Vec<Line>,
+        points: Vec<Points>,
+        note: Option<String>,
+    },
     /// Colored cells with their values printed: `values[row][col]`, row 0 at the bottom
     /// (`y_ticks[0]`); NaN cells are left white.
     Heatmap {
@@ -188,6 +200,26 @@ pub const PURPLE: RGBColor = RGBColor(148, 103, 189);
 pub const GREY: RGBColor = RGBColor(127, 127, 127);
 pub const DARK: RGBColor = RGBColor(30, 30, 30);
 pub const CUP: RGBColor = RGBColor(60, 90, 200);
+
+/// Blue (low) to red (high) over [lo, hi] (the heat maps' scale).
+pub fn heat_color(v: f64, lo: f64, hi: f64) -> RGBColor {
+    charts::heat(v, lo, hi)
+}
+
+/// An arrow from `a` to `b` as one polyline (shaft, then both barbs of the head), the head
+/// `head` long (in data units, at most half the shaft) and 25 deg wide.
+pub fn arrow(a: (f64, f64), b: (f64, f64), head: f64) -> Vec<(f64, f64)> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len = dx.hypot(dy);
+    if len == 0.0 || !len.is_finite() {
+        return vec![a, b];
+    }
+    let h = head.min(0.5 * len);
+    let back = dy.atan2(dx) + std::f64::consts::PI;
+    let barb = |da: f64| (b.0 + h * (back + da).cos(), b.1 + h * (back + da).sin());
+    let w = 25f64.to_radians();
+    vec![a, b, barb(w), b, barb(-w)]
+}
 
 /// A colour cycle for many trajectories.
 pub fn cycle_color(k: usize) -> RGBColor {
@@ -301,6 +333,16 @@ fn render<DB: DrawingBackend>(
                 lines,
                 points,
             } => charts::draw_band(&area, (title, x_label, y_label), band, *color, lines, points)?,
+            Panel::Field {
+                title,
+                x_label,
+                y_label,
+                view,
+                cells,
+                lines,
+                points,
+                note,
+            } => charts::draw_field(&area, (title, x_label, y_label), *view, cells, (lines, points), note)?,
             Panel::Heatmap {
                 title,
                 x_label,

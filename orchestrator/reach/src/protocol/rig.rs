@@ -354,6 +354,39 @@ impl Rig {
         Ok(())
     }
 
+    /// What the learner makes of one input, without learning: one learner step with this
+    /// posture and gaze in the store (the slots its inputs are connected to), reward 0,
+    /// `learning` false, no trial start, at `ability`; returns its outputs EP_d (the actor's
+    /// desired EP, before the noise) and `value` (the critic's v). With learning off no
+    /// weight or trace changes (docs/design.md 2.3); the noise generator and v_{t-1} move.
+    /// For the report's maps of what a saved learner knows.
+    pub fn probe_learner(&mut self, posture: (f64, f64), gaze: [f64; 2], ability: f64) -> Result<([f64; 2], f64)> {
+        let io = &self.io;
+        let s = &mut self.sys;
+        s.real[io.shoulder] = posture.0;
+        s.real[io.elbow] = posture.1;
+        s.real[io.gaze[0]] = gaze[0];
+        s.real[io.gaze[1]] = gaze[1];
+        s.real[io.reward] = 0.0;
+        let tl = self.learner_steps as f64 * DT;
+        let f = &mut self.sys.comps[self.io.learner];
+        f.set_real(&[self.io.l_ability], &[ability], tl)?;
+        f.set_boolean(&self.io.l_flags, &[0, 0], tl)?;
+        self.sys.step(self.io.learner, tl, DT)?;
+        self.learner_steps += 1;
+        let ep = [self.sys.real[self.io.ep_desired[0]], self.sys.real[self.io.ep_desired[1]]];
+        let t = self.learner_time();
+        match self.sys.comps[self.io.learner].get_value("value", t)? {
+            Value::Real(v) => Ok((ep, v)),
+            v => Err(anyhow!("learner.value is not Real ({v})")),
+        }
+    }
+
+    /// The plant's contact flags (cup, handle) as they are now (after a start or a step).
+    pub fn plant_contacts(&self) -> (bool, bool) {
+        (self.sys.boolean[self.io.cup] != 0, self.sys.boolean[self.io.handle] != 0)
+    }
+
     /// One plant step at cycle `k` of a trial with these EPs in the learner's output
     /// slots (which the plant's inputs are connected to), the learner not stepped.
     pub fn step_plant_with(&mut self, k: u32, ep: [f64; 2]) -> Result<()> {

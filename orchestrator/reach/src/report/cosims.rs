@@ -1,6 +1,7 @@
 //! The co-simulations the report runs through FMI, beyond the run's own files: the
 //! plant's geometry and kinematics, the 3 x 3 grid at each saved moment (Figs. 3b, 6),
-//! the trained trial from 90/90 deg (Fig. 8) and the exploration test with EP_d clamped
+//! what the learner knows at each moment ([`knowledge`]), the trained trial from 90/90 deg
+//! (Fig. 8) and the exploration test with EP_d clamped
 //! (Fig. 7). All of them are evaluation trials of [`Rig::evaluate_postures`] or the same
 //! trial loop with the reward ignored.
 
@@ -11,6 +12,7 @@ use anyhow::{bail, Result};
 use ssp::Value;
 
 use super::inputs::RunInputs;
+use super::knowledge::{self, Knowledge};
 use super::paper::{FIG7_ABILITIES, FIG7_CYCLES, POSTURE_90_90_DEG};
 use crate::analysis::Kinematics;
 use crate::figures::Geometry;
@@ -41,6 +43,8 @@ pub struct Sims {
     pub forearm_length: Option<f64>,
     /// The 3 x 3 grid at each moment whose learner was saved.
     pub grids: BTreeMap<String, Vec<EvalRun>>,
+    /// What the learner knows at each saved moment (EP_d field, value map).
+    pub knowledge: Knowledge,
     /// The trained trial from 90/90 deg (`None`: that posture touches the cup).
     pub fig8: Option<Vec<TrajRow>>,
     /// (ability, samples) of the exploration test (`None`: the learner cannot clamp EP_d).
@@ -91,7 +95,7 @@ fn kinematics(rig: &mut Rig) -> Result<(Kinematics, f64)> {
 }
 
 /// Load a saved learner (its .bin and the .json beside it) into the rig.
-fn load_moment(rig: &mut Rig, bin: &std::path::Path) -> Result<()> {
+pub(crate) fn load_moment(rig: &mut Rig, bin: &std::path::Path) -> Result<()> {
     let bytes = std::fs::read(bin).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", bin.display()))?;
     let side = LearnerMoment::read(bin)?;
     let file = rig.learner().file.clone();
@@ -169,6 +173,7 @@ pub fn run(inp: &RunInputs) -> Result<Sims> {
         load_moment(&mut rig, &p)?;
         grids.insert(name.to_owned(), rig.evaluate_postures(&grid3, ability, timeout, true)?);
     }
+    let knowledge = knowledge::probe(&mut rig, inp)?;
     let a = inp.moments.get("trained").map(|m| m.0).unwrap_or(cfg.ability_end);
     let fig8 = fig8_trial(&mut rig, &inp.dir, a, timeout)?;
     let ranges = rig.ranges;
@@ -190,6 +195,7 @@ pub fn run(inp: &RunInputs) -> Result<Sims> {
         fk_residual,
         forearm_length,
         grids,
+        knowledge,
         fig8,
         fig7,
         notes,

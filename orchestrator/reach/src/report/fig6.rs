@@ -12,13 +12,19 @@ use super::scene::{f, Ctx};
 use crate::figures::{Figure, Marker, Panel, Points, Scene, BLUE, RED};
 use crate::protocol::evaluation::EvalRun;
 
-/// The zoom of panel (a): around the cup and handle, or the whole scene without a cup.
+/// The zoom of panel (a): around the cup and the handle (wherever `handle_angle` puts
+/// it), or the whole scene without a cup.
 fn zoom(ctx: &Ctx) -> Scene {
     match ctx.scene.geometry {
-        Some(g) => Scene {
-            view: (g.cup_x - 0.09, g.cup_x + g.cup_radius + 0.09, g.cup_y - 0.08, g.cup_y + 0.08),
-            ..ctx.scene.clone()
-        },
+        Some(g) => {
+            let h = g.handle_centre();
+            let (x0, x1) = ((g.cup_x - g.cup_radius).min(h.0 - g.handle_radius), (g.cup_x + g.cup_radius).max(h.0 + g.handle_radius));
+            let (y0, y1) = ((g.cup_y - g.cup_radius).min(h.1 - g.handle_radius), (g.cup_y + g.cup_radius).max(h.1 + g.handle_radius));
+            Scene {
+                view: (x0 - 0.05, x1 + 0.05, y0 - 0.04, y1 + 0.04),
+                ..ctx.scene.clone()
+            }
+        }
         None => ctx.scene.clone(),
     }
 }

@@ -21,10 +21,13 @@ pub struct RunInputs {
     pub trials: Vec<TrialRow>,
     /// eval_trained.csv (empty if absent).
     pub trained_rows: Vec<Sample>,
+    /// eval_before.csv (empty if absent).
+    pub before_rows: Vec<Sample>,
 }
 
 impl RunInputs {
-    /// Read run.json, summary.json, eval.json, trials.csv and eval_trained.csv of `dir`.
+    /// Read run.json, summary.json, eval.json, trials.csv, eval_trained.csv and
+    /// eval_before.csv of `dir`.
     pub fn load(dir: &Path) -> Result<RunInputs> {
         let run = RunFile::read(dir)?;
         let summary = Summary::read(dir)?;
@@ -33,6 +36,8 @@ impl RunInputs {
         let trials = runfolder::read_trials(dir)?;
         let t = dir.join("eval_trained.csv");
         let trained_rows = if t.is_file() { trajectory::read(&t)? } else { Vec::new() };
+        let b = dir.join("eval_before.csv");
+        let before_rows = if b.is_file() { trajectory::read(&b)? } else { Vec::new() };
         Ok(RunInputs {
             dir: dir.to_owned(),
             run,
@@ -41,6 +46,7 @@ impl RunInputs {
             moments,
             trials,
             trained_rows,
+            before_rows,
         })
     }
 

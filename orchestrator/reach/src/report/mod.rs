@@ -14,9 +14,11 @@ pub mod fig6;
 pub mod fig7;
 pub mod fig8;
 pub mod inputs;
+pub mod knowledge;
 pub mod learning_curve;
 pub mod numbers;
 pub mod paper;
+pub mod phenomena;
 pub mod scene;
 pub mod text;
 pub mod workspace;
@@ -59,6 +61,10 @@ pub fn write_report(dir: &Path) -> Result<ReportOut> {
     [n.inversion_lead_shoulder_s, n.inversion_lead_elbow_s] = leads.inversion_s;
     learning_curve::draw(&ctx, &inp.trials, cfg.timeout_cycles)?;
     workspace::draw(&ctx, &sims)?;
+    knowledge::draw_ep_field(&ctx, &sims.knowledge)?;
+    knowledge::draw_value_map(&ctx, &sims.knowledge)?;
+    n.knowledge = sims.knowledge.numbers();
+    phenomena::measure(&mut n, &inp, &sims);
 
     write_json(&dir.join("report.json"), &n)?;
     let (md, html) = text::render(&inp, &n, sims.fk_residual, &sims.notes);

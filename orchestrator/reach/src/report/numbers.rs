@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::knowledge::FieldNumbers;
 use super::paper::PAPER_TIMES;
 use crate::analysis::{self, Kinematics, Lead, MeanCi};
 use crate::figures::Geometry;
@@ -28,6 +29,20 @@ pub struct ReportNumbers {
     pub geometry: Option<Geometry>,
     /// Evaluation postures (of 64) touching the cup at the start.
     pub invalid_postures: u32,
+    /// Arm-map cells (of 441, nearest unit) the Fig. 7 exploration visits at A = 0.1.
+    #[serde(default)]
+    pub fig7_cells_a01: Option<u32>,
+    /// Arm-map cells the untrained evaluation visits, all trials together and per trial.
+    #[serde(default)]
+    pub untrained_cells: Option<u32>,
+    #[serde(default)]
+    pub untrained_cells_per_trial: Option<f64>,
+    /// (trained handle touches with the ring-finger tip within 1 cm of the handle, touches).
+    #[serde(default)]
+    pub touches_tip_near_handle: Option<(u32, u32)>,
+    /// What the learner knows at each saved moment (`report::knowledge`).
+    #[serde(default)]
+    pub knowledge: BTreeMap<String, FieldNumbers>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -62,6 +77,11 @@ impl ReportNumbers {
             kinematics,
             geometry,
             invalid_postures: 0,
+            fig7_cells_a01: None,
+            untrained_cells: None,
+            untrained_cells_per_trial: None,
+            touches_tip_near_handle: None,
+            knowledge: BTreeMap::new(),
         };
         for (name, c) in conds {
             let (ability, at) = moments.get(name).copied().unwrap_or((f64::NAN, 0));

@@ -12,14 +12,6 @@ use crate::analysis::Lead;
 use crate::protocol::DT;
 use crate::runfolder::FmuRecord;
 
-fn yes(b: bool) -> &'static str {
-    if b {
-        "yes"
-    } else {
-        "**no**"
-    }
-}
-
 fn fmt_lead(l: &Option<Lead>) -> String {
     match l {
         Some(l) => format!("{:+.2} s (r = {:.2})", l.seconds, l.correlation),
@@ -41,8 +33,14 @@ fn what_was_run(d: &mut Doc, inp: &RunInputs, n: &ReportNumbers, fk_residual: f6
     let sys = inp.run.system.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
     let geometry = match &n.geometry {
         Some(g) => format!(
-            "cup at ({:.3}, {:.3}) m, radius {:.3} m, handle radius {:.3} m",
-            g.cup_x, g.cup_y, g.cup_radius, g.handle_radius
+            "cup at ({:.3}, {:.3}) m, radius {:.3} m, handle radius {:.3} m at {:.1} deg about the cup axis (centre ({:.3}, {:.3}) m)",
+            g.cup_x,
+            g.cup_y,
+            g.cup_radius,
+            g.handle_radius,
+            g.handle_angle.to_degrees(),
+            g.handle_centre().0,
+            g.handle_centre().1
         ),
         None => "no cup parameters".into(),
     };
@@ -134,36 +132,7 @@ fn paper_vs_run(d: &mut Doc, n: &ReportNumbers) {
     d.table(&["measure", "paper", "this run"], rows);
 }
 
-fn phenomena(d: &mut Doc, n: &ReportNumbers) {
-    let (tb, t3, tt) = (n.time("before"), n.time("after_3_contacts"), n.time("trained"));
-    let hits_minority = n
-        .conditions
-        .get("trained")
-        .map(|c| (c.cup_hits as f64) < 0.5 * c.valid_postures as f64)
-        .unwrap_or(false);
-    let spread_shrinks = n.fig7_spread_m.len() == 4 && n.fig7_spread_m[3].1 < 0.5 * n.fig7_spread_m[0].1;
-    let leads = n.inversion_lead_shoulder_s.is_some_and(|l| l > 0.0)
-        && n.inversion_lead_elbow_s.is_some_and(|l| l > 0.0)
-        && n.lead_shoulder.is_some_and(|l| l.seconds > 0.0)
-        && n.lead_elbow.is_some_and(|l| l.seconds > 0.0);
-    d.h(3, "Do the paper's phenomena appear?");
-    d.table(
-        &["phenomenon", "appears"],
-        vec![
-            vec!["untrained slower than after 3 contacts".into(), yes(tb > t3).into()],
-            vec!["after 3 contacts slower than trained".into(), yes(t3 > tt).into()],
-            vec!["trained time in the paper's range 0.3-0.7 s".into(), yes((0.3..=0.7).contains(&tt)).into()],
-            vec!["a minority of trained trials hit the cup".into(), yes(hits_minority).into()],
-            vec!["EP_d leads both joint angles (Fig. 8: both measures positive)".into(), yes(leads).into()],
-            vec![
-                "exploration shrinks as A rises (Fig. 7, spread at 0.9 below half of 0.1)".into(),
-                yes(spread_shrinks).into(),
-            ],
-        ],
-    );
-}
-
-const FIGURES: [(&str, &str); 8] = [
+const FIGURES: [(&str, &str); 10] = [
     ("fig3.png", "Fig. 3: (a) mean time to reach, paper and this run (fig3a.csv); (b) the 3 x 3 grid after the third contact (fig3b.csv)"),
     ("fig4.png", "Fig. 4: the trained trajectories of the 8 x 8 grid, split by whether they hit the cup first (fig4.csv)"),
     ("fig5.png", "Fig. 5: the actor's EPs as fingertip positions, their density and one trial's EPs (fig5.csv, fig5b_density.csv, fig5c.csv)"),
@@ -172,6 +141,8 @@ const FIGURES: [(&str, &str); 8] = [
     ("fig8.png", "Fig. 8: EP_d and joint angles over one trained trial from 90/90 deg, with the measured lead (fig8.csv, fig8_lead.json)"),
     ("learning_curve.png", "Learning curve: time to reach per training trial, smoothed (learning_curve.csv)"),
     ("workspace.png", "The workspace from above (workspace.csv, geometry.json)"),
+    ("ep_field.png", "What the actor wants at each saved moment: an arrow from each posture of the arm map's 21 x 21 units to its EP_d, at the converged gaze (ep_field.csv)"),
+    ("value_map.png", "What the critic expects at each saved moment: the value v at the same postures (value_map.csv)"),
 ];
 
 fn methods(d: &mut Doc) {
@@ -183,6 +154,7 @@ fn methods(d: &mut Doc) {
         format!("Fig. 8 cross-correlation lead: the time shift (|shift| <= {:.2} s) that maximises the correlation between the velocity of EP_d and the velocity of the joint angle over the trial (`analysis::lead_time`, unit-tested on delayed signals). Positive: EP_d changes first.", LEAD_MAX_SHIFT as f64 * DT),
         "Fig. 7 spread: RMS distance of the 3000 fingertip positions from their mean; the learner's `clamp_desired` holds EP_d at 90/90 deg, learning is off, and the noise of eq. 3 acts at each ability.".into(),
         "Fig. 5 uses EP_d (the actor's desired EP), drawn where the fingertip would be at that posture (planar kinematics measured through FMI).".into(),
+        "EP_d field and value map: the arm map's 21 x 21 units' preferred postures (min + k (max - min) / 20), each fed for one step with learning off to the learner restored from a saved state, with the gaze the plant's eye settles on (the plant started at 90/90 deg and held there); EP_d and the value are the learner's outputs `ep_desired_*` and `value`; the cup and handle cells are the postures at which the plant reports `cup_contact` / `handle_contact` right after initialization.".into(),
         "Fig. 3b and 6 use the 3 x 3 grid of cell centres with the learner states saved at the evaluation moments (learner_before.bin, learner_after_3_contacts.bin, learner_state.bin).".into(),
     ]);
 }
@@ -199,7 +171,8 @@ pub fn render(inp: &RunInputs, n: &ReportNumbers, fk_residual: f64, notes: &[Str
     }
     d.h(2, "Paper vs this run");
     paper_vs_run(&mut d, n);
-    phenomena(&mut d, n);
+    super::phenomena::table(&mut d, n);
+    super::knowledge::section(&mut d, n);
     d.p("Reasons for the differences are discussed in the project README (\"Results\") and docs/calibration.md. The untrained means count every timeout as 6 s and are dominated by the share of timeouts (column \"timeouts\"). The cup hits count any contact of the arm or hand with the cup body before the handle contact.");
     d.h(2, "Figures");
     d.p("Each figure is also an SVG with the same name; its data is the CSV named in the caption.");

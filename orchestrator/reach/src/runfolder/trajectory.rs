@@ -85,6 +85,10 @@ pub struct Sample {
     pub y: f64,
     /// EP_d, rad (NaN where none was issued).
     pub epd: (f64, f64),
+    /// Shoulder and elbow angles, rad.
+    pub joints: (f64, f64),
+    /// `handle_contact` at this sample.
+    pub handle_contact: bool,
 }
 
 /// Read an `eval_<condition>.csv`; a missing column is an error naming it.
@@ -105,6 +109,9 @@ pub fn read(path: &Path) -> Result<Vec<Sample>> {
         col("fingertip_y")?,
         col("ep_desired_shoulder")?,
         col("ep_desired_elbow")?,
+        col("shoulder")?,
+        col("elbow")?,
+        col("handle_contact")?,
     ];
     let mut out = Vec::new();
     for rec in rdr.records() {
@@ -117,6 +124,8 @@ pub fn read(path: &Path) -> Result<Vec<Sample>> {
             x: f(4),
             y: f(5),
             epd: (f(6), f(7)),
+            joints: (f(8), f(9)),
+            handle_contact: f(10) == 1.0,
         });
     }
     Ok(out)

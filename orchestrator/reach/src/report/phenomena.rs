@@ -1,0 +1,203 @@
+//! "Do the paper's phenomena appear?": one row per claim of issue 15's table (paper value,
+//! this run, verdict), and the numbers only this table needs: the arm-map cells the
+//! exploration visits (Fig. 7) and where the ring-finger tip is when the handle is touched.
+
+use std::collections::BTreeSet;
+
+use super::cosims::Sims;
+use super::doc::Doc;
+use super::inputs::RunInputs;
+use super::knowledge::SIDE;
+use super::numbers::ReportNumbers;
+use super::paper::*;
+use crate::protocol::Ranges;
+use crate::runfolder::trajectory::Sample;
+
+/// Issue 15's targets (means over seeds; here checked on one run).
+pub const TARGET_BEFORE_S: (f64, f64) = (1.25, 2.33);
+pub const TARGET_AFTER_3_S: (f64, f64) = (0.98, 1.82);
+pub const TARGET_TRAINED_S: (f64, f64) = (0.33, 0.61);
+/// At most 20 of 64 trained trials hit the cup.
+pub const TARGET_HITS_OF_64: f64 = 20.0;
+/// Fig. 7 "covers the whole space": our criterion, at least this share of the arm map's
+/// cells visited at A = 0.1 (the paper gives no number).
+pub const COVERAGE_MIN: f64 = 0.75;
+/// A handle touch counts as near the ring-finger tip within this distance of the handle's
+/// surface (top view), m.
+pub const TIP_NEAR_M: f64 = 0.01;
+/// The command that tells which hand part touched (the plant's outputs do not).
+pub const TOUCHES_CMD: &str = "cargo run --release -p reach-models --example touches -- replay RUN trained";
+
+/// The arm-map cell (nearest unit, 21 x 21) of each posture; the number of distinct ones.
+pub fn cells_visited(joints: impl Iterator<Item = (f64, f64)>, r: &Ranges) -> usize {
+    let unit = |x: f64, (a, b): (f64, f64)| ((x - a) / (b - a) * (SIDE - 1) as f64).round() as i64;
+    joints
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .map(|p| (unit(p.0, r.shoulder), unit(p.1, r.elbow)))
+        .collect::<BTreeSet<_>>()
+        .len()
+}
+
+/// (touches with the ring-finger tip within [`TIP_NEAR_M`] of the handle, touches) in
+/// the trained evaluation: the first sample of each trial with `handle_contact`.
+fn tip_near_handle(rows: &[Sample], n: &ReportNumbers) -> Option<(u32, u32)> {
+    let g = n.geometry?;
+    let h = g.handle_centre();
+    let (mut near, mut all) = (0, 0);
+    let mut seen = BTreeSet::new();
+    for r in rows.iter().filter(|r| r.handle_contact) {
+        if seen.insert(r.trial) {
+            all += 1;
+            near += (((r.x - h.0).hypot(r.y - h.1) - g.handle_radius) <= TIP_NEAR_M) as u32;
+        }
+    }
+    (all > 0).then_some((near, all))
+}
+
+/// The numbers of this table that the figures do not compute.
+pub fn measure(n: &mut ReportNumbers, inp: &RunInputs, sims: &Sims) {
+    if let Some(runs) = &sims.fig7 {
+        n.fig7_cells_a01 = runs
+            .iter()
+            .find(|(a, _)| (*a - FIG7_ABILITIES[0]).abs() < 1e-12)
+            .map(|(_, rows)| cells_visited(rows.iter().map(|r| (r.shoulder, r.elbow)), &sims.ranges) as u32);
+    }
+    if !inp.before_rows.is_empty() {
+        let trials: BTreeSet<usize> = inp.before_rows.iter().map(|r| r.trial).collect();
+        let per: usize = trials
+            .iter()
+            .map(|&k| cells_visited(inp.before_rows.iter().filter(|r| r.trial == k).map(|r| r.joints), &sims.ranges))
+            .sum();
+        n.untrained_cells = Some(cells_visited(inp.before_rows.iter().map(|r| r.joints), &sims.ranges) as u32);
+        n.untrained_cells_per_trial = Some(per as f64 / trials.len() as f64);
+    }
+    n.touches_tip_near_handle = tip_near_handle(&inp.trained_rows, n);
+}
+
+fn verdict(ok: bool, why: &str) -> String {
+    if ok {
+        "yes".into()
+    } else {
+        format!("**no** ({why})")
+    }
+}
+
+fn in_range(x: f64, r: (f64, f64)) -> bool {
+    (r.0..=r.1).contains(&x)
+}
+
+/// The rows on the times and the cup hits.
+fn time_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    let cond = |c: &str| n.conditions.get(c);
+    let to = |c: &str| cond(c).map(|c| format!(", {} of {} time out", c.timeouts, c.valid_postures)).unwrap_or_default();
+    let (tb, t3, tt) = (n.time("before"), n.time("after_3_contacts"), n.time("trained"));
+    let r = TARGET_BEFORE_S;
+    rows.push(vec![
+        "untrained exploration is \"rather good\" (time to reach before learning)".into(),
+        format!("{:.2} s", PAPER_TIMES[0].1),
+        format!("{tb:.2} s{}", to("before")),
+        verdict(in_range(tb, r), &format!("target {}-{} s", r.0, r.1)),
+    ]);
+    let r = TARGET_AFTER_3_S;
+    rows.push(match cond("after_3_contacts") {
+        Some(_) => vec![
+            "three contacts already speed reaching up (\"scaffolding\": after 3 below untrained)".into(),
+            format!("{:.2} s, below untrained", PAPER_TIMES[1].1),
+            format!("{t3:.2} s ({:+.2} s against untrained){}", t3 - tb, to("after_3_contacts")),
+            match (t3 < tb, in_range(t3, r)) {
+                (true, true) => "yes".into(),
+                (true, false) => format!("yes, below untrained; **no** in time (target {}-{} s)", r.0, r.1),
+                (false, _) => verdict(false, "not below untrained"),
+            },
+        ],
+        None => vec!["three contacts already speed reaching up".into(), format!("{:.2} s", PAPER_TIMES[1].1), "no third contact".into(), "**no** (not measured)".into()],
+    });
+    let r = TARGET_TRAINED_S;
+    rows.push(vec![
+        "trained reaching".into(),
+        format!("{:.2} s", PAPER_TIMES[2].1),
+        format!("{tt:.2} s{}", to("trained")),
+        verdict(in_range(tt, r) && (t3.is_nan() || tt < t3), &format!("target {}-{} s, below after 3", r.0, r.1)),
+    ]);
+    if let Some(c) = cond("trained") {
+        let max = TARGET_HITS_OF_64 / PAPER_TRIALS as f64 * c.valid_postures as f64;
+        rows.push(vec![
+            "trained trajectories curve around the cup: a minority hit it".into(),
+            format!("{PAPER_CUP_HITS} of {PAPER_TRIALS}"),
+            format!("{} of {}", c.cup_hits, c.valid_postures),
+            verdict(c.cup_hits as f64 <= max, &format!("target at most {TARGET_HITS_OF_64} of 64, {max:.1} of {}", c.valid_postures)),
+        ]);
+    }
+    rows
+}
+
+/// The rows on Figs. 6, 8 and 7.
+fn figure_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    let tip = match n.touches_tip_near_handle {
+        Some((k, m)) => format!("ring-finger tip within {:.0} cm of the handle at {k} of {m} trained touches; ", TIP_NEAR_M * 100.0),
+        None => String::new(),
+    };
+    rows.push(vec![
+        "trained touches with the fingertips (Fig. 6)".into(),
+        "yes".into(),
+        format!("{tip}which hand part touched is not an output of the plant: `{TOUCHES_CMD}` replays the evaluation and tells"),
+        "not decided through FMI".into(),
+    ]);
+    let inv = |v: Option<f64>| v.map(|x| format!("{x:.2} s")).unwrap_or_else(|| "none".into());
+    let xc = |l: &Option<crate::analysis::Lead>| l.map(|l| format!("{:+.2}", l.seconds)).unwrap_or_else(|| "n/a".into());
+    let (s, e) = (n.inversion_lead_shoulder_s, n.inversion_lead_elbow_s);
+    rows.push(vec![
+        "EPs lead both joints (Fig. 8, inversion lead shoulder / elbow)".into(),
+        format!("about {PAPER_LEAD_SHOULDER_S:.2} / {PAPER_LEAD_ELBOW_S:.2} s"),
+        format!(
+            "{} / {} (velocity cross-correlation {} / {} s)",
+            inv(s),
+            inv(e),
+            xc(&n.lead_shoulder),
+            xc(&n.lead_elbow)
+        ),
+        verdict(s.is_some_and(|l| l > 0.0) && e.is_some_and(|l| l > 0.0), "both must be positive"),
+    ]);
+    let cells = (SIDE * SIDE) as u32;
+    let spread = n.fig7_spread_m.first().map(|s| format!("RMS spread {:.1} cm around 90/90 deg", s.1 * 100.0));
+    let cover = n.fig7_cells_a01.map(|c| format!("{c} of {cells} arm-map cells visited in {FIG7_CYCLES} cycles"));
+    let eval = match (n.untrained_cells, n.untrained_cells_per_trial) {
+        (Some(c), Some(p)) => format!("; the untrained evaluation visits {c} of {cells} ({p:.0} per trial)"),
+        _ => String::new(),
+    };
+    rows.push(vec![
+        "exploration at A = 0.1 covers the working space (Fig. 7)".into(),
+        "\"the whole space\"".into(),
+        match (spread, cover) {
+            (Some(s), Some(c)) => format!("{s}; {c}{eval}"),
+            _ => format!("not measured{eval}"),
+        },
+        match n.fig7_cells_a01 {
+            Some(c) => verdict(c as f64 >= COVERAGE_MIN * cells as f64, &format!("criterion: at least {:.0} % of the cells", COVERAGE_MIN * 100.0)),
+            None => "**no** (not measured)".into(),
+        },
+    ]);
+    let shrinks = n.fig7_spread_m.len() == 4 && n.fig7_spread_m[3].1 < 0.5 * n.fig7_spread_m[0].1;
+    rows.push(vec![
+        "exploration shrinks as A rises (Fig. 7)".into(),
+        "whole space -> focused -> little".into(),
+        if n.fig7_spread_m.is_empty() {
+            "not measured".into()
+        } else {
+            n.fig7_spread_m.iter().map(|(_, s)| format!("{:.1}", s * 100.0)).collect::<Vec<_>>().join(" / ") + " cm at A = 0.1 / 0.3 / 0.6 / 0.9"
+        },
+        verdict(shrinks, "spread at 0.9 not below half of 0.1"),
+    ]);
+    rows
+}
+
+/// The table.
+pub fn table(d: &mut Doc, n: &ReportNumbers) {
+    d.h(3, "Do the paper's phenomena appear?");
+    let mut rows = time_rows(n);
+    rows.extend(figure_rows(n));
+    d.table(&["phenomenon", "paper", "this run", "verdict"], rows);
+    d.p("Verdicts on the times use issue 15's targets (meant for means over 10 seeds; this is one run). RUN is this folder.");
+}
