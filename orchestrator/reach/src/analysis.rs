@@ -278,7 +278,15 @@ impl Kinematics {
     /// which is (L1 - b, a).
     /// A left arm shows as a negative x at (0, 0) and is measured in its mirrored frame.
     pub fn from_tips(tip_0_0: (f64, f64), tip_0_90: (f64, f64)) -> Kinematics {
-        let mirrored = tip_0_0.0 < 0.0;
+        Kinematics::from_tips_side(tip_0_0, tip_0_90, Kinematics::side_of(tip_0_0))
+    }
+    /// The side the tip at (0, 0) shows: a left (mirrored) arm's is at negative x.
+    pub fn side_of(tip_0_0: (f64, f64)) -> bool {
+        tip_0_0.0 < 0.0
+    }
+    /// [`Kinematics::from_tips`] for an arm whose side is known (e.g. the plant's declared
+    /// `mirror` parameter).
+    pub fn from_tips_side(tip_0_0: (f64, f64), tip_0_90: (f64, f64), mirrored: bool) -> Kinematics {
         let m = if mirrored { -1.0 } else { 1.0 };
         let b = tip_0_0.1;
         let a = tip_0_90.1;
@@ -435,5 +443,12 @@ mod tests {
         let (s, e) = (1.1, 0.7);
         assert!((km.tip(s, e).0 + truth.tip(s, e).0).abs() < 1e-12 && (km.tip(s, e).1 - truth.tip(s, e).1).abs() < 1e-12);
         assert!((km.along_forearm(s, e, 0.1).0 + truth.along_forearm(s, e, 0.1).0).abs() < 1e-12);
+        // the declared side gives the same model; a wrong declaration is visible at a third
+        // posture (the report's check residual)
+        let kd = Kinematics::from_tips_side(m0, m1, true);
+        assert!((kd.tip(s, e).0 - km.tip(s, e).0).abs() < 1e-15 && (kd.upper_arm_length - 0.15).abs() < 1e-15);
+        let wrong = Kinematics::from_tips_side(m0, m1, false);
+        let miss = (wrong.tip(s, e).0 - left.tip(s, e).0).hypot(wrong.tip(s, e).1 - left.tip(s, e).1);
+        assert!(miss > 0.1, "{miss}");
     }
 }

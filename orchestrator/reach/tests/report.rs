@@ -285,8 +285,8 @@ fn ep_field_and_value_map_read_through_fmi_equal_what_inspect_computes_from_the_
             }
             worst.1 = worst.1.max((num(&hv, v, "value") - num(&ih, i, "value")).abs());
         }
-        assert!(worst.0 < 1e-3, "{moment}: EP_d through FMI and from the weights differ by {} deg", worst.0);
-        assert!(worst.1 < 1e-6, "{moment}: value through FMI and from the weights differ by {}", worst.1);
+        assert!(worst.0 < 1e-4, "{moment}: EP_d through FMI and from the weights differ by {} deg", worst.0);
+        assert!(worst.1 < 1e-8, "{moment}: value through FMI and from the weights differ by {}", worst.1);
         if moment == "before" {
             // the initial weights are uniform: EP_d is the middle of the output map, v = 0
             for (r, v) in ours.iter().zip(&values) {

@@ -71,13 +71,15 @@ const fn opt(name: &'static str, causality: Causality, ty: VarType, without: &'s
 const CUP: &str = "the report draws no cup or handle (Figs. 3-7, workspace)";
 
 /// Plant parameters the report reads when present.
-pub const PLANT_OPTIONAL: [Optional; 6] = [
+pub const PLANT_OPTIONAL: [Optional; 8] = [
     opt("cup_x", Parameter, Real, CUP),
     opt("cup_y", Parameter, Real, CUP),
     opt("cup_radius", Parameter, Real, CUP),
     opt("handle_radius", Parameter, Real, CUP),
     opt("forearm_length", Parameter, Real, "the workspace figure draws the arm without its wrist"),
     opt("handle_angle", Parameter, Real, "the report draws the handle on the cup's +x wall"),
+    opt("mirror", Parameter, Boolean, "the report takes the arm's side from its fingertip at posture (0, 0)"),
+    opt("upper_arm_length", Parameter, Real, "the report does not check its measured upper arm against the plant's"),
 ];
 
 /// Learner parameters the protocol and the report use when present.

@@ -396,10 +396,15 @@ impl Rig {
         Ok(())
     }
 
+    /// A plant variable through fmi2Get* of its type (e.g. a declared parameter).
+    pub fn plant_value(&mut self, name: &str) -> Result<Value> {
+        let p = self.io.plant;
+        self.sys.comps[p].get_value(name, 0.0)
+    }
+
     /// A Real plant variable through fmi2GetReal (e.g. a geometry parameter).
     pub fn plant_real(&mut self, name: &str) -> Result<f64> {
-        let p = self.io.plant;
-        match self.sys.comps[p].get_value(name, 0.0)? {
+        match self.plant_value(name)? {
             Value::Real(x) => Ok(x),
             v => Err(anyhow!("plant.{name} is not Real ({v})")),
         }

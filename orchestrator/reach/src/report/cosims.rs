@@ -75,19 +75,52 @@ fn geometry(rig: &mut Rig) -> Result<Option<Geometry>> {
     }))
 }
 
-/// The fingertip's planar kinematics measured through the plant's outputs alone: the tip
-/// at (0, 0) is (L1 + a, b) and at (0, 90 deg) is (L1 - b, a), which gives the upper arm
-/// L1 and the tip offset (a, b) in the forearm frame; a left arm (its x mirrored, e.g.
-/// ArmPlant's `mirror`) shows as a negative x at (0, 0); a third posture checks the model.
-fn kinematics(rig: &mut Rig) -> Result<(Kinematics, f64)> {
+/// The plant's declared parameters the kinematics follow, when it has them: `mirror` (a
+/// left arm, x mirrored) and `upper_arm_length`.
+fn declared(rig: &mut Rig) -> Result<(Option<bool>, Option<f64>)> {
+    let mirror = match rig.plant().var("mirror") {
+        Some(v) if v.ty == fmu_host::VarType::Boolean => match rig.plant_value("mirror")? {
+            Value::Boolean(b) => Some(b),
+            _ => None,
+        },
+        _ => None,
+    };
+    let l1 = match rig.plant().var("upper_arm_length") {
+        Some(_) => Some(rig.plant_real("upper_arm_length")?),
+        None => None,
+    };
+    Ok((mirror, l1))
+}
+
+/// The fingertip's planar kinematics: the arm's side as the plant declares it (`mirror`;
+/// without it, from the sign of the tip's x at (0, 0)), the upper arm L1 and the tip
+/// offset (a, b) in the forearm frame measured through the plant's outputs (the tip at
+/// (0, 0) is (L1 + a, b), at (0, 90 deg) (L1 - b, a), x negated for a left arm); a third
+/// posture checks the model. A declaration the measurement contradicts becomes a note.
+fn kinematics(rig: &mut Rig, notes: &mut Vec<String>) -> Result<(Kinematics, f64)> {
     let tip = |rig: &mut Rig, s: f64, e: f64| -> Result<(f64, f64)> {
         rig.start_plant(s, e)?;
         let r = rig.sample(0);
         Ok((r.tip[0], r.tip[1]))
     };
+    let (mirror, l1) = declared(rig)?;
     let t0 = tip(rig, 0.0, 0.0)?;
     let t1 = tip(rig, 0.0, std::f64::consts::FRAC_PI_2)?;
-    let k = Kinematics::from_tips(t0, t1);
+    let seen = Kinematics::side_of(t0);
+    let k = Kinematics::from_tips_side(t0, t1, mirror.unwrap_or(seen));
+    if mirror.is_some_and(|m| m != seen) {
+        notes.push(format!(
+            "The plant declares mirror = {} but its fingertip at posture (0, 0) is at x = {:.3} m: the figures follow the declaration (see the check residual).",
+            mirror.unwrap_or(false),
+            t0.0
+        ));
+    }
+    if let Some(l) = l1.filter(|l| (l - k.upper_arm_length).abs() > 1e-3) {
+        notes.push(format!(
+            "The plant declares upper_arm_length = {l:.4} m but its fingertip outputs give {:.4} m: the figures use the measured one.",
+            k.upper_arm_length
+        ));
+    }
     let (s, e) = (1.0f64, 1.2f64);
     let (x, y) = tip(rig, s, e)?;
     let (xm, ym) = k.tip(s, e);
@@ -161,7 +194,7 @@ pub fn run(inp: &RunInputs) -> Result<Sims> {
         Some(_) => Some(rig.plant_real("forearm_length")?),
         None => None,
     };
-    let (kinematics, fk_residual) = kinematics(&mut rig)?;
+    let (kinematics, fk_residual) = kinematics(&mut rig, &mut notes)?;
     let grid3 = rig.ranges.grid(3);
     let mut grids = BTreeMap::new();
     for (name, file) in MOMENTS {
