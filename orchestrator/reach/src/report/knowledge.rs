@@ -430,7 +430,11 @@ pub fn section(d: &mut Doc, n: &ReportNumbers) {
                 to_handle(n, k.tip_at_mean_ep) * 100.0,
                 if k.cup_at_mean_ep { ", **on the cup**" } else if k.handle_at_mean_ep { ", on the handle" } else { "" }
             ),
-            format!("{:.4} .. {:.4}, largest at ({:.0}, {:.0}) deg", k.value_min, k.value_max, k.value_argmax_deg[0], k.value_argmax_deg[1]),
+            if k.value_max > k.value_min {
+                format!("{:.4} .. {:.4}, largest at ({:.0}, {:.0}) deg", k.value_min, k.value_max, k.value_argmax_deg[0], k.value_argmax_deg[1])
+            } else {
+                format!("{:.4} everywhere", k.value_min)
+            },
         ]);
     }
     d.table(&["moment", "EP_d over the postures (mean +- sd)", "fingertip at the mean EP_d", "value (min .. max)"], rows);

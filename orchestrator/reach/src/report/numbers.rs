@@ -40,6 +40,9 @@ pub struct ReportNumbers {
     /// (trained handle touches with the ring-finger tip within 1 cm of the handle, touches).
     #[serde(default)]
     pub touches_tip_near_handle: Option<(u32, u32)>,
+    /// Median distance of the ring-finger tip from the handle's surface at those touches, m.
+    #[serde(default)]
+    pub touch_tip_to_handle_median_m: Option<f64>,
     /// What the learner knows at each saved moment (`report::knowledge`).
     #[serde(default)]
     pub knowledge: BTreeMap<String, FieldNumbers>,
@@ -81,6 +84,7 @@ impl ReportNumbers {
             untrained_cells: None,
             untrained_cells_per_trial: None,
             touches_tip_near_handle: None,
+            touch_tip_to_handle_median_m: None,
             knowledge: BTreeMap::new(),
         };
         for (name, c) in conds {

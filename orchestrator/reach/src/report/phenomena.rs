@@ -38,20 +38,19 @@ pub fn cells_visited(joints: impl Iterator<Item = (f64, f64)>, r: &Ranges) -> us
         .len()
 }
 
-/// (touches with the ring-finger tip within [`TIP_NEAR_M`] of the handle, touches) in
-/// the trained evaluation: the first sample of each trial with `handle_contact`.
-fn tip_near_handle(rows: &[Sample], n: &ReportNumbers) -> Option<(u32, u32)> {
-    let g = n.geometry?;
+/// The ring-finger tip's distance (top view) from the handle's surface when the handle is
+/// touched, m: the first sample of each trained trial with `handle_contact`.
+fn tip_to_handle(rows: &[Sample], n: &ReportNumbers) -> Vec<f64> {
+    let Some(g) = n.geometry else { return Vec::new() };
     let h = g.handle_centre();
-    let (mut near, mut all) = (0, 0);
     let mut seen = BTreeSet::new();
-    for r in rows.iter().filter(|r| r.handle_contact) {
-        if seen.insert(r.trial) {
-            all += 1;
-            near += (((r.x - h.0).hypot(r.y - h.1) - g.handle_radius) <= TIP_NEAR_M) as u32;
-        }
-    }
-    (all > 0).then_some((near, all))
+    let mut d: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.handle_contact && seen.insert(r.trial))
+        .map(|r| (r.x - h.0).hypot(r.y - h.1) - g.handle_radius)
+        .collect();
+    d.sort_by(f64::total_cmp);
+    d
 }
 
 /// The numbers of this table that the figures do not compute.
@@ -71,7 +70,11 @@ pub fn measure(n: &mut ReportNumbers, inp: &RunInputs, sims: &Sims) {
         n.untrained_cells = Some(cells_visited(inp.before_rows.iter().map(|r| r.joints), &sims.ranges) as u32);
         n.untrained_cells_per_trial = Some(per as f64 / trials.len() as f64);
     }
-    n.touches_tip_near_handle = tip_near_handle(&inp.trained_rows, n);
+    let d = tip_to_handle(&inp.trained_rows, n);
+    if !d.is_empty() {
+        n.touches_tip_near_handle = Some((d.iter().filter(|&&x| x <= TIP_NEAR_M).count() as u32, d.len() as u32));
+        n.touch_tip_to_handle_median_m = Some(d[d.len() / 2]);
+    }
 }
 
 fn verdict(ok: bool, why: &str) -> String {
@@ -136,7 +139,11 @@ fn time_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
 fn figure_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
     let mut rows = Vec::new();
     let tip = match n.touches_tip_near_handle {
-        Some((k, m)) => format!("ring-finger tip within {:.0} cm of the handle at {k} of {m} trained touches; ", TIP_NEAR_M * 100.0),
+        Some((k, m)) => format!(
+            "the ring-finger tip (the plant's fingertip output) is within {:.0} cm of the handle's surface at {k} of {m} trained touches (median {:.1} cm); ",
+            TIP_NEAR_M * 100.0,
+            n.touch_tip_to_handle_median_m.unwrap_or(f64::NAN) * 100.0
+        ),
         None => String::new(),
     };
     rows.push(vec![
