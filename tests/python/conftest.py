@@ -17,6 +17,22 @@ FMU3_DIR = FMU_DIR / "fmi3"
 SHIPPED = ["ArmPlant", "ReachLearner", "ArmPlantAnalytic"]
 
 
+def strict() -> bool:
+    """Strict mode: `CI` or `REACH_STRICT_TESTS` set (to anything but "", "0", "false"); CI and
+    scripts/test.sh set it. A test that needs a tool then fails when the tool is missing."""
+    return any(os.environ.get(k, "") not in ("", "0", "false") for k in ("CI", "REACH_STRICT_TESTS"))
+
+
+def need_tool(what: str, present: bool, why: str = ""):
+    """Skips the test when `what` is missing (`present` false), or fails naming it in strict mode."""
+    if present:
+        return
+    detail = f" ({why})" if why else ""
+    if strict():
+        pytest.fail(f"{what} is missing{detail}; strict mode (CI or REACH_STRICT_TESTS=1) does not skip")
+    pytest.skip(f"{what} is missing{detail}")
+
+
 def fmu_path(name: str, version: int = 2) -> Path:
     p = (FMU_DIR if version == 2 else FMU3_DIR) / f"{name}.fmu"
     if not p.exists():
@@ -26,6 +42,24 @@ def fmu_path(name: str, version: int = 2) -> Path:
 
 def fmu3_path(name: str) -> Path:
     return fmu_path(name, 3)
+
+
+def capturing_callbacks(messages: list):
+    """FMI 2.0 callbacks whose logger appends (status, category, text) to `messages` (the layer
+    passes plain text with `%` doubled, so no printf formatting is needed)."""
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+    def log(env, name, status, category, message):
+        messages.append((status, (category or b"").decode(), (message or b"").decode().replace("%%", "%")))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(log)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    cb._keep = log  # the C function pointer must outlive the instance
+    return cb
 
 
 class Driver:
@@ -40,14 +74,18 @@ class Driver:
         self.var = {v.name: v for v in self.md.modelVariables}
         self.instances = []
 
-    def new(self, instance_name="test"):
+    def new(self, instance_name="test", messages=None):
+        """A new instance; with a `messages` list, its log messages are appended to it."""
         fmu = FMU2Slave(
             guid=self.md.guid,
             unzipDirectory=self.dir,
             modelIdentifier=self.md.coSimulation.modelIdentifier,
             instanceName=instance_name,
         )
-        fmu.instantiate()
+        if messages is None:
+            fmu.instantiate()
+        else:
+            fmu.instantiate(callbacks=capturing_callbacks(messages), loggingOn=True)
         self.instances.append(fmu)
         return fmu
 

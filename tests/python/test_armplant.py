@@ -43,7 +43,13 @@ def run(drv, fmu, eps, t0=0.0):
 
 
 def test_simulate_reproduces_the_reference_result():
-    """fmpy simulate with ArmPlant_in.csv reproduces ArmPlant_ref.csv (the cross-check files)."""
+    """fmpy simulate with ArmPlant_in.csv reproduces ArmPlant_ref.csv (the cross-check files)
+    exactly. ArmPlant_ref.csv was made by fmpy from this same FMU (make_reference.py): it is a
+    snapshot that catches drift of the plant or of the FMU's replay, not wrong physics. The
+    replay is deterministic and the CSV holds shortest round-trip decimals, so every value
+    must come back bit for bit. The physics is checked independently elsewhere: closed forms
+    and an independent RK4 arm in models/tests/physics.rs, ArmPlantAnalytic against ArmPlant
+    in tests/python/test_analytic_fmu.py."""
     opt = dict(line.split(",", 1) for line in (REF / "ArmPlant_ref.opt").read_text().split() if "," in line)
     inp = read_csv(str(REF / "ArmPlant_in.csv"))
     ref = read_csv(str(REF / "ArmPlant_ref.csv"))
@@ -56,11 +62,11 @@ def test_simulate_reproduces_the_reference_result():
         output=[n for n in ref.dtype.names if n != "time"],
     )
     assert len(res) == len(ref)
+    assert set(ref.dtype.names) == set(res.dtype.names)
     for name in ref.dtype.names:
         a, b = res[name].astype(float), ref[name].astype(float)
-        tol = 1e-6 if name != "time" else 1e-9
-        err = np.max(np.abs(a - b))
-        assert err <= tol, f"{name}: max deviation {err}"
+        differ = np.flatnonzero(a != b)
+        assert differ.size == 0, f"{name}: {differ.size} rows differ, first at t = {ref['time'][differ[0]]}: {a[differ[0]]!r} != {b[differ[0]]!r}"
     # The reference run is meant to touch the cup and then the handle.
     assert ref["cup_contact"].any() and ref["handle_contact"].any()
     first_cup = np.argmax(ref["cup_contact"])

@@ -50,7 +50,8 @@ def test_fmi3_tree_is_valid(tree):
 @pytest.mark.parametrize("fmi", ["2.0", "3.0"])
 def test_each_version_reproduces_the_reference_result(tmp_path, fmi):
     """A cross-check result: the tree's FMU, simulated by fmpy with the tree's options and
-    input, reproduces the tree's _ref.csv."""
+    input, reproduces the tree's _ref.csv exactly (the result is fmpy's own, of the same FMU:
+    a snapshot, compared bit for bit because the replay is deterministic)."""
     out = tmp_path / "cc"
     subprocess.run([sys.executable, str(ROOT / "tests" / "python" / "make_crosscheck.py"),
                     "--fmu", str(fmu_path("ArmPlant")), "--fmu3", str(fmu_path("ArmPlant", 3)),
@@ -63,5 +64,5 @@ def test_each_version_reproduces_the_reference_result(tmp_path, fmi):
                        output=[n for n in ref.dtype.names if n != "time"])
     assert len(res) == len(ref)
     for name in ref.dtype.names:
-        err = np.max(np.abs(res[name].astype(float) - ref[name].astype(float)))
-        assert err <= (1e-9 if name == "time" else 1e-6), f"{name}: max deviation {err}"
+        differ = np.flatnonzero(res[name].astype(float) != ref[name].astype(float))
+        assert differ.size == 0, f"{name}: {differ.size} rows differ, first at row {differ[0]}"

@@ -6,7 +6,7 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from conftest import SHIPPED, Driver, fmu_path
+from conftest import SHIPPED, Driver, capturing_callbacks, fmu_path
 
 
 @pytest.fixture(params=SHIPPED)
@@ -94,7 +94,10 @@ def test_bad_arguments_are_errors_not_crashes(drv):
 def test_wrong_guid_is_refused(drv):
     from fmpy.fmi2 import FMU2Slave
 
+    messages = []
     fmu = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=drv.dir,
                     modelIdentifier=drv.md.coSimulation.modelIdentifier, instanceName="bad")
-    with pytest.raises(Exception):
-        fmu.instantiate()
+    with pytest.raises(Exception, match="Failed to instantiate model"):  # fmpy: fmi2Instantiate gave NULL
+        fmu.instantiate(callbacks=capturing_callbacks(messages), loggingOn=True)
+    errors = [m for st, _, m in messages if st == 3]
+    assert any("{00000000-0000-0000-0000-000000000000}" in m and drv.md.guid in m for m in errors), messages

@@ -17,7 +17,6 @@ mode (CI or REACH_STRICT_TESTS=1), where they fail.
 """
 
 import csv
-import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -25,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ROOT, fmu_path
+from conftest import ROOT, fmu_path, need_tool
 from test_crossval_master import reach_binary
 
 try:
@@ -43,16 +42,9 @@ except ImportError as e:  # pragma: no cover - the strict check below reports it
     WHY = str(e)
 
 
-def strict() -> bool:
-    return any(os.environ.get(k, "") not in ("", "0", "false") for k in ("CI", "REACH_STRICT_TESTS"))
-
-
 @pytest.fixture(autouse=True)
 def need_libcosim():
-    if not HAVE:
-        if strict():
-            pytest.fail(f"libcosimpy is missing ({WHY}); strict mode does not skip")
-        pytest.skip(f"libcosimpy is missing: {WHY}")
+    need_tool("libcosimpy", HAVE, "" if HAVE else WHY)
 
 
 DT_NS = 10_000_000  # 0.01 s

@@ -3,8 +3,8 @@ valgrind memcheck, from a C host, with no definite leaks and no invalid accesses
 FMI 2.0 functions (tests/c/lifecycle.c) and through the FMI 3.0 functions of the FMI 3.0 FMU
 (tests/c/lifecycle3.c, which also calls refused functions and instantiations).
 N is 1000 (the issue's count; a few minutes under valgrind for the six runs; REACH_LEAK_CYCLES=N
-for a quicker look); skipped with a message if valgrind or gcc is missing (.ci/run installs
-valgrind)."""
+for a quicker look); skipped with a message if valgrind or gcc is missing, a failure naming the
+missing tool in strict mode (CI, REACH_STRICT_TESTS=1; .ci/run installs valgrind)."""
 
 import os
 import shutil
@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from fmpy import extract, read_model_description
 
-from conftest import fmu_path
+from conftest import fmu_path, need_tool
 
 HERE = Path(__file__).resolve().parent
 CYCLES = int(os.environ.get("REACH_LEAK_CYCLES", "1000"))
@@ -22,8 +22,8 @@ CYCLES = int(os.environ.get("REACH_LEAK_CYCLES", "1000"))
 
 @pytest.fixture(scope="module")
 def hosts(tmp_path_factory):
-    if not shutil.which("valgrind") or not shutil.which("gcc"):
-        pytest.skip("valgrind or gcc not installed")
+    need_tool("valgrind", shutil.which("valgrind") is not None, "apt-get install valgrind")
+    need_tool("gcc", shutil.which("gcc") is not None, "apt-get install gcc")
     exes = {}
     for version, source in [(2, "lifecycle.c"), (3, "lifecycle3.c")]:
         exe = tmp_path_factory.mktemp("c") / source[:-2]

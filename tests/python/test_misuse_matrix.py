@@ -4,8 +4,15 @@
 Expected statuses follow the FMI 2.0 co-simulation state table (standard section 4.2.4,
 "State Machine of Calling Sequence from Master to Slave"): a call marked allowed in a state
 returns fmi2OK, every other call fmi2Error (3). Our FMUs never enter stepInProgress, so
-fmi2CancelStep is never allowed. fmi2GetRealStatus is allowed in stepComplete and
-terminated (stepFailed/stepCanceled never occur)."""
+fmi2CancelStep is never allowed. The fmi2Get*Status calls are allowed in stepComplete and
+terminated (stepFailed/stepCanceled never occur); of their kinds only fmi2LastSuccessfulTime
+(Real) and fmi2Terminated (Boolean) are known, the others return fmi2Discard (2), as the
+standard prescribes for unavailable information. Every fmi2 function is in the table: the
+get/set calls of each type (String and, without variables, Boolean sets as the empty call),
+the six FMU-state calls, and the derivative calls, which the FMUs do not provide
+(providesDirectionalDerivative, canInterpolateInputs false; maxOutputDerivativeOrder 0):
+only the empty interpolation calls succeed. Rows for Integer variables exist only for FMUs
+that have one (ArmPlantAnalytic has none)."""
 
 import json
 import subprocess
@@ -16,8 +23,9 @@ import pytest
 
 from conftest import fmu_path
 
-OK, ERR = 0, 3
+OK, DISCARD, ERR = 0, 2, 3
 I, IM, SC, T, E = "instantiated", "initializationMode", "stepComplete", "terminated", "error"
+ANY = {I, IM, SC, T, E}
 ALLOWED = {
     "fmi2SetDebugLogging": {I, IM, SC, T, E},
     "fmi2SetupExperiment": {I},
@@ -31,7 +39,29 @@ ALLOWED = {
     "fmi2DoStep": {SC},
     "fmi2CancelStep": set(),
     "fmi2GetRealStatus": {SC, T},
+    "fmi2GetInteger": {IM, SC, T, E},
+    "fmi2GetBoolean": {IM, SC, T, E},
+    "fmi2GetString(none)": {IM, SC, T, E},
+    "fmi2SetInteger(parameter)": {I, IM},
+    "fmi2SetReal(parameter)": {I, IM},
+    "fmi2SetBoolean(none)": {I, IM, SC},
+    "fmi2SetString(none)": {I, IM, SC},
+    **{f: ANY for f in ["fmi2SetFMUstate", "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize",
+                        "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate"]},
+    "fmi2GetDirectionalDerivative": set(),
+    "fmi2SetRealInputDerivatives(none)": {I, IM, SC},
+    "fmi2SetRealInputDerivatives(order 1)": set(),
+    "fmi2GetRealOutputDerivatives(none)": {SC, T, E},
+    "fmi2GetRealOutputDerivatives(order 1)": set(),
+    "fmi2GetBooleanStatus(terminated)": {SC, T},
+    "fmi2GetStatus(doStepStatus)": {SC, T},
+    "fmi2GetIntegerStatus(lastSuccessfulTime)": {SC, T},
+    "fmi2GetStringStatus(pendingStatus)": {SC, T},
 }
+# The status an allowed call returns, where it is not fmi2OK.
+WHEN_ALLOWED = {f: DISCARD for f in ["fmi2GetStatus(doStepStatus)", "fmi2GetIntegerStatus(lastSuccessfulTime)",
+                                     "fmi2GetStringStatus(pendingStatus)"]}
+INTEGER_ROWS = {"fmi2GetInteger", "fmi2SetInteger(parameter)"}
 POISON = {
     "ArmPlant": {"upper_arm_length": -1.0},
     "ReachLearner": {"shoulder_min": 2.0, "shoulder_max": 1.0},
@@ -46,13 +76,18 @@ def test_misuse_matrix(name):
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, f"matrix process failed (exit {p.returncode}):\n{p.stderr[-2000:]}"
     got = json.loads(p.stdout.strip().splitlines()[-1])
+    expected = {f for f in ALLOWED if f not in INTEGER_ROWS or f in got}
+    assert set(got) == expected, "the matrix and the table name the same calls"
+    if name != "ArmPlantAnalytic":
+        assert INTEGER_ROWS <= set(got), "an FMU with Integer parameters has the Integer rows"
     wrong = []
     for func, allowed in ALLOWED.items():
-        for state, status in got[func].items():
-            want = OK if state in allowed else ERR
+        for state, status in got.get(func, {}).items():
+            want = WHEN_ALLOWED.get(func, OK) if state in allowed else ERR
             if status != want:
                 wrong.append(f"{func} in {state}: got {status}, want {want}")
     assert not wrong, "\n".join(wrong)
+    assert all(len(row) == 5 for row in got.values()), "every call in each of the five states"
 
 
 # FMI 3.0 (standard 3.0.2 sections 3.2 "common states" and 4.2 "co-simulation state machine"):

@@ -89,10 +89,15 @@ def test_nan_and_out_of_range_ability_are_errors(learner):
 
 
 def test_invalid_parameter_fails_initialization_with_a_message(learner):
-    fmu = learner.new()
+    messages = []
+    fmu = learner.new(messages=messages)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     learner.set(fmu, "shoulder_min", 2.0)
     learner.set(fmu, "shoulder_max", 1.0)
-    with pytest.raises(FMICallException):
+    with pytest.raises(FMICallException) as e:
         fmu.exitInitializationMode()
+    assert e.value.status == 3
+    errors = [m for st, _, m in messages if st == 3]
+    assert errors, f"no error message logged: {messages}"
+    assert any("shoulder_min" in m and "shoulder_max" in m for m in errors), errors

@@ -128,3 +128,94 @@ fn outside_a_checkout_is_a_clear_error() {
     assert!(err.contains("no workspace with the FMU packager") && err.contains("run `cargo fmu` inside"), "{err}");
     assert!(!foreign.join("target").exists());
 }
+
+/// Every entry of an FMU: (name, bytes, modification time, unix mode).
+fn entries(fmu: &Path) -> Vec<(String, Vec<u8>, (u16, u8, u8, u8, u8, u8), Option<u32>)> {
+    let mut z = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+    (0..z.len())
+        .map(|i| {
+            let mut f = z.by_index(i).unwrap();
+            let mut b = Vec::new();
+            f.read_to_end(&mut b).unwrap();
+            let t = f.last_modified().unwrap_or_default();
+            (f.name().to_owned(), b, (t.year(), t.month(), t.day(), t.hour(), t.minute(), t.second()), f.unix_mode())
+        })
+        .collect()
+}
+
+#[test]
+fn packing_is_deterministic() {
+    let d = tempfile::tempdir().unwrap();
+    let root = copied_checkout(d.path());
+    let a = packager(&root, &["--no-build", "--out", "a"]);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    // a later run, with the libraries touched in between, writes the same bytes
+    std::thread::sleep(std::time::Duration::from_millis(1100));
+    for lib in LIBS {
+        let p = root.join("target/release").join(lib);
+        let bytes = std::fs::read(&p).unwrap();
+        std::fs::write(&p, bytes).unwrap();
+    }
+    let b = packager(&root, &["--no-build", "--out", "b"]);
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    for id in IDS {
+        for sub in ["", "fmi3/"] {
+            let (fa, fb) = (root.join(format!("a/{sub}{id}.fmu")), root.join(format!("b/{sub}{id}.fmu")));
+            assert!(std::fs::read(&fa).unwrap() == std::fs::read(&fb).unwrap(), "{sub}{id}.fmu differs between two runs");
+            let es = entries(&fa);
+            // a fixed order, every timestamp the zip epoch, fixed permissions
+            let names: Vec<&str> = es.iter().map(|e| e.0.as_str()).collect();
+            let plat = if sub.is_empty() { "linux64" } else { "x86_64-linux" };
+            assert_eq!(
+                names,
+                [
+                    "modelDescription.xml".to_string(),
+                    "binaries/".into(),
+                    format!("binaries/{plat}/"),
+                    format!("binaries/{plat}/{id}.so"),
+                    "documentation/".into(),
+                    "documentation/index.html".into()
+                ]
+            );
+            for (name, _, t, mode) in &es {
+                assert_eq!(*t, (1980, 1, 1, 0, 0, 0), "{name}: timestamp");
+                let want = if name.ends_with(".so") || name.ends_with('/') { 0o755 } else { 0o644 };
+                assert_eq!(mode.map(|m| m & 0o777), Some(want), "{name}: mode");
+            }
+            // the binary is the library, byte for byte
+            let so = &es.iter().find(|e| e.0.ends_with(".so")).unwrap().1;
+            // (LIBS lists the libraries in the order of IDS)
+            let stem = LIBS[IDS.iter().position(|i| *i == id).unwrap()];
+            assert!(so == &std::fs::read(root.join("target/release").join(stem)).unwrap(), "{id}: binary");
+        }
+    }
+}
+
+#[test]
+fn target_cpu_native_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let root = copied_checkout(d.path());
+    for flags in ["-C target-cpu=native", "-Ctarget-cpu=native -C opt-level=3"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_fmu-package"))
+            .current_dir(&root)
+            .env_remove("CARGO_TARGET_DIR")
+            .env("RUSTFLAGS", flags)
+            .args(["--no-build", "--out", "native"])
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "RUSTFLAGS={flags} was accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("target-cpu=native") && err.contains("unset it"), "{err}");
+        assert!(!root.join("native").exists(), "an FMU was written with RUSTFLAGS={flags}");
+    }
+    // other flags pass
+    let out = Command::new(env!("CARGO_BIN_EXE_fmu-package"))
+        .current_dir(&root)
+        .env_remove("CARGO_TARGET_DIR")
+        .env("RUSTFLAGS", "-C target-cpu=x86-64")
+        .args(["--no-build", "--out", "portable", "--only", "ArmPlant"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(root.join("portable/ArmPlant.fmu").is_file());
+}

@@ -4,7 +4,8 @@
 //!
 //! The reference needs a Python with fmpy and NumPy (`$REACH_PYTHON`, else the
 //! repository's `.venv/bin/python`, else `python3`, as in tests/fmpy.rs); without one the
-//! test checks that reference_us and speedup are null.
+//! test checks that reference_us and speedup are null (in strict mode, CI or
+//! `REACH_STRICT_TESTS=1`, a missing fmpy fails the test instead).
 
 mod common;
 
@@ -13,7 +14,7 @@ use common::*;
 use serde_json::Value;
 
 fn python() -> Option<String> {
-    python_with_fmpy("checking that the reference is null")
+    python_with_fmpy("checking only that the reference is null")
 }
 
 fn bench(args: &[&str], python: Option<&str>) -> (Value, String) {

@@ -1,5 +1,6 @@
 //! Cross-checks against fmpy (if installed: `$REACH_PYTHON`, else `python3`, must
-//! `import fmpy`; otherwise these tests print a loud SKIPPED line and pass):
+//! `import fmpy`; otherwise these tests print a loud SKIPPED line and pass, except in
+//! strict mode, CI or `REACH_STRICT_TESTS=1`, where they fail naming fmpy):
 //! - `reach simulate` of ArmPlant equals `fmpy simulate`;
 //! - `reach run --fmpy-like` of the exported default system equals fmpy's SSP runner
 //!   (Jacobi, connectors starting at 0, parameters from the exported .ssv).
@@ -12,7 +13,7 @@ use std::process::Command;
 use common::*;
 
 fn python() -> Option<String> {
-    python_with_fmpy("SKIPPED (set REACH_PYTHON to a Python with fmpy)")
+    python_with_fmpy("set REACH_PYTHON to a Python with fmpy")
 }
 
 const COMPARE: &str = r#"

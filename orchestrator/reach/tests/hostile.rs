@@ -40,15 +40,35 @@ fn plant_parts() -> (Vec<u8>, Vec<u8>) {
 
 fn refuse(fmu: &Path, needle: &str) {
     let out = tempfile::tempdir().unwrap();
+    refuse_with_tmp(fmu, needle, out.path());
+}
+
+/// [`refuse`] with `TMPDIR` (where `reach` would unpack FMUs) and `--out` inside `tmp`.
+fn refuse_with_tmp(fmu: &Path, needle: &str, tmp: &Path) {
     let o = reach()
         .args(["train", "--quiet", "--cycles", "100", "--plant"])
         .arg(fmu)
         .arg("--out")
-        .arg(out.path().join("run"))
+        .arg(tmp.join("run"))
+        .env("TMPDIR", tmp)
         .output()
         .unwrap();
     let name = fmu.file_name().unwrap().to_string_lossy().into_owned();
     assert_fails(&o, &[name.as_str(), needle]);
+}
+
+/// Every file below `dir` named `name`.
+fn find_named(dir: &Path, name: &str) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            found.extend(find_named(&p, name));
+        } else if p.file_name().is_some_and(|n| n == name) {
+            found.push(p);
+        }
+    }
+    found
 }
 
 #[test]
@@ -59,9 +79,17 @@ fn zip_slip_absolute_and_symlink_entries() {
     let slip = make_zip(d.path(), "Slip", &[
         ("modelDescription.xml", md.clone(), 0o644),
         ("binaries/linux64/ArmPlant.so", so.clone(), 0o755),
-        ("../../../../../../../../evil.txt", b"pwned".to_vec(), 0o644),
+        ("../../../../../../../../evil-slip.txt", b"pwned".to_vec(), 0o644),
     ]);
-    refuse(&slip, "outside the archive");
+    // reach unpacks below TMPDIR: twelve levels below d, so an entry that climbs eight
+    // folders from wherever it is unpacked would still land inside d, where it is looked for.
+    let deep = (0..12).fold(d.path().join("tmp"), |p, k| p.join(format!("l{k}")));
+    std::fs::create_dir_all(&deep).unwrap();
+    refuse_with_tmp(&slip, "outside the archive", &deep);
+    assert_eq!(find_named(d.path(), "evil-slip.txt"), Vec::<PathBuf>::new(), "the zip-slip entry was written");
+    // nothing at all was unpacked: TMPDIR holds only what the refused run left (no FMU folder)
+    let left: Vec<_> = std::fs::read_dir(&deep).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.iter().all(|n| n == "run"), "left in TMPDIR: {left:?}");
     let abs = make_zip(d.path(), "Absolute", &[
         ("modelDescription.xml", md.clone(), 0o644),
         (canary.to_str().unwrap(), b"pwned".to_vec(), 0o644),
@@ -79,12 +107,28 @@ fn zip_slip_absolute_and_symlink_entries() {
 fn zip_bomb_is_refused_before_extraction() {
     let (md, _) = plant_parts();
     let d = tempfile::tempdir().unwrap();
-    // 64 MiB of zeros deflate to ~64 KiB: ratio ~1000:1
+    // 64 MiB of zeros deflate to ~64 KiB: ratio ~1030:1, just past the limit of 1000:1
+    // (the limit's two sides and the total-size limit: fmu-host/tests/archive.rs)
     let bomb = make_zip(d.path(), "Bomb", &[
         ("modelDescription.xml", md, 0o644),
         ("resources/zeros.bin", vec![0u8; 64 << 20], 0o644),
     ]);
     refuse(&bomb, "zip bomb");
+}
+
+#[test]
+fn the_total_size_limit_applies_to_real_fmus() {
+    // ArmPlant.fmu unpacks to megabytes: refused under a 100 kB limit, named, before loading.
+    let out = tempfile::tempdir().unwrap();
+    let o = reach()
+        .args(["train", "--quiet", "--cycles", "100", "--plant"])
+        .arg(fmu("ArmPlant"))
+        .arg("--out")
+        .arg(out.path().join("run"))
+        .env("REACH_MAX_FMU_BYTES", "100000")
+        .output()
+        .unwrap();
+    assert_fails(&o, &["ArmPlant.fmu", "unpacks to more than 100000 bytes", "REACH_MAX_FMU_BYTES"]);
 }
 
 #[test]

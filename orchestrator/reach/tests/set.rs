@@ -130,3 +130,46 @@ fn train_records_overrides_and_resume_keeps_them() {
     let e = stderr(&o);
     assert!(e.contains("--resume") && e.contains("cannot be used with") && e.contains("--set"), "{e}");
 }
+
+#[test]
+fn a_resumed_run_trains_with_the_recorded_override() {
+    use reach::protocol::checkpoint::{CHECKPOINT, CHECKPOINT_PREV};
+    let d = tempfile::tempdir().unwrap();
+    let args = ["--no-report", "--cycles", "600", "--checkpoint-every", "200"];
+    let with = d.path().join("with");
+    let mut a = args.to_vec();
+    a.extend_from_slice(&["--set", "learner.eta=0.03"]);
+    train_ok(&with, &a);
+    let without = d.path().join("without");
+    train_ok(&without, &args);
+    let read = |dir: &std::path::Path, f: &str| std::fs::read(dir.join(f)).unwrap();
+    // the override changes the training, also after the previous checkpoint
+    let tail = |dir: &std::path::Path| -> Vec<String> {
+        let text = String::from_utf8(read(dir, "trials.csv")).unwrap();
+        let lines: Vec<String> = text.lines().map(str::to_owned).collect();
+        lines[lines.len() * 2 / 3..].to_vec()
+    };
+    assert_ne!(tail(&with), tail(&without), "eta=0.03 changed nothing in the last third");
+    // Resume a copy from the previous checkpoint (checkpoint.bin gone): it retrains the
+    // last cycles with the run's recorded settings, so it ends where the run ended.
+    let resumed = d.path().join("resumed");
+    std::fs::create_dir_all(&resumed).unwrap();
+    for e in std::fs::read_dir(&with).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), resumed.join(e.file_name())).unwrap();
+    }
+    assert!(resumed.join(CHECKPOINT_PREV).is_file());
+    std::fs::remove_file(resumed.join(CHECKPOINT)).unwrap();
+    // (the final results are written again by the resumed run)
+    for f in ["learner_state.bin", "eval.json"] {
+        std::fs::remove_file(resumed.join(f)).unwrap();
+    }
+    let o = run(&["train", "--quiet", "--no-report", "--resume", resumed.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("resuming from the previous checkpoint"), "{}", stderr(&o));
+    for f in ["trials.csv", "learner_state.bin", "eval.json", CHECKPOINT] {
+        assert!(read(&resumed, f) == read(&with, f), "{f} of the resumed run differs from the run's own");
+    }
+    let v: serde_json::Value = serde_json::from_str(&String::from_utf8(read(&resumed, "run.json")).unwrap()).unwrap();
+    assert_eq!(v["config"]["set"], serde_json::json!(["learner.eta=0.03"]));
+}

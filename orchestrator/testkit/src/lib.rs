@@ -84,8 +84,9 @@ pub fn assert_fails(o: &Output, needles: &[&str]) {
 
 /// The Python for the fmpy cross-checks: `$REACH_PYTHON`, else the repository's
 /// `.venv/bin/python`, else `python3`, if it can `import fmpy, numpy`. `None` (after a loud
-/// `note` line on stderr) if it cannot; a set `REACH_PYTHON` that cannot is a test failure,
-/// so CI (which sets it) never skips silently.
+/// `note` line on stderr) if it cannot; a set `REACH_PYTHON` that cannot, or strict mode
+/// ([`strict`]: CI, `REACH_STRICT_TESTS=1`), is a test failure naming fmpy, so neither CI
+/// nor `scripts/test.sh` skips silently.
 pub fn python_with_fmpy(note: &str) -> Option<String> {
     let explicit = std::env::var("REACH_PYTHON").ok().filter(|p| !p.is_empty());
     let venv = repo_root().join(".venv/bin/python");
@@ -106,7 +107,7 @@ pub fn python_with_fmpy(note: &str) -> Option<String> {
     } else if explicit.is_some() {
         panic!("REACH_PYTHON={py} is set but cannot import fmpy and numpy");
     } else {
-        eprintln!("\n*** fmpy and numpy are not importable by {py}: {note} ***\n");
+        missing_tool(&format!("a Python with fmpy and numpy ({py} cannot import them)"), note);
         None
     }
 }
@@ -153,4 +154,27 @@ pub fn doctor_fmu(src: &Path, dst: &Path, f: impl Fn(&str) -> String) {
         zout.write_all(&bytes).unwrap();
     }
     zout.finish().unwrap();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The only test of this crate that touches the environment (tests share it).
+    #[test]
+    fn strict_mode_fails_naming_the_missing_tool() {
+        std::env::set_var("REACH_STRICT_TESTS", "1");
+        assert!(strict());
+        let r = std::panic::catch_unwind(|| missing_tool("valgrind", "apt-get install valgrind"));
+        let msg = r.expect_err("strict mode skipped").downcast::<String>().map(|s| *s).unwrap_or_default();
+        assert!(msg.contains("valgrind is missing") && msg.contains("strict mode"), "{msg}");
+        if std::env::var_os("CI").is_none() {
+            for off in ["0", "false", ""] {
+                std::env::set_var("REACH_STRICT_TESTS", off);
+                assert!(!strict(), "REACH_STRICT_TESTS={off:?} is not strict");
+                missing_tool("valgrind", "a skip, not a failure");
+            }
+        }
+        std::env::remove_var("REACH_STRICT_TESTS");
+    }
 }
