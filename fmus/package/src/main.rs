@@ -309,11 +309,13 @@ fn package(lib: &Path, id: &str, fmu: &Path, flavor: &Flavor) -> Result<()> {
             .unix_permissions(0o644);
         z.start_file("modelDescription.xml", opts)?;
         z.write_all(xml.as_bytes())?;
-        z.add_directory("binaries/", opts)?;
-        z.add_directory(format!("binaries/{plat}/"), opts)?;
+        // folders need their x bit, or a host that applies the modes (unzip) cannot enter them
+        let dir = opts.unix_permissions(0o755);
+        z.add_directory("binaries/", dir)?;
+        z.add_directory(format!("binaries/{plat}/"), dir)?;
         z.start_file(format!("binaries/{plat}/{id}.{}", lib_ext()), opts.unix_permissions(0o755))?;
         z.write_all(&binary)?;
-        z.add_directory("documentation/", opts)?;
+        z.add_directory("documentation/", dir)?;
         z.start_file("documentation/index.html", opts)?;
         z.write_all(html.as_bytes())?;
         z.finish()?;
