@@ -118,7 +118,8 @@ fn zip_bomb_is_refused_before_extraction() {
 
 #[test]
 fn the_total_size_limit_applies_to_real_fmus() {
-    // ArmPlant.fmu unpacks to megabytes: refused under a 100 kB limit, named, before loading.
+    // The shipped FMUs unpack to megabytes: refused under a 100 kB limit, named, before
+    // loading (the system's learner is loaded first).
     let out = tempfile::tempdir().unwrap();
     let o = reach()
         .args(["train", "--quiet", "--cycles", "100", "--plant"])
@@ -128,7 +129,7 @@ fn the_total_size_limit_applies_to_real_fmus() {
         .env("REACH_MAX_FMU_BYTES", "100000")
         .output()
         .unwrap();
-    assert_fails(&o, &["ArmPlant.fmu", "unpacks to more than 100000 bytes", "REACH_MAX_FMU_BYTES"]);
+    assert_fails(&o, &["ReachLearner.fmu", "unpacks to more than 100000 bytes", "REACH_MAX_FMU_BYTES"]);
 }
 
 #[test]
