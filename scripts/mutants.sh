@@ -32,7 +32,8 @@ while [ $# -gt 0 ]; do
 done
 [ ${#crates[@]} -gt 0 ] || crates=(state-checksum ssp reach-learner fmi-export-layer)
 
-count() { [ -f "$1" ] && grep -c . "$1" || echo 0; }
+# Lines of a result file (0 if it is missing or empty).
+count() { if [ -f "$1" ]; then grep -c . "$1" || true; else echo 0; fi; }
 
 summary=()
 status=0
