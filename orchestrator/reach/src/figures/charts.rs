@@ -4,7 +4,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::scene::{bounds, draw_lines, draw_points};
+use super::scene::{bounds, draw_lines, draw_points, Chart};
 use super::{BarSeries, Line, Plot, Points, DARK, GREY};
 
 pub(super) fn draw_series<DB: DrawingBackend>(
@@ -18,26 +18,34 @@ pub(super) fn draw_series<DB: DrawingBackend>(
 ) -> Result<()> {
     let (x0, x1, y0, y1) = bounds(lines, points);
     let mut chart = xy_chart(area, title, (x_label, y_label), (x0, x1, y0, y1))?;
+    overlay(area, &mut chart, (lines, points), note, (SeriesLabelPosition::UpperRight, 64))
+}
+
+/// Lines and points over a chart, their legend (if any is labelled) at `legend_at`, and
+/// the note at `(note_x, 26)` pixels.
+pub(super) fn overlay<'a, DB: DrawingBackend + 'a>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &mut Chart<'a, DB>,
+    (lines, points): (&[Line], &[Points]),
+    note: &Option<String>,
+    (legend_at, note_x): (SeriesLabelPosition, i32),
+) -> Result<()> {
     let mut legend = false;
-    draw_lines(&mut chart, lines, &mut legend)?;
-    draw_points(&mut chart, points, &mut legend)?;
+    draw_lines(chart, lines, &mut legend)?;
+    draw_points(chart, points, &mut legend)?;
     if legend {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.8))
             .border_style(GREY)
             .label_font(("sans-serif", 11))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend_at)
             .draw()
             .p()?;
     }
     if let Some(n) = note {
-        area.draw(&Text::new(
-            n.clone(),
-            (64, 26),
-            ("sans-serif", 12).into_font().color(&DARK),
-        ))
-        .p()?;
+        area.draw(&Text::new(n.clone(), (note_x, 26), ("sans-serif", 12).into_font().color(&DARK)))
+            .p()?;
     }
     Ok(())
 }
@@ -237,24 +245,7 @@ pub(super) fn draw_field<DB: DrawingBackend>(
     chart
         .draw_series(cells.iter().map(|&(a, b, c, d, col)| Rectangle::new([(a, b), (c, d)], col.filled())))
         .p()?;
-    let mut legend = false;
-    draw_lines(&mut chart, lines, &mut legend)?;
-    draw_points(&mut chart, points, &mut legend)?;
-    if legend {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(GREY)
-            .label_font(("sans-serif", 11))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .p()?;
-    }
-    if let Some(n) = note {
-        area.draw(&Text::new(n.clone(), (64, 26), ("sans-serif", 12).into_font().color(&DARK)))
-            .p()?;
-    }
-    Ok(())
+    overlay(area, &mut chart, (lines, points), note, (SeriesLabelPosition::UpperRight, 64))
 }
 
 /// Cells colored by value with the value printed in each.

@@ -4,7 +4,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Geometry, Line, Marker, Plot, Points, Scene, CUP, DARK, GREY};
+use super::{Geometry, Line, Marker, Plot, Points, Scene, CUP};
 
 fn circle_pts(c: (f64, f64), r: f64, n: usize) -> Vec<(f64, f64)> {
     (0..=n)
@@ -76,28 +76,7 @@ pub(super) fn draw_scene<DB: DrawingBackend>(
     chart
         .draw_series(LineSeries::new(scene.edge.iter().copied(), BLACK.stroke_width(2)))
         .p()?;
-    let mut legend_done = false;
-    draw_lines(&mut chart, lines, &mut legend_done)?;
-    draw_points(&mut chart, points, &mut legend_done)?;
-    if legend_done {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(GREY)
-            .label_font(("sans-serif", 11))
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .p()?;
-    }
-    if let Some(n) = note {
-        area.draw(&Text::new(
-            n.clone(),
-            (60, 26),
-            ("sans-serif", 12).into_font().color(&DARK),
-        ))
-        .p()?;
-    }
-    Ok(())
+    super::charts::overlay(area, &mut chart, (lines, points), note, (SeriesLabelPosition::LowerRight, 60))
 }
 
 pub(super) type Chart<'a, DB> = ChartContext<
