@@ -7,7 +7,7 @@
 mod common;
 use common::*;
 use fmi_export_layer::state::{checksum, Snapshot, FORMAT_VERSION};
-use fmi_export_layer::{BaseType, FmiVersion, Instance, Logger, Model, ModelInfo, Values, Variable};
+use fmi_export_layer::{BaseType, FmiVersion, Instance, Logger, Model, ModelInfo, Values};
 use std::sync::OnceLock;
 
 /// The fields of a serialized state, as the table in state.rs lists them.
