@@ -65,9 +65,13 @@ def capturing_callbacks(messages: list):
 class Driver:
     """One extracted FMU; `new()` gives fresh FMU2Slave instances of it."""
 
+    VERSION = 2
+    # variable type -> (fmpy accessor suffix, Python conversion)
+    ACCESS = {"Real": ("Real", float), "Boolean": ("Boolean", bool), "Integer": ("Integer", int)}
+
     def __init__(self, name: str):
         self.name = name
-        self.path = fmu_path(name)
+        self.path = fmu_path(name, self.VERSION)
         self.md = read_model_description(str(self.path))
         self.dir = extract(str(self.path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
@@ -99,23 +103,12 @@ class Driver:
         return fmu
 
     def set(self, fmu, name, value):
-        vr = [self.vr[name]]
-        t = self.var[name].type
-        if t == "Real":
-            fmu.setReal(vr, [float(value)])
-        elif t == "Boolean":
-            fmu.setBoolean(vr, [bool(value)])
-        else:
-            fmu.setInteger(vr, [int(value)])
+        suffix, conv = self.ACCESS[self.var[name].type]
+        getattr(fmu, "set" + suffix)([self.vr[name]], [conv(value)])
 
     def get(self, fmu, name):
-        vr = [self.vr[name]]
-        t = self.var[name].type
-        if t == "Real":
-            return fmu.getReal(vr)[0]
-        if t == "Boolean":
-            return fmu.getBoolean(vr)[0]
-        return fmu.getInteger(vr)[0]
+        suffix, _ = self.ACCESS[self.var[name].type]
+        return getattr(fmu, "get" + suffix)([self.vr[name]])[0]
 
     def outputs(self):
         return [v.name for v in self.md.modelVariables if v.causality == "output"]
@@ -133,14 +126,8 @@ class Driver:
 class Driver3(Driver):
     """The FMI 3.0 twin of Driver: FMU3Slave instances of target/fmu/fmi3/<name>.fmu."""
 
-    def __init__(self, name: str):
-        self.name = name
-        self.path = fmu3_path(name)
-        self.md = read_model_description(str(self.path))
-        self.dir = extract(str(self.path))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.var = {v.name: v for v in self.md.modelVariables}
-        self.instances = []
+    VERSION = 3
+    ACCESS = {"Float64": ("Float64", float), "Boolean": ("Boolean", bool), "Int32": ("Int32", int)}
 
     def new(self, instance_name="test"):
         fmu = FMU3Slave(
@@ -160,25 +147,6 @@ class Driver3(Driver):
             self.set(fmu, k, v)
         fmu.exitInitializationMode()
         return fmu
-
-    def set(self, fmu, name, value):
-        vr = [self.vr[name]]
-        t = self.var[name].type
-        if t == "Float64":
-            fmu.setFloat64(vr, [float(value)])
-        elif t == "Boolean":
-            fmu.setBoolean(vr, [bool(value)])
-        else:
-            fmu.setInt32(vr, [int(value)])
-
-    def get(self, fmu, name):
-        vr = [self.vr[name]]
-        t = self.var[name].type
-        if t == "Float64":
-            return fmu.getFloat64(vr)[0]
-        if t == "Boolean":
-            return fmu.getBoolean(vr)[0]
-        return fmu.getInt32(vr)[0]
 
 
 @pytest.fixture
