@@ -12,7 +12,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 import test_fmi_common as common
-from conftest import ROOT, Driver, fmu_path
+from conftest import ROOT, STATED_SYSTEM, Driver, fmu_path
 from test_crossval_master import reach_binary
 
 # ArmPlant's parameters the analytic plant does not model: rapier's (substeps, the hand,
@@ -94,7 +94,9 @@ def test_agrees_with_rapier_rigid_hand_through_fmi():
 
 def test_reach_trains_on_the_analytic_plant(tmp_path):
     out = tmp_path / "run"
-    subprocess.run([str(reach_binary()), "train", "--quiet", "--cycles", "1500", "--plant",
+    # the system with only the paper's stated values: the default one binds calibrated
+    # parameters (mirror, hand_scale) that only ArmPlant implements
+    subprocess.run([str(reach_binary()), "train", "--quiet", "--cycles", "1500", "--system", str(STATED_SYSTEM), "--plant",
                     str(fmu_path("ArmPlantAnalytic")), "--out", str(out)], check=True, cwd=ROOT)
     run = json.loads((out / "run.json").read_text())
     assert run["plant"]["model_identifier"] == "ArmPlantAnalytic"

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from conftest import ROOT
+from conftest import ROOT, STATED_SYSTEM
 from test_crossval_master import reach_binary
 
 SRC = ROOT / "examples" / "python-plant" / "PyArmPlant.py"
@@ -62,7 +62,7 @@ def test_pythonfmu_plant_has_the_contract_and_runs_in_fmpy(pyplant):
 
 def test_reach_trains_on_the_pythonfmu_plant(pyplant, tmp_path):
     out = tmp_path / "run"
-    p = subprocess.run([str(reach_binary()), "train", "--quiet", "--cycles", "3000", "--plant", str(pyplant),
+    p = subprocess.run([str(reach_binary()), "train", "--quiet", "--cycles", "3000", "--system", str(STATED_SYSTEM), "--plant", str(pyplant),
                         "--out", str(out)], cwd=ROOT, env=env(), capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     rows = (out / "trials.csv").read_text().splitlines()[1:]
@@ -82,7 +82,7 @@ def test_reach_trains_on_the_pythonfmu_plant(pyplant, tmp_path):
 
 
 def test_without_libpython_reach_says_why(pyplant, tmp_path):
-    p = subprocess.run([str(reach_binary()), "train", "--quiet", "--cycles", "10", "--plant", str(pyplant),
+    p = subprocess.run([str(reach_binary()), "train", "--quiet", "--cycles", "10", "--system", str(STATED_SYSTEM), "--plant", str(pyplant),
                         "--out", str(tmp_path / "run")], cwd=ROOT,
                        env=env(REACH_LIBPYTHON="/nonexistent/libpython3.so"), capture_output=True, text=True)
     assert p.returncode == 1
@@ -105,7 +105,7 @@ def test_bad_pythonfmu_plant_is_refused_naming_each_mismatch(tmp_path):
     src = tmp_path / "PyArmPlant.py"
     src.write_text(text)
     bad = build(src, tmp_path / "out")
-    p = subprocess.run([str(reach_binary()), "train", "--quiet", "--cycles", "10", "--plant", str(bad),
+    p = subprocess.run([str(reach_binary()), "train", "--quiet", "--cycles", "10", "--system", str(STATED_SYSTEM), "--plant", str(bad),
                         "--out", str(tmp_path / "run")], cwd=ROOT, env=env(), capture_output=True, text=True)
     assert p.returncode == 1
     for msg in ["does not satisfy the ArmPlant contract", "missing variable 'cup_contact' (output Boolean)",

@@ -40,7 +40,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, fmu_path
+from conftest import ROOT, STATED_SYSTEM, fmu_path
 from test_crossval_master import reach_binary
 
 REFERENCE = ROOT / "benches" / "reference" / "numpy_loop.py"
@@ -73,7 +73,7 @@ def runs(tmp_path_factory):
     out = d / "reach"
     reach = subprocess.Popen(
         [str(reach_binary()), "train", "--quiet", "--no-report", "--cycles", str(CYCLES), "--seed", str(SEED),
-         "--trace", "--plant", str(plant), "--learner", str(learner), "--out", str(out)],
+         "--trace", "--system", str(STATED_SYSTEM), "--plant", str(plant), "--learner", str(learner), "--out", str(out)],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     ref = subprocess.run(

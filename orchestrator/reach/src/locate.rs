@@ -7,6 +7,9 @@ use anyhow::{bail, Result};
 
 /// The default system, relative to the repository root.
 pub const DEFAULT_SYSTEM: &str = "systems/paper/SystemStructure.ssd";
+/// The system with only the values the paper states (every open choice at the FMUs' start
+/// values), for substitute FMUs that lack the calibrated parameters of [`DEFAULT_SYSTEM`].
+pub const STATED_SYSTEM: &str = "systems/paper-stated/SystemStructure.ssd";
 
 /// `rel` (a file path relative to the repository root) searched upwards from the
 /// current folder, then from the folder of the `reach` executable (inside the

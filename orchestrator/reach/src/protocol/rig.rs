@@ -192,6 +192,22 @@ impl Io {
     }
 }
 
+/// A replaced plant or learner that lacks a parameter of the default system: that system
+/// binds the calibrated open choices (docs/calibration.md), which substitutes need not have;
+/// the error says where the system with only the paper's stated values is.
+fn calibrated_hint(e: anyhow::Error, cfg: &RunConfig) -> anyhow::Error {
+    let replaced = cfg.plant.is_some() || cfg.learner.is_some();
+    if cfg.system.is_none() && replaced && format!("{e:#}").contains("has no variable") {
+        e.context(format!(
+            "the default system binds the calibrated choices of docs/calibration.md (plant mirror, hand_scale, handle_radius; learner eval_noise_scale); \
+             for an FMU without them pass --system {} (only the values the paper states)",
+            crate::locate::STATED_SYSTEM
+        ))
+    } else {
+        e
+    }
+}
+
 impl Rig {
     /// Load the system, check both FMUs, wire them and initialize the learner.
     pub fn new(cfg: &RunConfig) -> Result<Rig> {
@@ -210,7 +226,8 @@ impl Rig {
                 f.require_states(true).map_err(|e| anyhow!(e))?;
             }
             Ok(())
-        })?;
+        })
+        .map_err(|e| calibrated_hint(e, cfg))?;
         let io = Io::resolve(&sys)?;
         let l = io.learner;
         let ranges = Ranges {

@@ -1,0 +1,103 @@
+//! The two shipped systems: `systems/paper` (the default: the paper's stated values plus the
+//! calibrated open choices of docs/calibration.md) and `systems/paper-stated` (the stated
+//! values only, every open choice at the FMUs' start values).
+
+mod common;
+
+use common::*;
+use ssp::{SystemStructure, Value};
+
+/// The calibrated choices the default system adds, as docs/calibration.md section 5 names
+/// them (written out here, not read from the files under test).
+const CALIBRATED: [(&str, &str, Value); 4] = [
+    ("plant", "mirror", Value::Boolean(true)),
+    ("plant", "hand_scale", Value::Real(1.3)),
+    ("plant", "handle_radius", Value::Real(0.03)),
+    ("learner", "eval_noise_scale", Value::Real(2.0)),
+];
+
+fn system(name: &str) -> SystemStructure {
+    SystemStructure::read(&repo_root().join("systems").join(name).join("SystemStructure.ssd")).unwrap()
+}
+
+#[test]
+fn the_default_system_is_the_stated_one_plus_exactly_the_calibrated_choices() {
+    let (paper, stated) = (system("paper"), system("paper-stated"));
+    for component in ["plant", "learner"] {
+        let mut want = stated.parameters_for(component);
+        for (c, name, value) in CALIBRATED.iter().cloned() {
+            if c == component {
+                assert!(want.iter().all(|p| p.name != name), "paper-stated binds the open choice {c}.{name}");
+                want.push(ssp::Parameter { name: name.into(), value });
+            }
+        }
+        assert_eq!(paper.parameters_for(component), want, "{component}");
+    }
+    // the same FMUs and connections
+    assert_eq!(paper.components.len(), stated.components.len());
+    for (a, b) in paper.components.iter().zip(&stated.components) {
+        assert_eq!((&a.name, &a.source), (&b.name, &b.source));
+    }
+    assert_eq!(paper.connections, stated.connections);
+}
+
+/// `reach run` of both systems: the stated one with the calibrated `--set`s equals the
+/// default one row for row, and without them the plant runs the other (unmirrored) world.
+#[test]
+fn the_stated_system_with_the_calibrated_sets_runs_like_the_default() {
+    let d = tempfile::tempdir().unwrap();
+    let run_system = |name: &str, sets: &[String], out: &str| {
+        let out = d.path().join(out);
+        let ssd = repo_root().join("systems").join(name).join("SystemStructure.ssd");
+        let mut args: Vec<String> = ["run", ssd.to_str().unwrap(), "--stop-time", "1.0", "--output", out.to_str().unwrap()]
+            .map(String::from)
+            .to_vec();
+        for s in sets {
+            args.extend(["--set".to_string(), s.clone()]);
+        }
+        args.extend(["--plant".into(), fmu("ArmPlant").display().to_string()]);
+        args.extend(["--learner".into(), fmu("ReachLearner").display().to_string()]);
+        let o = reach().args(&args).output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read_to_string(out).unwrap()
+    };
+    let sets: Vec<String> = CALIBRATED
+        .iter()
+        .map(|(c, n, v)| match v {
+            Value::Boolean(b) => format!("{c}.{n}={b}"),
+            Value::Real(x) => format!("{c}.{n}={x}"),
+            _ => unreachable!(),
+        })
+        .collect();
+    let paper = run_system("paper", &[], "paper.csv");
+    assert_eq!(run_system("paper-stated", &sets, "stated-set.csv"), paper);
+    let plain = run_system("paper-stated", &[], "stated.csv");
+    // fingertip x at the first row: the mirrored arm reaches to the other side
+    let x = |csv: &str| -> f64 {
+        let mut l = csv.lines();
+        let h: Vec<&str> = l.next().unwrap().split(',').collect();
+        let i = h.iter().position(|c| c.trim_matches('"') == "plant.fingertip_x").unwrap();
+        l.next().unwrap().split(',').nth(i).unwrap().parse().unwrap()
+    };
+    assert!(x(&paper) * x(&plain) < 0.0, "fingertip x {} (paper) vs {} (stated)", x(&paper), x(&plain));
+}
+
+/// A substitute plant without the calibrated parameters is refused on the default system
+/// with the way out named, and nothing is written.
+#[test]
+fn a_plant_without_the_calibrated_parameters_is_told_about_paper_stated() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("run");
+    let o = run(&[
+        "train",
+        "--quiet",
+        "--cycles",
+        "10",
+        "--plant",
+        fmu("ArmPlantAnalytic").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_fails(&o, &["has no variable 'mirror'", "systems/paper-stated/SystemStructure.ssd", "docs/calibration.md"]);
+    assert!(!out.join("trials.csv").exists());
+}
