@@ -81,6 +81,22 @@ pub enum ModelError {
     /// The step size is not a finite positive number; the plant state is unchanged.
     #[error("invalid step size h = {0}: it must be finite and > 0")]
     InvalidStepSize(f64),
+    /// The physics diverged during a step: a joint left its range by more than
+    /// [`crate::DIVERGED_BEYOND_LIMIT`] or moved faster than
+    /// [`crate::DIVERGED_SPEED`] (or became non-finite). The state is not usable;
+    /// `reset` (fmi2Reset) starts over.
+    #[error(
+        "the physics diverged: shoulder {shoulder} rad, elbow {elbow} rad, velocities {shoulder_velocity} / {elbow_velocity} rad/s \
+         (a hard impact at high speed; more `substeps` integrate it stably)"
+    )]
+    Diverged {
+        /// Joint angles after the step, rad.
+        shoulder: f64,
+        elbow: f64,
+        /// Joint velocities after the step, rad/s.
+        shoulder_velocity: f64,
+        elbow_velocity: f64,
+    },
     /// The bytes given to [`crate::ArmPlant::from_bytes`] are not a state of this plant.
     #[error("cannot restore ArmPlant state: {0}")]
     BadState(String),

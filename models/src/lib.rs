@@ -27,4 +27,4 @@ mod touch;
 pub use config::*;
 pub use eye::{default_gaze_range, GazeRange};
 pub use analytic::ArmPlantAnalytic;
-pub use plant::{ArmOutputs, ArmPlant, Joint};
+pub use plant::{ArmOutputs, ArmPlant, Joint, DIVERGED_BEYOND_LIMIT, DIVERGED_SPEED};

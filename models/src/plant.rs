@@ -10,6 +10,12 @@ use serde::{Deserialize, Serialize};
 
 use std::sync::Arc;
 
+/// The divergence guard's margin beyond a joint's range, rad (the joint limits hold the
+/// arm to within a few mrad of its range; see `ArmPlant::step`).
+pub const DIVERGED_BEYOND_LIMIT: f64 = 0.5;
+/// The divergence guard's speed bound, rad/s (about 8 x the PD arm's fastest motion).
+pub const DIVERGED_SPEED: f64 = 500.0;
+
 /// Outputs of the plant after the last step (or at construction), world frame, SI, rad.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArmOutputs {
@@ -321,6 +327,32 @@ impl ArmPlant {
         }
         self.extra.handle_contact = hc;
         self.extra.cup_contact = cc;
+        self.check_diverged()
+    }
+
+    /// The divergence guard: rapier's one-iteration solver can blow up on a hard impact
+    /// (seen: the mirrored world with `hand_scale` 1.3, the arm driven at 24 rad/s into the
+    /// cup by a 1.3 rad EP step, reaches joint angles of 1e5 rad two steps later; with
+    /// `substeps` 2 it stays stable). The PD arm cannot physically exceed about
+    /// Kp / Kd x range = 63 rad/s, and its joint limits hold it within its ranges, so a
+    /// state beyond either bound by a wide margin is a numerical failure, reported instead
+    /// of passed on as outputs.
+    fn check_diverged(&self) -> Result<(), ModelError> {
+        let o = self.outputs();
+        let out = |q: f64, lo: f64, hi: f64| !(q >= lo - DIVERGED_BEYOND_LIMIT && q <= hi + DIVERGED_BEYOND_LIMIT);
+        let fast = |v: f64| !(v.abs() <= DIVERGED_SPEED);
+        if out(o.shoulder, SHOULDER_MIN, SHOULDER_MAX)
+            || out(o.elbow, ELBOW_MIN, ELBOW_MAX)
+            || fast(o.shoulder_velocity)
+            || fast(o.elbow_velocity)
+        {
+            return Err(ModelError::Diverged {
+                shoulder: o.shoulder,
+                elbow: o.elbow,
+                shoulder_velocity: o.shoulder_velocity,
+                elbow_velocity: o.elbow_velocity,
+            });
+        }
         Ok(())
     }
 

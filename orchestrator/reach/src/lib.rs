@@ -17,6 +17,7 @@
 //! | [`sweep`] | `reach sweep`: parameter grids x seeds, locally or on Slurm |
 //! | [`cli`], [`commands`] | the command line and one function per subcommand |
 //! | [`locate`] | finding the repository's default system and built FMUs |
+//! | [`objective`] | the calibration objective and targets (docs/calibration.md) |
 
 pub mod analysis;
 pub mod bench;
@@ -24,6 +25,7 @@ pub mod cli;
 pub mod commands;
 pub mod figures;
 pub mod locate;
+pub mod objective;
 pub mod protocol;
 pub mod report;
 pub mod runfolder;

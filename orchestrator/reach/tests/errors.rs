@@ -404,7 +404,21 @@ fn a_plant_without_the_reports_parameters_trains_with_a_warning_and_a_reduced_re
         t
     });
     let out = d.path().join("o");
-    let o = train_with_plant(&p, &out);
+    // the stated system: the default one binds handle_radius (a calibrated choice)
+    let stated = repo_root().join("systems/paper-stated/SystemStructure.ssd");
+    let o = run(&[
+        "train",
+        "--cycles",
+        "100",
+        "--system",
+        stated.to_str().unwrap(),
+        "--plant",
+        p.to_str().unwrap(),
+        "--learner",
+        fmu("ReachLearner").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let e = stderr(&o);
     assert!(o.status.success(), "{e}");
     for n in optional {

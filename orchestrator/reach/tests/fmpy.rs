@@ -113,9 +113,16 @@ fn run_matches_fmpy_ssp_runner() {
     let d = tempfile::tempdir().unwrap();
     let ssp = d.path().join("paper.ssp");
     let ssv = d.path().join("paper.ssv");
+    // The stated system: in fmpy's convention every connector starts at 0, so the learner's
+    // first EP is a 1.3 rad step away from the arm, and on the calibrated default system
+    // (mirrored, hand 1.3) that impact diverges in rapier's one-substep solve, which the
+    // plant reports as an error in both masters (models/tests/divergence.rs).
+    let stated = repo_root().join("systems/paper-stated/SystemStructure.ssd");
     let o = run(&[
         "export-ssp",
         ssp.to_str().unwrap(),
+        "--system",
+        stated.to_str().unwrap(),
         "--ssv",
         ssv.to_str().unwrap(),
         "--plant",

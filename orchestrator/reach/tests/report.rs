@@ -410,7 +410,9 @@ fn mirrored_arm_and_turned_handle_are_drawn_where_the_plant_puts_them() {
 fn default_arm_kinematics_match_the_plant_at_every_start_posture() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("run");
-    train_ok(&out, &["--cycles", "1000", "--seed", "2"]);
+    // the right arm: the stated system (the default one binds mirror = true)
+    let stated = repo_root().join("systems/paper-stated/SystemStructure.ssd");
+    train_ok(&out, &["--cycles", "1000", "--seed", "2", "--system", stated.to_str().unwrap()]);
     let g = json(&out.join("geometry.json"));
     assert!(!g["kinematics"]["mirrored"].as_bool().unwrap(), "{g}");
     let worst = check_kinematics_against_the_plant(&out);

@@ -14,11 +14,7 @@ use crate::protocol::Ranges;
 use crate::runfolder::trajectory::Sample;
 
 /// Issue 15's targets (means over seeds; here checked on one run).
-pub const TARGET_BEFORE_S: (f64, f64) = (1.25, 2.33);
-pub const TARGET_AFTER_3_S: (f64, f64) = (0.98, 1.82);
-pub const TARGET_TRAINED_S: (f64, f64) = (0.33, 0.61);
-/// At most 20 of 64 trained trials hit the cup.
-pub const TARGET_HITS_OF_64: f64 = 20.0;
+pub use crate::objective::{TARGET_AFTER_3_S, TARGET_BEFORE_S, TARGET_HITS_OF_64, TARGET_TRAINED_S};
 /// Fig. 7 "covers the whole space": our criterion, at least this share of the arm map's
 /// cells visited at A = 0.1 (the paper gives no number).
 pub const COVERAGE_MIN: f64 = 0.75;

@@ -10,6 +10,7 @@ use super::collect::{RunRow, MEASURES};
 use super::plan::Plan;
 use super::spec::{BackendKind, SweepSpec};
 use crate::analysis::MeanCi;
+use crate::objective::Headline;
 use crate::figures::{self, Figure, Line, Marker, Panel, Points, BLUE, GREY};
 use crate::report::paper::{PAPER_CUP_HITS, PAPER_TIMES};
 use crate::report::Doc;
@@ -23,6 +24,21 @@ fn headline() -> [(usize, &'static str, f64); 4] {
         (2, "trained time (s)", PAPER_TIMES[2].1),
         (4, "trained cup hits", PAPER_CUP_HITS as f64),
     ]
+}
+
+/// The objective's numbers of one setting: its means over `n` finished seeds. A Fig. 8 lead
+/// counts only if at least half of the seeds invert (a seed without inversion has none).
+fn objective_input(n: usize, c: &[MeanCi]) -> Headline {
+    let lead = |m: &MeanCi| if 2 * m.n >= n && m.n > 0 { m.mean } else { f64::NAN };
+    Headline {
+        before_s: c[0].mean,
+        after_3_s: c[1].mean,
+        trained_s: c[2].mean,
+        trained_cup_hits: c[4].mean,
+        valid_postures: c[5].mean,
+        lead_shoulder_s: lead(&c[6]),
+        lead_elbow_s: lead(&c[7]),
+    }
 }
 
 fn fmt_ci(c: &MeanCi) -> String {
@@ -153,19 +169,25 @@ pub fn write(spec: &SweepSpec, plan: &Plan, dir: &Path, rows: &[RunRow], sums: &
         let mut r = vec!["paper".to_owned()];
         r.extend(PAPER_TIMES.iter().map(|p| format!("{:.2}", p.1)));
         r.push(PAPER_CUP_HITS.to_string());
+        r.push("0".into());
+        r.push("5 of 5".into());
         r.push("1".into());
         r
     }];
     for (k, (n, c)) in sums.iter().enumerate() {
         let mut r = vec![format!("`{}`", plan.settings[k].label())];
         r.extend(headline().iter().map(|&(m, _, _)| fmt_ci(&c[m])));
+        let h = objective_input(*n, c);
+        r.push(if h.j().is_finite() { format!("{:.3}", h.j()) } else { "-".into() });
+        r.push(if *n > 0 { h.targets_met() } else { "-".into() });
         r.push(n.to_string());
         rows_md.push(r);
     }
     d.table(
-        &["setting", "untrained (s)", "after 3 contacts (s)", "trained (s)", "trained cup hits", "seeds"],
+        &["setting", "untrained (s)", "after 3 contacts (s)", "trained (s)", "trained cup hits", "J", "targets met", "seeds"],
         rows_md,
     );
+    d.p("J and the targets are the calibration objective of docs/calibration.md, on the means over the seeds: J is the mean squared relative error of the untrained, after-3-contacts and trained times and the trained cup-hit fraction of the valid postures against the paper's (1.79 s, 1.40 s, 0.47 s, 13 of 64); the targets are untrained 1.25-2.33 s, after 3 contacts 0.98-1.82 s and below untrained, trained 0.33-0.61 s, at most 20 of 64 cup hits, and both Fig. 8 inversion leads positive (in at least half of the seeds). Fingertip touches, the sixth target, need a replay of the plant (`touches replay`).");
     let fig = match spec.grid.len() {
         1 => Some(one_d(spec, sums)),
         2 => Some(two_d(spec, sums)),
