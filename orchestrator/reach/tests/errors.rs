@@ -9,17 +9,16 @@ use std::path::{Path, PathBuf};
 use common::*;
 
 fn train_with_plant(plant: &Path, out: &Path) -> std::process::Output {
-    run(&[
-        "train",
-        "--cycles",
-        "100",
-        "--plant",
-        plant.to_str().unwrap(),
-        "--learner",
-        fmu("ReachLearner").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ])
+    train_with_plant_and(plant, out, &[])
+}
+
+/// [`train_with_plant`] with more arguments.
+fn train_with_plant_and(plant: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let learner = fmu("ReachLearner");
+    let mut args = vec!["train", "--cycles", "100", "--plant", plant.to_str().unwrap()];
+    args.extend(["--learner", learner.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    args.extend(extra);
+    run(&args)
 }
 
 fn bad_plant(name: &str, f: impl Fn(&str) -> String) -> (tempfile::TempDir, PathBuf) {
@@ -405,20 +404,8 @@ fn a_plant_without_the_reports_parameters_trains_with_a_warning_and_a_reduced_re
     });
     let out = d.path().join("o");
     // the stated system: the default one binds handle_radius (a calibrated choice)
-    let stated = repo_root().join("systems/paper-stated/SystemStructure.ssd");
-    let o = run(&[
-        "train",
-        "--cycles",
-        "100",
-        "--system",
-        stated.to_str().unwrap(),
-        "--plant",
-        p.to_str().unwrap(),
-        "--learner",
-        fmu("ReachLearner").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let stated = stated_system();
+    let o = train_with_plant_and(&p, &out, &["--system", stated.to_str().unwrap()]);
     let e = stderr(&o);
     assert!(o.status.success(), "{e}");
     for n in optional {

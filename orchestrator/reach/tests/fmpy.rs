@@ -117,7 +117,7 @@ fn run_matches_fmpy_ssp_runner() {
     // first EP is a 1.3 rad step away from the arm, and on the calibrated default system
     // (mirrored, hand 1.3) that impact diverges in rapier's one-substep solve, which the
     // plant reports as an error in both masters (models/tests/divergence.rs).
-    let stated = repo_root().join("systems/paper-stated/SystemStructure.ssd");
+    let stated = stated_system();
     let o = run(&[
         "export-ssp",
         ssp.to_str().unwrap(),

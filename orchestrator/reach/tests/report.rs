@@ -411,7 +411,7 @@ fn default_arm_kinematics_match_the_plant_at_every_start_posture() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("run");
     // the right arm: the stated system (the default one binds mirror = true)
-    let stated = repo_root().join("systems/paper-stated/SystemStructure.ssd");
+    let stated = stated_system();
     train_ok(&out, &["--cycles", "1000", "--seed", "2", "--system", stated.to_str().unwrap()]);
     let g = json(&out.join("geometry.json"));
     assert!(!g["kinematics"]["mirrored"].as_bool().unwrap(), "{g}");

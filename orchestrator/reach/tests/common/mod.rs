@@ -14,6 +14,12 @@ pub fn reach() -> Command {
     c
 }
 
+/// `systems/paper-stated/SystemStructure.ssd`: only the paper's stated values, every open
+/// choice at the FMUs' start values (the default system binds calibrated ones).
+pub fn stated_system() -> std::path::PathBuf {
+    repo_root().join("systems/paper-stated/SystemStructure.ssd")
+}
+
 /// The arguments of `reach train --quiet` on the built FMUs into `out`, then `extra`.
 pub fn train_args(out: &Path, extra: &[&str]) -> Vec<String> {
     let plant = fmu("ArmPlant");
