@@ -161,10 +161,6 @@ impl SystemStructure {
         self.components.iter().find(|c| c.name == name)
     }
 
-    pub fn component_mut(&mut self, name: &str) -> Option<&mut Component> {
-        self.components.iter_mut().find(|c| c.name == name)
-    }
-
     /// Folder that relative sources are resolved against.
     pub fn base_dir(&self) -> PathBuf {
         self.path.parent().unwrap_or(Path::new(".")).to_owned()

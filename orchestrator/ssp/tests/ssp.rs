@@ -310,3 +310,51 @@ fn errors_name_the_file_and_the_problem() {
     );
     assert!(e.contains("driven by two connections"), "{e}");
 }
+
+/// A system with components `a` and `b` and a system-level binding for `a.k` and for a
+/// component the system does not have.
+fn two_components(dir: &Path) -> SystemStructure {
+    let body = r#"
+  <ssd:System name="s">
+    <ssd:ParameterBindings>
+      <ssd:ParameterBinding>
+        <ssd:ParameterValues>
+          <ssv:ParameterSet version="1.0" name="sys">
+            <ssv:Parameters>
+              <ssv:Parameter name="a.k"><ssv:Real value="1.0"/></ssv:Parameter>
+              <ssv:Parameter name="ghost.k"><ssv:Real value="3.0"/></ssv:Parameter>
+              <ssv:Parameter name="ab.k"><ssv:Real value="4.0"/></ssv:Parameter>
+            </ssv:Parameters>
+          </ssv:ParameterSet>
+        </ssd:ParameterValues>
+      </ssd:ParameterBinding>
+    </ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="a" source="a.fmu"/>
+      <ssd:Component name="b" source="b.fmu"/>
+    </ssd:Elements>
+  </ssd:System>
+</ssd:SystemStructureDescription>"#;
+    SystemStructure::read(&write(dir, "SystemStructure.ssd", &format!("{HEAD}{body}"))).unwrap()
+}
+
+#[test]
+fn set_args_apply_in_order_after_the_bindings_and_name_what_is_wrong() {
+    let d = tempfile::tempdir().unwrap();
+    let mut ss = two_components(d.path());
+    ss.apply_set_args(&["a.k=2.0".into(), "b.on=true".into(), "a.k=5.5".into()]).unwrap();
+    assert_eq!(ss.parameters_for("a"), vec![ssp::Parameter { name: "k".into(), value: Value::Real(5.5) }]);
+    assert_eq!(ss.parameters_for("b"), vec![ssp::Parameter { name: "on".into(), value: Value::Boolean(true) }]);
+    let e = ss.apply_set_args(&["c.k=1".into()]).unwrap_err().to_string();
+    assert!(e.contains("no component 'c'") && e.contains("a, b"), "{e}");
+    let e = ss.apply_set_args(&["a.k".into()]).unwrap_err().to_string();
+    assert!(e.contains("SystemStructure.ssd") && e.contains("a.k"), "{e}");
+}
+
+#[test]
+fn system_bindings_for_missing_components_are_dangling() {
+    let d = tempfile::tempdir().unwrap();
+    let ss = two_components(d.path());
+    // `ab.k` names no component either: `a` is only a prefix of it
+    assert_eq!(ss.dangling_parameters(), ["ghost.k", "ab.k"]);
+}
