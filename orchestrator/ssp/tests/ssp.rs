@@ -358,3 +358,34 @@ fn system_bindings_for_missing_components_are_dangling() {
     // `ab.k` names no component either: `a` is only a prefix of it
     assert_eq!(ss.dangling_parameters(), ["ghost.k", "ab.k"]);
 }
+
+#[test]
+fn boolean_values_are_true_false_1_or_0_and_nothing_else() {
+    let d = tempfile::tempdir().unwrap();
+    let ssv = |v: &str| {
+        format!(
+            r#"<?xml version="1.0"?>
+<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="s">
+  <ssv:Parameters><ssv:Parameter name="f"><ssv:Boolean value="{v}"/></ssv:Parameter></ssv:Parameters>
+</ssv:ParameterSet>"#
+        )
+    };
+    for (v, want) in [("true", true), ("1", true), (" true ", true), ("false", false), ("0", false)] {
+        let p = write(d.path(), "b.ssv", &ssv(v));
+        assert_eq!(ssp::read_ssv(&p).unwrap()[0].value, Value::Boolean(want), "{v:?}");
+    }
+    for v in ["yes", "TRUE", "2", ""] {
+        let p = write(d.path(), "b.ssv", &ssv(v));
+        let e = ssp::read_ssv(&p).unwrap_err().to_string();
+        assert!(e.contains("b.ssv") && e.contains("is not a Boolean"), "{v:?}: {e}");
+    }
+}
+
+#[test]
+fn all_parameters_lists_every_effective_one_as_component_dot_variable() {
+    let d = tempfile::tempdir().unwrap();
+    let mut ss = two_components(d.path());
+    ss.apply_set_args(&["b.on=true".into(), "a.k=2.5".into()]).unwrap();
+    let flat: Vec<(String, Value)> = ss.all_parameters().into_iter().map(|p| (p.name, p.value)).collect();
+    assert_eq!(flat, [("a.k".to_string(), Value::Real(2.5)), ("b.on".to_string(), Value::Boolean(true))]);
+}
