@@ -389,3 +389,98 @@ fn all_parameters_lists_every_effective_one_as_component_dot_variable() {
     let flat: Vec<(String, Value)> = ss.all_parameters().into_iter().map(|p| (p.name, p.value)).collect();
     assert_eq!(flat, [("a.k".to_string(), Value::Real(2.5)), ("b.on".to_string(), Value::Boolean(true))]);
 }
+
+/// A one-component system whose `<ssd:System>` holds `system_extra` (before its Elements)
+/// and whose component holds `component_extra`, with `connections`.
+fn system_with(system_extra: &str, component_extra: &str, connections: &str) -> String {
+    format!(
+        r#"{HEAD}
+  <ssd:System name="s">{system_extra}
+    <ssd:Elements>
+      <ssd:Component name="a" source="a.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="x" kind="input"><ssc:Real unit="m"/></ssd:Connector>
+          <ssd:Connector name="n" kind="input"><ssc:Integer/></ssd:Connector>
+          <ssd:Connector name="b" kind="output"><ssc:Boolean/></ssd:Connector>
+          <ssd:Connector name="s" kind="output"><ssc:String/></ssd:Connector>
+          <ssd:Connector name="e" kind="output"><ssc:Enumeration name="E"/></ssd:Connector>
+          <ssd:Connector name="bin" kind="output"><ssc:Binary/></ssd:Connector>
+          <ssd:Connector name="none" kind="output"/>
+        </ssd:Connectors>{component_extra}
+      </ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>{connections}</ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>"#
+    )
+}
+
+#[test]
+fn connector_types_units_and_system_connectors() {
+    let d = tempfile::tempdir().unwrap();
+    let sys_conn = r#"
+    <ssd:Connectors><ssd:Connector name="out" kind="output"><ssc:Real/></ssd:Connector></ssd:Connectors>"#;
+    let conn = r#"<ssd:Connection startElement="a" startConnector="b" endConnector="out"/>"#;
+    let p = write(d.path(), "SystemStructure.ssd", &system_with(sys_conn, "", conn));
+    let ss = SystemStructure::read(&p).unwrap();
+    let types: Vec<(&str, Option<ConnectorType>, Option<&str>)> =
+        ss.component("a").unwrap().connectors.iter().map(|c| (c.name.as_str(), c.ty, c.unit.as_deref())).collect();
+    assert_eq!(
+        types,
+        [
+            ("x", Some(ConnectorType::Real), Some("m")),
+            ("n", Some(ConnectorType::Integer), None),
+            ("b", Some(ConnectorType::Boolean), None),
+            ("s", Some(ConnectorType::String), None),
+            ("e", Some(ConnectorType::Enumeration), None),
+            ("bin", Some(ConnectorType::Binary), None),
+            ("none", None, None),
+        ]
+    );
+    assert_eq!(ss.connections.len(), 1);
+    assert_eq!(ss.connections[0].end.element, None);
+    // a connection to a system connector that does not exist
+    let conn = r#"<ssd:Connection startElement="a" startConnector="b" endConnector="nope"/>"#;
+    let p = write(d.path(), "SystemStructure.ssd", &system_with(sys_conn, "", conn));
+    let e = SystemStructure::read(&p).unwrap_err().to_string();
+    assert!(e.contains("the system has no connector 'nope'"), "{e}");
+}
+
+#[test]
+fn unsupported_ssp_features_are_refused_by_name() {
+    let d = tempfile::tempdir().unwrap();
+    let read = |text: String| SystemStructure::read(&write(d.path(), "SystemStructure.ssd", &text)).map(|_| ()).map_err(|e| e.to_string());
+    // the parameter-set binding type is the one SSP 1.0 defines; another is refused
+    let binding = |t: &str| format!(r#"<ssd:ParameterBindings><ssd:ParameterBinding type="{t}"><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p"><ssv:Parameters/></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>"#);
+    read(system_with("", &binding("application/x-ssp-parameter-set"), "")).unwrap();
+    let e = read(system_with("", &binding("text/plain"), "")).unwrap_err();
+    assert!(e.contains("ParameterBinding of unsupported type 'text/plain'"), "{e}");
+    // SSP versions: 1.x is read, 2.0 refused
+    read(system_with("", "", "").replace(r#"version="1.0" name="t""#, r#"version="1.0.1" name="t""#)).unwrap();
+    let e = read(system_with("", "", "").replace(r#"version="1.0" name="t""#, r#"version="2.0" name="t""#)).unwrap_err();
+    assert!(e.contains("unsupported SSP version '2.0'"), "{e}");
+    // nested systems and signal dictionaries
+    let nested = r#"<ssd:Elements><ssd:System name="inner"/></ssd:Elements>"#;
+    let text = system_with("", "", "").replace("<ssd:Elements>", &nested.replace("</ssd:Elements>", ""));
+    assert!(read(text).unwrap_err().contains("nested systems are not supported"));
+    let dict = r#"<ssd:Elements><ssd:SignalDictionaryReference name="d" dictionary="x"/>"#;
+    let text = system_with("", "", "").replace("<ssd:Elements>", dict);
+    assert!(read(text).unwrap_err().contains("signal dictionaries are not supported"));
+    // every transformation of a connection
+    for t in ["LinearTransformation", "BooleanMappingTransformation", "IntegerMappingTransformation", "EnumerationMappingTransformation"] {
+        let conn = format!(r#"<ssd:Connection startElement="a" startConnector="b" endElement="a" endConnector="x"><ssc:{t}/></ssd:Connection>"#);
+        let e = read(system_with("", "", &conn)).unwrap_err();
+        assert!(e.contains("transformations are not supported"), "{t}: {e}");
+    }
+}
+
+#[test]
+fn values_name_their_type_convert_and_print() {
+    assert_eq!(
+        [Value::Real(1.5), Value::Integer(3), Value::Boolean(false), Value::String("s".into())].map(|v| (v.type_name(), v.as_f64(), v.to_string())),
+        [("Real", Some(1.5), "1.5".to_string()), ("Integer", Some(3.0), "3".into()), ("Boolean", None, "false".into()), ("String", None, "s".into())]
+    );
+    for (arg, want) in [("a.b=false", Value::Boolean(false)), ("a.b=False", Value::Boolean(false)), ("a.b=True", Value::Boolean(true)), ("a.b=-2", Value::Integer(-2)), ("a.b=0.25", Value::Real(0.25)), ("a.b=x y", Value::String("x y".into()))] {
+        assert_eq!(ssp::parse_set(arg).unwrap().2, want, "{arg}");
+    }
+}
