@@ -484,3 +484,11 @@ fn values_name_their_type_convert_and_print() {
         assert_eq!(ssp::parse_set(arg).unwrap().2, want, "{arg}");
     }
 }
+
+#[test]
+fn a_document_with_two_root_elements_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let text = format!("{}\n<ssd:SystemStructureDescription/>", system_with("", "", ""));
+    let e = SystemStructure::read(&write(d.path(), "SystemStructure.ssd", &text)).unwrap_err().to_string();
+    assert!(e.contains("more than one root element"), "{e}");
+}
