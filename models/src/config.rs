@@ -87,7 +87,7 @@ pub enum ModelError {
     /// `reset` (fmi2Reset) starts over.
     #[error(
         "the physics diverged: shoulder {shoulder} rad, elbow {elbow} rad, velocities {shoulder_velocity} / {elbow_velocity} rad/s \
-         (a hard impact at high speed; more `substeps` integrate it stably)"
+         (a large EP jump or a hard impact; more `substeps` integrate it more stably)"
     )]
     Diverged {
         /// Joint angles after the step, rad.

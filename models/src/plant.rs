@@ -330,10 +330,11 @@ impl ArmPlant {
         self.check_diverged()
     }
 
-    /// The divergence guard: rapier's one-iteration solver can blow up on a hard impact
-    /// (seen: the mirrored world with `hand_scale` 1.3, the arm driven at 24 rad/s into the
-    /// cup by a 1.3 rad EP step, reaches joint angles of 1e5 rad two steps later; with
-    /// `substeps` 2 it stays stable). The PD arm cannot physically exceed about
+    /// The divergence guard: rapier's one-iteration solver can blow up after a large EP
+    /// jump (seen: the mirrored world with `hand_scale` 1.3, the arm driven at 24 rad/s into
+    /// the cup by a 1.3 rad EP step, reaches joint angles of 1e5 rad two steps later; with
+    /// `substeps` 2 it stays stable; EP sinusoids 1.3 rad from the start posture do it too,
+    /// fmu-host/tests/memory.rs). The PD arm cannot physically exceed about
     /// Kp / Kd x range = 63 rad/s, and its joint limits hold it within its ranges, so a
     /// state beyond either bound by a wide margin is a numerical failure, reported instead
     /// of passed on as outputs.
