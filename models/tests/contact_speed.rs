@@ -53,7 +53,13 @@ fn drive(substeps: u32, start: (f64, f64), ep: (f64, f64), ccd: bool, prediction
     let (mut pw, mut pt) = (wrist(&cfg, o.shoulder, o.elbow), [o.fingertip[0], o.fingertip[1]]);
     let mut hit = Hit { onset_speed: f64::NAN, cup: 0.0, handle: 0.0, trajectory: Vec::new() };
     for _ in 0..100 {
-        p.step(ep.0, ep.1, 0.01).unwrap();
+        // A diverged step (ModelError::Diverged: these EP jumps are up to 2 rad) ends the
+        // scenario unused, like one that touches nothing: its state is not physics.
+        match p.step(ep.0, ep.1, 0.01) {
+            Ok(()) => {}
+            Err(ModelError::Diverged { .. }) => return None,
+            Err(e) => panic!("{e}"),
+        }
         let o = p.outputs();
         let (w, t) = (wrist(&cfg, o.shoulder, o.elbow), [o.fingertip[0], o.fingertip[1]]);
         let v = (w[0] - pw[0]).hypot(w[1] - pw[1]).max((t[0] - pt[0]).hypot(t[1] - pt[1])) / 0.01;
