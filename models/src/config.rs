@@ -90,11 +90,13 @@ pub enum ModelError {
          (a large EP jump or a hard impact; more `substeps` integrate it more stably)"
     )]
     Diverged {
-        /// Joint angles after the step, rad.
+        /// Shoulder angle after the step, rad.
         shoulder: f64,
+        /// Elbow angle after the step, rad.
         elbow: f64,
-        /// Joint velocities after the step, rad/s.
+        /// Shoulder velocity after the step, rad/s.
         shoulder_velocity: f64,
+        /// Elbow velocity after the step, rad/s.
         elbow_velocity: f64,
     },
     /// The bytes given to [`crate::ArmPlant::from_bytes`] are not a state of this plant.
