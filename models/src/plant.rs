@@ -339,20 +339,11 @@ impl ArmPlant {
     /// state beyond either bound by a wide margin is a numerical failure, reported instead
     /// of passed on as outputs.
     fn check_diverged(&self) -> Result<(), ModelError> {
-        let o = self.outputs();
+        let (shoulder, elbow, shoulder_velocity, elbow_velocity) = self.joint_state();
         let out = |q: f64, lo: f64, hi: f64| !(q >= lo - DIVERGED_BEYOND_LIMIT && q <= hi + DIVERGED_BEYOND_LIMIT);
         let fast = |v: f64| !(v.abs() <= DIVERGED_SPEED);
-        if out(o.shoulder, SHOULDER_MIN, SHOULDER_MAX)
-            || out(o.elbow, ELBOW_MIN, ELBOW_MAX)
-            || fast(o.shoulder_velocity)
-            || fast(o.elbow_velocity)
-        {
-            return Err(ModelError::Diverged {
-                shoulder: o.shoulder,
-                elbow: o.elbow,
-                shoulder_velocity: o.shoulder_velocity,
-                elbow_velocity: o.elbow_velocity,
-            });
+        if out(shoulder, SHOULDER_MIN, SHOULDER_MAX) || out(elbow, ELBOW_MIN, ELBOW_MAX) || fast(shoulder_velocity) || fast(elbow_velocity) {
+            return Err(ModelError::Diverged { shoulder, elbow, shoulder_velocity, elbow_velocity });
         }
         Ok(())
     }
@@ -404,8 +395,8 @@ impl ArmPlant {
 
     /// The two controlled joint angles (rad) as the multibody holds them.
     fn joint_angles(&self) -> (f64, f64) {
-        let o = self.outputs();
-        (o.shoulder, o.elbow)
+        let (s, e, _, _) = self.joint_state();
+        (s, e)
     }
 
     /// Exact touch tests on the current poses: (hand vs handle, arm/hand vs cup body); the
@@ -457,8 +448,9 @@ impl ArmPlant {
         (hand_touch, cup_touch)
     }
 
-    /// The current outputs.
-    pub fn outputs(&self) -> ArmOutputs {
+    /// The controlled joints' angles (rad) and velocities (rad/s) as the multibody holds
+    /// them: (shoulder, elbow, shoulder velocity, elbow velocity).
+    fn joint_state(&self) -> (f64, f64, f64, f64) {
         let w = &self.world;
         let (mut s, mut e, mut vs, mut ve) = (0.0, 0.0, 0.0, 0.0);
         if let Some((mb, _)) = w.multibody_joints.get(self.h.shoulder_joint) {
@@ -486,6 +478,13 @@ impl ArmPlant {
                 _ => {}
             }
         }
+        (s, e, vs, ve)
+    }
+
+    /// The current outputs.
+    pub fn outputs(&self) -> ArmOutputs {
+        let w = &self.world;
+        let (s, e, vs, ve) = self.joint_state();
         let hand = self.sim.hand();
         let tip = match self.h.ring {
             Some((r, y)) => w.bodies[r].position().transform_point(Vector::new(hand.finger_length as f32, y as f32, 0.0)),
