@@ -461,10 +461,6 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn logger(&self) -> Logger<'_> {
-        Logger { sink: &self.sink }
-    }
-
     /// Builds the model from the values if needed (initialization mode getters, exit).
     fn ensure_model(&mut self) -> Op<()> {
         if self.model.is_none() || self.dirty {
@@ -730,15 +726,5 @@ impl<M: Model> Instance<M> {
         self.values = s.values.clone();
         self.model = s.model.clone();
         self.dirty = s.dirty;
-    }
-
-    /// The model, if initialized (for tests).
-    pub fn model(&self) -> Option<&M> {
-        self.model.as_ref()
-    }
-
-    /// Logger for the model (used by tests).
-    pub fn log_handle(&self) -> Logger<'_> {
-        self.logger()
     }
 }
