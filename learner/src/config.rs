@@ -143,7 +143,8 @@ impl LearnerConfig {
         range("tilt_min", self.tilt_min, "tilt_max", self.tilt_max)?;
         finite("clamp_shoulder", self.clamp_shoulder)?;
         finite("clamp_elbow", self.clamp_elbow)?;
-        if !(self.input_cutoff.is_finite() && self.input_cutoff >= 0.0 && self.input_cutoff < 1.0) {
+        // NaN and the infinities fail one of the two comparisons.
+        if !(self.input_cutoff >= 0.0 && self.input_cutoff < 1.0) {
             return Err(bad("input_cutoff", format!("must lie in [0, 1), got {}", self.input_cutoff)));
         }
         if crate::noise::NoiseReading::from_index(self.noise_buffer).is_none() {
