@@ -377,17 +377,6 @@ impl Learner {
     pub fn inputs(&self) -> &[f32] {
         &self.x
     }
-
-    pub(crate) fn rebuild_derived(&mut self) {
-        self.axes = [
-            Axis { min: self.cfg.shoulder_min, max: self.cfg.shoulder_max },
-            Axis { min: self.cfg.elbow_min, max: self.cfg.elbow_max },
-            Axis { min: self.cfg.pan_min, max: self.cfg.pan_max },
-            Axis { min: self.cfg.tilt_min, max: self.cfg.tilt_max },
-        ];
-        self.decay64 = self.cfg.gamma * self.cfg.lambda;
-        self.decay32 = self.decay64 as f32;
-    }
 }
 
 fn unpad(m: &[f32]) -> Vec<f32> {

@@ -83,8 +83,11 @@ pub fn encode(g1: f64, g2: f64, floor: f64, out: &mut [f32], offset: usize, acti
     for k1 in lo1..hi1 {
         for k2 in lo2..hi2 {
             let v = p1[k1] * p2[k2];
-            if v >= floor && v > 0.0 {
-                out[k1 * SIDE + k2] = v as f32;
+            // With floor = 0 a product can be positive in f64 and still round to 0 in f32:
+            // such a unit is not active.
+            let v32 = v as f32;
+            if v >= floor && v32 > 0.0 {
+                out[k1 * SIDE + k2] = v32;
                 active.push((offset + k1 * SIDE + k2) as u32);
             }
         }

@@ -376,7 +376,6 @@ impl Learner {
         if r.pos != body.len() {
             return Err(LearnerError::Corrupt("trailing bytes".into()));
         }
-        l.rebuild_derived();
         Ok(l)
     }
 }
