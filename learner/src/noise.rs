@@ -150,6 +150,40 @@ mod tests {
         assert_eq!(n, [0.6, 0.8]);
     }
 
+    fn close(a: [f64; 2], b: [f64; 2]) -> bool {
+        (a[0] - b[0]).abs() < 1e-15 && (a[1] - b[1]).abs() < 1e-15
+    }
+
+    #[test]
+    fn each_reading_of_the_buffer_by_hand() {
+        use NoiseReading::*;
+        let (prev, u, s) = ([0.2, -0.4], [0.5, -1.0], 0.05);
+        // Printed: 0.95 * (0.2, -0.4) + 0.05 * (0.5, -1) = (0.215, -0.43).
+        assert!(close(buffer_update_reading(prev, u, s, Printed), [0.215, -0.43]));
+        // Unit power: N^rand = sqrt((2 - 0.05) / 0.05) (cos(pi/2), sin(pi/2)) = (0, sqrt 39);
+        // the second uniform is not used.
+        let want = [0.95 * 0.2, 0.95 * -0.4 + 0.05 * 39f64.sqrt()];
+        assert!(close(buffer_update_reading(prev, u, s, UnitPower), want));
+        assert!(close(buffer_update_reading(prev, [0.5, 0.3], s, UnitPower), want));
+        // u0 = -1/3: direction -60 degrees, (1/2, -sqrt(3)/2).
+        let want = [0.95 * 0.2 + 0.05 * 39f64.sqrt() * 0.5, 0.95 * -0.4 - 0.05 * 39f64.sqrt() * 3f64.sqrt() / 2.0];
+        let got = buffer_update_reading(prev, [-1.0 / 3.0, 0.0], s, UnitPower);
+        assert!(close(got, want), "{got:?} {want:?}");
+        // Accumulating: (0.2, -0.4) + 0.05 * (0.5, -1) = (0.225, -0.45), inside the disc...
+        assert!(close(buffer_update_reading(prev, u, s, Accumulating), [0.225, -0.45]));
+        // ... and (0.8, 0.6) + 0.05 * (0.5, 0.5) = (0.825, 0.625), norm 1.035, back onto it.
+        let b = [0.825, 0.625];
+        let n = (0.825f64 * 0.825 + 0.625 * 0.625).sqrt();
+        assert!(close(buffer_update_reading([0.8, 0.6], [0.5, 0.5], s, Accumulating), [b[0] / n, b[1] / n]));
+        // Exactly on the circle stays (0.6, 0.8) + 0 = itself.
+        assert_eq!(buffer_update_reading([0.6, 0.8], [0.0, 0.0], s, Accumulating), [0.6, 0.8]);
+        // Unit length: the printed update, divided by its norm.
+        let n = (0.215f64 * 0.215 + 0.43 * 0.43).sqrt();
+        assert!(close(buffer_update_reading(prev, u, s, UnitLength), [0.215 / n, -0.43 / n]));
+        // ... except the zero vector, which has no direction and stays 0.
+        assert_eq!(buffer_update_reading([0.0, 0.0], [0.0, 0.0], s, UnitLength), [0.0, 0.0]);
+    }
+
     #[test]
     fn noise_is_scaled_by_noise_max() {
         let mut g = NoiseGenerator::new(7);

@@ -505,3 +505,25 @@ fn fast_and_dense_agree_in_closed_loop_while_bit_identical() {
     }
     assert!(same >= 250, "{same} of 300 steps identical");
 }
+
+#[test]
+fn one_trace_reads_as_the_whole_trace_matrix_in_both_implementations() {
+    // After a learning step the actor's trace update is pending (applied lazily); the
+    // single-element accessor and the whole matrix must both include it.
+    for dense in [true, false] {
+        let c = cfg(dense);
+        let mut l = Learner::new(c.clone()).unwrap();
+        let mut task = ToyTask::new(&c, 5, 0.5);
+        run_toy(&mut l, &mut task, 30, true);
+        let all = l.actor_traces();
+        let mut nonzero = 0;
+        for i in (0..882).step_by(5) {
+            for j in (0..441).step_by(3) {
+                let one = l.actor_trace(j, i);
+                assert_eq!(one.to_bits(), f64::from(all[i * 441 + j]).to_bits(), "dense {dense}: e[{j}][{i}]");
+                nonzero += (one != 0.0) as usize;
+            }
+        }
+        assert!(nonzero > 100, "dense {dense}: only {nonzero} non-zero traces sampled");
+    }
+}
