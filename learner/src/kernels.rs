@@ -314,4 +314,23 @@ mod tests {
         assert_eq!(tanh_f32(0.0), 0.0);
         assert!(tanh_f32(30.0) <= 1.0 && tanh_f32(30.0) > 0.99999);
     }
+
+    #[test]
+    fn tanh_of_small_arguments_is_correctly_rounded() {
+        // Below |x| = 0.0004 tanh(x) = x - x^3/3 rounds to x in f32 (x^2/3 < 2^-24); the
+        // rational form is an ulp off there, hence the branch. From 0.0004 on the rational
+        // form is used, within its error bound.
+        let mut x = 1e-30f32;
+        while x < 0.0004 {
+            for v in [x, -x] {
+                assert_eq!(tanh_f32(v), (v as f64).tanh() as f32, "tanh({v:e})");
+            }
+            x *= 1.37;
+        }
+        for v in [0.0004f32, 0.00040001, 0.0005] {
+            let exact = (v as f64).tanh();
+            assert!((tanh_f32(v) as f64 - exact).abs() < 1e-6 * exact, "tanh({v:e})");
+            assert!(tanh_f32(v) < v);
+        }
+    }
 }
