@@ -52,7 +52,8 @@ impl Axis {
 pub fn profile(g: f64, floor: f64) -> [f64; SIDE] {
     // exp(-d^2/2) < floor  <=>  d^2 > -2 ln(floor); skip those (they would be zeroed anyway,
     // since the other factor is <= 1).
-    let d2_max = if floor > 0.0 { -2.0 * floor.ln() } else { f64::INFINITY };
+    // floor <= 0 (no cut): ln 0 = -inf, so d2_max = +inf.
+    let d2_max = -2.0 * floor.max(0.0).ln();
     let mut p = [0.0; SIDE];
     for (k, pk) in p.iter_mut().enumerate() {
         let d = g - k as f64;

@@ -60,12 +60,7 @@ pub fn buffer_update_reading(prev: [f64; 2], u: [f64; 2], sigma: f64, reading: N
         }
         NoiseReading::Accumulating => {
             let b = [prev[0] + sigma * u[0], prev[1] + sigma * u[1]];
-            let norm = (b[0] * b[0] + b[1] * b[1]).sqrt();
-            if norm > 1.0 {
-                [b[0] / norm, b[1] / norm]
-            } else {
-                b
-            }
+            clip_to_unit_disc(b)
         }
         NoiseReading::UnitLength => {
             let b = [(1.0 - sigma) * prev[0] + sigma * u[0], (1.0 - sigma) * prev[1] + sigma * u[1]];
@@ -92,12 +87,14 @@ pub struct NoiseGenerator {
 #[inline]
 pub fn buffer_update(prev: [f64; 2], rand: [f64; 2], sigma: f64) -> [f64; 2] {
     let b = [(1.0 - sigma) * prev[0] + sigma * rand[0], (1.0 - sigma) * prev[1] + sigma * rand[1]];
-    let norm = (b[0] * b[0] + b[1] * b[1]).sqrt();
-    if norm > 1.0 {
-        [b[0] / norm, b[1] / norm]
-    } else {
-        b
-    }
+    clip_to_unit_disc(b)
+}
+
+/// `b / max(1, |b|)`: `b` itself inside the unit disc (x / 1 is exact), else its direction.
+#[inline]
+fn clip_to_unit_disc(b: [f64; 2]) -> [f64; 2] {
+    let scale = (b[0] * b[0] + b[1] * b[1]).sqrt().max(1.0);
+    [b[0] / scale, b[1] / scale]
 }
 
 /// Last two lines of eq. 3: the noisy EP in grid units (not yet clamped).
