@@ -527,3 +527,34 @@ fn one_trace_reads_as_the_whole_trace_matrix_in_both_implementations() {
         assert!(nonzero > 100, "dense {dense}: only {nonzero} non-zero traces sampled");
     }
 }
+
+#[test]
+fn fast_equals_dense_exactly_while_no_row_idles_longer_than_k_exact() {
+    // Open loop (the fast learner gets the dense one's activations and noisy EPs). The arm
+    // alternates every 10 steps between two postures whose codes do not overlap, so each
+    // arm-map row idles for 10 steps at a time: every lazy catch-up is a replay of
+    // <= K_EXACT = 32 steps, which repeats the dense operations exactly.
+    assert!(10 < reach_learner::sparse::K_EXACT);
+    let dc = LearnerConfig { seed: 4, ..cfg(true) };
+    let fc = LearnerConfig { dense_updates: false, ..dc.clone() };
+    let mut dense = Learner::new(dc.clone()).unwrap();
+    let mut fast = Learner::new(fc).unwrap();
+    for k in 0..400 {
+        let posture = if (k / 10) % 2 == 0 { [5.0, 5.0] } else { [15.0, 15.0] };
+        let reward = if k % 25 == 24 { 1.0 } else { 0.0 };
+        let inp = input(&dc, posture, [10.0, 10.0], reward, k % 25 == 0, 0.4);
+        dense.step(&inp).unwrap();
+        let a = dense.last_step().activations.clone();
+        let ep = dense.last_step().ep_noisy_grid;
+        fast.step_open_loop(&inp, &OpenLoop { activations: Some(&a), ep_noisy_grid: Some(ep) }).unwrap();
+        if k % 50 == 49 {
+            // Equal as numbers: a trace the dense update leaves at -0 (c_j * 0 with c_j < 0)
+            // is +0 in a row the fast one never touched.
+            assert!(dense.actor_weights() == fast.actor_weights(), "weights differ after step {k}");
+            assert!(dense.actor_traces() == fast.actor_traces(), "traces differ after step {k}");
+        }
+    }
+    // The run learned something (otherwise equality would be trivial).
+    let moved = dense.actor_weights().iter().filter(|&&w| w != 0.001f32).count();
+    assert!(moved > 1000, "only {moved} weights moved");
+}
