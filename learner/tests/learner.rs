@@ -558,3 +558,24 @@ fn fast_equals_dense_exactly_while_no_row_idles_longer_than_k_exact() {
     let moved = dense.actor_weights().iter().filter(|&&w| w != 0.001f32).count();
     assert!(moved > 1000, "only {moved} weights moved");
 }
+
+#[test]
+fn a_restored_learner_applies_the_saved_steps_pending_update_when_the_posture_jumps() {
+    // The trace update of the last step before saving is pending (applied lazily in the
+    // next step, to the rows that step leaves as well as to those it keeps). After a
+    // restore the next step jumps to a posture whose code does not overlap.
+    for dense in [false, true] {
+        let c = LearnerConfig { seed: 9, ..cfg(dense) };
+        let mut a = Learner::new(c.clone()).unwrap();
+        for k in 0..40 {
+            a.step(&input(&c, [5.0 + 0.1 * k as f64, 5.0], [10.0, 10.0], if k == 30 { 1.0 } else { 0.0 }, false, 0.4)).unwrap();
+        }
+        let mut b = Learner::from_bytes(&a.to_bytes()).unwrap();
+        for k in 0..5 {
+            let inp = input(&c, [16.0, 16.0], [10.0, 10.0], if k == 2 { 1.0 } else { 0.0 }, false, 0.4);
+            assert_eq!(a.step(&inp).unwrap(), b.step(&inp).unwrap(), "dense {dense}, step {k}");
+        }
+        assert!(a.actor_traces() == b.actor_traces(), "dense {dense}: traces");
+        assert!(a.to_bytes() == b.to_bytes(), "dense {dense}: state");
+    }
+}
