@@ -62,8 +62,9 @@ impl W {
     fn f32(&mut self, v: f32) {
         self.0.extend_from_slice(&v.to_le_bytes());
     }
+    /// The first `width` values of every STRIDE-wide row (`to_bytes` allocated the whole
+    /// state's length up front).
     fn padded(&mut self, m: &[f32], width: usize) {
-        self.0.reserve(m.len() / STRIDE * width * 4);
         for r in m.chunks_exact(STRIDE) {
             self.0.extend(r[..width].iter().flat_map(|v| v.to_le_bytes()));
         }
