@@ -299,7 +299,8 @@ impl Learner {
             Some(0) => false,
             Some(1) => true,
             Some(v) => return Err(LearnerError::Corrupt(format!("implementation byte {v}"))),
-            None => return Err(LearnerError::WrongLength { found: bytes.len(), expected: COMMON_BYTES + 8 }),
+            // Shorter than any state: name the shortest (a dense learner's).
+            None => return Err(LearnerError::WrongLength { found: bytes.len(), expected: COMMON_BYTES + DENSE_EXTRA + 8 }),
         };
         let expected = COMMON_BYTES + if sparse { SPARSE_EXTRA } else { DENSE_EXTRA } + 8;
         if bytes.len() != expected {

@@ -183,6 +183,12 @@ mod tests {
     fn flushes() {
         assert_eq!(actor_rule(1e-20, 0.9306, 0.0), 0.0);
         assert_eq!(coef32(1e-18), 0.0);
+        // "Below" COEF_FLUSH: the value itself is kept, the next smaller one is not, either sign.
+        let at = COEF_FLUSH as f64;
+        let below = f64::from_bits(at.to_bits() - 1);
+        assert_eq!((coef32(at), coef32(-at)), (COEF_FLUSH, -COEF_FLUSH));
+        assert_eq!((coef32(below), coef32(-below)), (0.0, 0.0));
+        assert_eq!(coef32(0.25), 0.25);
         assert_eq!(new_coef(1.0, 0.3, 0.3 + 1e-12), 0.0);
     }
 }
