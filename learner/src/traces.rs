@@ -189,6 +189,13 @@ mod tests {
         assert_eq!((coef32(at), coef32(-at)), (COEF_FLUSH, -COEF_FLUSH));
         assert_eq!((coef32(below), coef32(-below)), (0.0, 0.0));
         assert_eq!(coef32(0.25), 0.25);
+        // The same for the new eligibility (|c| below C_FLUSH) and the critic's traces.
+        let c = C_FLUSH as f64;
+        assert_eq!(new_coef(1.0, c, 0.0), C_FLUSH);
+        assert_eq!(new_coef(1.0, 0.0, c), -C_FLUSH);
+        assert_eq!(new_coef(1.0, f64::from(f32::from_bits(C_FLUSH.to_bits() - 1)), 0.0), 0.0);
+        assert_eq!(critic_rule(0.0, 0.9, CRITIC_FLUSH), CRITIC_FLUSH);
+        assert_eq!(critic_rule(0.0, 0.9, f64::from_bits(CRITIC_FLUSH.to_bits() - 1)), 0.0);
         assert_eq!(new_coef(1.0, 0.3, 0.3 + 1e-12), 0.0);
     }
 }
