@@ -534,7 +534,7 @@ fn fast_equals_dense_exactly_while_no_row_idles_longer_than_k_exact() {
     // alternates every 10 steps between two postures whose codes do not overlap, so each
     // arm-map row idles for 10 steps at a time: every lazy catch-up is a replay of
     // <= K_EXACT = 32 steps, which repeats the dense operations exactly.
-    assert!(10 < reach_learner::sparse::K_EXACT);
+    const { assert!(10 < reach_learner::sparse::K_EXACT) };
     let dc = LearnerConfig { seed: 4, ..cfg(true) };
     let fc = LearnerConfig { dense_updates: false, ..dc.clone() };
     let mut dense = Learner::new(dc.clone()).unwrap();

@@ -254,7 +254,8 @@ fn the_guid_changes_with_the_interface_only() {
     same.variables[0].description = "other";
     assert_eq!(same.guid(), g);
     // What does: identifier, names, order, causality, type, unit, start.
-    let changes: Vec<(&str, Box<dyn Fn(&mut ModelInfo)>)> = vec![
+    type Change = Box<dyn Fn(&mut ModelInfo)>;
+    let changes: Vec<(&str, Change)> = vec![
         ("identifier", Box::new(|i| i.model_identifier = "Lag2")),
         ("name", Box::new(|i| i.variables[0].name = "v")),
         ("order", Box::new(|i| i.variables.swap(0, 2))),

@@ -559,7 +559,7 @@ macro_rules! export_fmi3 {
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status { ffi::unavailable::<M>(c, "fmi3EvaluateDiscreteStates", why::EVALUATE) }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(c: fmi3Instance, _a: *mut fmi3Boolean, _b: *mut fmi3Boolean, _c: *mut fmi3Boolean, _d: *mut fmi3Boolean, _e: *mut fmi3Boolean, _t: *mut fmi3Float64) -> fmi3Status { ffi::unavailable::<M>(c, "fmi3UpdateDiscreteStates", why::EVENT_MODE) }
+            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(c: fmi3Instance, _discrete_states_need_update: *mut fmi3Boolean, _terminate: *mut fmi3Boolean, _nominals_changed: *mut fmi3Boolean, _values_changed: *mut fmi3Boolean, _next_event_defined: *mut fmi3Boolean, _next_event_time: *mut fmi3Float64) -> fmi3Status { ffi::unavailable::<M>(c, "fmi3UpdateDiscreteStates", why::EVENT_MODE) }
 
             // Model exchange: not provided.
             #[no_mangle]
