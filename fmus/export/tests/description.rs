@@ -81,28 +81,6 @@ fn the_fmi2_description_of_the_toy_model_is_the_hand_written_one() {
     assert_eq!(got, want);
 }
 
-/// Attributes of every element named `name`, in document order.
-fn elements(xml: &str, name: &str) -> Vec<BTreeMap<String, String>> {
-    let mut r = quick_xml::Reader::from_str(xml);
-    let mut out = Vec::new();
-    loop {
-        match r.read_event().expect("well-formed XML") {
-            quick_xml::events::Event::Eof => break,
-            quick_xml::events::Event::Start(e) | quick_xml::events::Event::Empty(e) if e.name().as_ref() == name.as_bytes() => {
-                out.push(
-                    e.attributes()
-                        .map(|a| {
-                            let a = a.unwrap();
-                            (String::from_utf8(a.key.as_ref().to_vec()).unwrap(), a.unescape_value().unwrap().into_owned())
-                        })
-                        .collect(),
-                );
-            }
-            _ => {}
-        }
-    }
-    out
-}
 
 /// SI exponents (kg, m, s, rad) of a unit name such as `N.m.s/rad`, derived from the
 /// definitions N = kg.m/s2 and Hz = 1/s: an oracle independent of the layer's table.
