@@ -202,10 +202,7 @@ impl Fmu {
     #[cold]
     #[inline(never)]
     fn fail(&self, names: Names, status: Status, time: f64, terminated: Option<f64>) -> FmuCallError {
-        let log = match logcap::last_line(&self.name) {
-            Some(l) => format!("its last log line: {l}"),
-            None => "it logged nothing".to_owned(),
-        };
+        let log = logcap::last_line_or_why(&self.name);
         FmuCallError {
             function: if self.version == FmiVersion::V2 { names.0 } else { names.1 },
             instance: self.name.clone(),

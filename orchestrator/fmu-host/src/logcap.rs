@@ -1,11 +1,17 @@
 //! Logging: FMU log messages (which the `fmi` crate sends to the `log` crate with the
 //! instance name as target) are shown through env_logger, and the last line of each
 //! instance is kept so errors can quote it.
+//!
+//! The `fmi` crate delivers FMI 2.0 messages through `log::logger()`, so nothing is kept
+//! unless this crate's logger is the installed one ([`init`]); errors then say so
+//! ([`last_line_or_why`]) rather than claim that the FMU logged nothing.
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, OnceLock};
 
 static LAST: OnceLock<Mutex<HashMap<String, String>>> = OnceLock::new();
+static INSTALLED: AtomicBool = AtomicBool::new(false);
 
 fn last_map() -> &'static Mutex<HashMap<String, String>> {
     LAST.get_or_init(|| Mutex::new(HashMap::new()))
@@ -55,6 +61,22 @@ pub fn init(verbosity: u8) {
     let max = inner.filter();
     if log::set_boxed_logger(Box::new(Capture { inner })).is_ok() {
         log::set_max_level(max);
+        INSTALLED.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Whether [`init`] installed the capturing logger in this process (another `log` backend,
+/// or none, keeps no last lines).
+pub fn installed() -> bool {
+    INSTALLED.load(Ordering::Relaxed)
+}
+
+/// For an error message: the instance's last log line, or why there is none.
+pub fn last_line_or_why(instance: &str) -> String {
+    match last_line(instance) {
+        Some(l) => format!("its last log line: {l}"),
+        None if installed() => "it logged nothing".to_owned(),
+        None => "its log was not captured (the host did not call fmu_host::logcap::init)".to_owned(),
     }
 }
 
