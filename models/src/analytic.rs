@@ -463,6 +463,9 @@ impl ArmPlantAnalytic {
             fingertip: self.cfg.fingertip_at(q[0], q[1]),
             handle_contact: self.s.handle_contact,
             cup_contact: self.s.cup_contact,
+            // The analytic plant does not say which hand part touched (its FMU leaves the
+            // handle_touch_* outputs out).
+            handle_touch: None,
         }
     }
 

@@ -124,7 +124,9 @@ pub struct ArmConfig {
     /// Cup (solid cylinder) radius, m. Default 0.04.
     pub cup_radius: f64,
     /// Handle radius, m: a sphere centred on the cup wall at (cup_x + cup_radius, cup_y, 0),
-    /// i.e. a half-sphere sticking out on the +x side. Default 0.02.
+    /// i.e. a half-sphere sticking out on the +x side. Default 0.02. (The touch tests use
+    /// the sphere; its physical collider is a vertical capsule of the same radius, whose
+    /// cross-section in the arm's plane is the sphere's equator: see `ArmPlant`.)
     pub handle_radius: f64,
     /// Cup height, m; the cup stands on the table (z from `table_z` to `table_z + cup_height`).
     /// Default 0.10.
@@ -137,8 +139,16 @@ pub struct ArmConfig {
     /// Initial elbow angle, rad, within 0..160 deg. Default 90 deg.
     pub elbow_start: f64,
     /// Physics substeps per 0.01 s step (rapier pipeline steps of 0.01 / substeps s, touches
-    /// tested after each). Default 1 (see README for the measured accuracy).
+    /// tested after each). Default 1 (see README for the measured accuracy). It is the least
+    /// number a step uses; an impact step may use more, up to `max_substeps`.
     pub substeps: u32,
+    /// The most substeps an impact step may use (the `impact` module): when some part of the
+    /// arm that rapier does not yet see as a contact could reach the cup or the handle during
+    /// the step, the step is cut into `ceil(travel / IMPACT_SUBSTEP_TRAVEL)` substeps (at
+    /// least `substeps`, at most this), so that no part moves more than half the contact
+    /// prediction distance per substep and none sinks into the cup. `max_substeps <=
+    /// substeps` turns the adaptation off. Default 16.
+    pub max_substeps: u32,
     /// How the four fingers are jointed to the palm (all joints revolute about z at the
     /// knuckles, held open by a stiff implicit spring, not controlled):
     /// - 0: rigid hand, fingers welded to the palm;
@@ -260,6 +270,7 @@ impl Default for ArmConfig {
             shoulder_start: PI / 2.0,
             elbow_start: PI / 2.0,
             substeps: 1,
+            max_substeps: 16,
             finger_joints: 1,
             finger_stiffness: 1.0,
             finger_damping: 0.01,
@@ -394,6 +405,9 @@ impl ArmConfig {
         }
         if self.substeps == 0 || self.substeps > 64 {
             return Err(bad("substeps", self.substeps as f64, "must be in 1..=64"));
+        }
+        if self.max_substeps == 0 || self.max_substeps > 256 {
+            return Err(bad("max_substeps", self.max_substeps as f64, "must be in 1..=256"));
         }
         if self.table_z > -UPPER_ARM_RADIUS + 1e-12 || self.table_z < -1.0 {
             return Err(bad(

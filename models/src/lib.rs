@@ -21,10 +21,12 @@ pub mod analytic;
 mod config;
 pub mod eye;
 mod framing;
+mod impact;
 mod plant;
 mod touch;
 
 pub use config::*;
 pub use eye::{default_gaze_range, GazeRange};
 pub use analytic::ArmPlantAnalytic;
-pub use plant::{ArmOutputs, ArmPlant, Joint, DIVERGED_BEYOND_LIMIT, DIVERGED_SPEED};
+pub use impact::{IMPACT_SUBSTEP_TRAVEL, PREDICTION_DISTANCE};
+pub use plant::{ArmOutputs, ArmPlant, HandPart, HandTouch, Joint, DIVERGED_BEYOND_LIMIT, DIVERGED_SPEED, FINGER_LIMIT};

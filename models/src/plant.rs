@@ -3,6 +3,7 @@
 use crate::config::*;
 use crate::eye::{look_at, Eye};
 use crate::framing::bincode_opts;
+use crate::impact::{self, Footprint, Obstacle, Part, Pivot, PREDICTION_DISTANCE};
 use bincode::Options as _;
 use rapier3d::glamx::Quat;
 use rapier3d::prelude::*;
@@ -39,6 +40,62 @@ pub struct ArmOutputs {
     /// Some part of the arm or hand intersected the cup body after some physics (sub)step of
     /// the last `step` call (at construction: the start posture intersects the cup).
     pub cup_contact: bool,
+    /// When `handle_contact`: which hand part touched the handle first during the last
+    /// `step` call (on its first (sub)step with a touch), else None.
+    pub handle_touch: Option<HandTouch>,
+}
+
+/// A part of the hand, as `handle_touch` names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum HandPart {
+    /// The wrist sphere.
+    Wrist,
+    /// The palm box.
+    Palm,
+    /// A finger, by its index in [`FINGER_OFFSETS`] (0 index, 1 middle, 2 ring, 3 little).
+    Finger(u8),
+}
+
+impl HandPart {
+    /// The FMU's `handle_touch_part` code: 1 wrist, 2 palm, 3 index, 4 middle, 5 ring,
+    /// 6 little (0 is "no touch").
+    pub fn code(self) -> i32 {
+        match self {
+            HandPart::Wrist => 1,
+            HandPart::Palm => 2,
+            HandPart::Finger(k) => 3 + k as i32,
+        }
+    }
+
+    /// The part's name (`wrist`, `palm`, `index`, `middle`, `ring`, `little`).
+    pub fn name(self) -> &'static str {
+        match self {
+            HandPart::Wrist => "wrist",
+            HandPart::Palm => "palm",
+            HandPart::Finger(k) => ["index", "middle", "ring", "little"][k as usize & 3],
+        }
+    }
+
+    /// The part of a `handle_touch_part` code (None for 0 or an unknown code).
+    pub fn from_code(code: i32) -> Option<Self> {
+        match code {
+            1 => Some(HandPart::Wrist),
+            2 => Some(HandPart::Palm),
+            3..=6 => Some(HandPart::Finger((code - 3) as u8)),
+            _ => None,
+        }
+    }
+}
+
+/// The first touch of the handle in a step: the part, and for a finger whether the contact
+/// point (the handle centre projected onto the finger's axis) lies in the finger's distal
+/// third (the paper's Fig. 6: "the tip of the fingers").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct HandTouch {
+    /// The part; when several touch on the same (sub)step, the deepest.
+    pub part: HandPart,
+    /// A finger touched with its distal third.
+    pub fingertip: bool,
 }
 
 /// Everything rapier needs to continue the simulation (the pipeline itself holds only
@@ -65,6 +122,10 @@ struct Extra {
     gaze_settled: bool,
     handle_contact: bool,
     cup_contact: bool,
+    handle_touch: Option<HandTouch>,
+    /// The arm started inside the cup or the handle and passes through them until it is
+    /// clear of both (their contacts are off meanwhile; see `ArmPlant::new`).
+    ghost: bool,
 }
 
 /// Handles into the world (identical for every plant built from the same config).
@@ -86,12 +147,28 @@ struct Handles {
     /// Wrist, palm and finger colliders (tested against the handle).
     hand_colliders: Vec<ColliderHandle>,
     cup: ColliderHandle,
+    /// The handle's physical collider (a vertical capsule).
     handle: ColliderHandle,
+    /// The handle sphere the touch tests use, and its world pose.
+    handle_ball: Ball,
+    handle_pose: Pose,
+    /// Per arm collider (order of `arm_colliders`): the joints it moves with, for the
+    /// impact rule.
+    moves_with: Vec<MovesWith>,
     n_bodies: usize,
     n_colliders: usize,
     n_links: usize,
     /// A joint welded at its start angle ([`ArmPlant::new_single_joint`]).
     locked: Option<(Joint, f64)>,
+}
+
+/// Which joints an arm collider moves with (see `Handles::moves_with`): the shoulder
+/// always, the elbow unless it is the upper arm, and a finger on a compliant joint that
+/// joint (its body, whose origin is the joint, and its DOF index).
+#[derive(Clone, Copy, Debug)]
+struct MovesWith {
+    elbow: bool,
+    finger: Option<(RigidBodyHandle, usize)>,
 }
 
 /// One of the two controlled joints.
@@ -131,6 +208,9 @@ pub struct ArmPlant {
     initial_extra: Extra,
     h: Arc<Handles>,
     eye: Eye,
+    /// Diagnostics: the physics substeps of the last `step` call (summed over its physics
+    /// steps); not part of the state.
+    last_substeps: u32,
 }
 
 impl Clone for ArmPlant {
@@ -145,6 +225,7 @@ impl Clone for ArmPlant {
             initial_extra: self.initial_extra,
             h: self.h.clone(),
             eye: self.eye.clone(),
+            last_substeps: self.last_substeps,
         }
     }
 }
@@ -158,7 +239,8 @@ fn new_pipeline() -> PhysicsPipeline {
 const ARM_GROUP: Group = Group::GROUP_1;
 const CUP_GROUP: Group = Group::GROUP_2;
 const STATE_MAGIC: &[u8; 8] = b"REACHARM";
-const STATE_VERSION: u32 = 1;
+/// 2: the plant state gained the first handle touch and the ghost flag.
+const STATE_VERSION: u32 = 2;
 
 fn arm_groups() -> InteractionGroups {
     InteractionGroups::new(ARM_GROUP, CUP_GROUP, InteractionTestMode::And)
@@ -203,6 +285,10 @@ fn link_collider_shape(x0: f64, len: f64, radius: f64, mass: f64) -> ColliderBui
         .collision_groups(arm_groups())
 }
 
+/// The finger joints' range, rad: the compliant fingers bend at most this far either way
+/// (a joint stop, like the arm's limits; without it contacts bent them through the palm).
+pub const FINGER_LIMIT: f64 = std::f64::consts::FRAC_PI_4;
+
 /// A finger capsule along local x from `x0` (base) to `x0 + finger_length` at lateral `y`.
 fn finger_capsule(hand: &HandGeometry, x0: f64, y: f64) -> Collider {
     let (len, r) = (hand.finger_length, hand.finger_radius);
@@ -241,21 +327,44 @@ impl ArmPlant {
             sim.table_z + sim.cup_height,
         );
         let (pan, tilt) = look_at(sim.eye_position, sim.gaze_start_target);
+        let extra = Extra {
+            pan,
+            tilt,
+            gaze_settled: false,
+            handle_contact: false,
+            cup_contact: false,
+            handle_touch: None,
+            ghost: false,
+        };
+        let initial_world = Arc::new(world.clone());
         let mut plant = Self {
             cfg: cfg.clone(),
             sim,
-            world: world.clone(),
+            world,
             pipeline: new_pipeline(),
-            extra: Extra { pan, tilt, gaze_settled: false, handle_contact: false, cup_contact: false },
-            initial_world: Arc::new(world),
-            initial_extra: Extra { pan, tilt, gaze_settled: false, handle_contact: false, cup_contact: false },
+            extra,
+            initial_world,
+            initial_extra: extra,
             h: Arc::new(h),
             eye,
+            last_substeps: 0,
         };
         // The start posture's test uses every part of the arm, whatever `cup_contact_parts`.
         let (hc, cc) = plant.touches(true);
         plant.extra.handle_contact = hc;
         plant.extra.cup_contact = cc;
+        if hc {
+            plant.extra.handle_touch = plant.handle_touch();
+        }
+        // A start posture inside the cup or the handle cannot be pushed out gently: the
+        // solver would launch the arm at whatever speed resolves the overlap in one step
+        // (130-220 rad/s seen). Such an arm passes through both until it is clear of them.
+        // The protocol never starts there (a posture that touches the cup or the handle at
+        // initialization is invalid), but any controller of the FMU may.
+        if plant.overlaps_cup_or_handle() {
+            plant.set_ghost(true);
+            plant.initial_world = Arc::new(plant.world.clone());
+        }
         plant.initial_extra = plant.extra;
         Ok(plant)
     }
@@ -268,6 +377,12 @@ impl ArmPlant {
         let w = &mut self.world;
         w.params.normalized_prediction_distance = prediction_distance as f32 / w.params.length_unit;
         w.params.max_ccd_substeps = ccd as usize;
+    }
+
+    /// Diagnostics: how many physics substeps the last [`Self::step`] used (at least
+    /// `substeps` per 0.01 s; more on impact steps, see [`crate::impact`]).
+    pub fn last_substeps(&self) -> u32 {
+        self.last_substeps
     }
 
     /// The configuration this plant was built from.
@@ -290,15 +405,17 @@ impl ArmPlant {
             return Err(ModelError::InvalidStepSize(h));
         }
         let n = ((h / STEP - 1e-9).ceil() as usize).max(1);
-        let sub = self.cfg.substeps as usize;
-        let dt = h / n as f64 / sub as f64;
         let (eps, epe) = (clamp_shoulder(ep_shoulder), clamp_elbow(ep_elbow));
         let limited = (self.cfg.muscle_torque_max > 0.0 || self.cfg.joint_friction > 0.0) && self.cfg.kp > 0.0;
         self.set_muscles(eps, epe);
-        self.world.params.dt = dt as f32;
         let (mut hc, mut cc) = (false, false);
+        let mut touch = None;
         let all_parts = self.cfg.cup_contact_parts == 0;
+        self.last_substeps = 0;
         for _ in 0..n {
+            let sub = self.substeps_for(eps, epe, h / n as f64);
+            self.last_substeps += sub as u32;
+            self.world.params.dt = (h / n as f64 / sub as f64) as f32;
             for _ in 0..sub {
                 if limited {
                     self.set_muscles(eps, epe);
@@ -320,14 +437,165 @@ impl ArmPlant {
                     &(),
                 );
                 let (a, b) = self.touches(all_parts);
+                if a && !hc {
+                    touch = self.handle_touch();
+                }
                 hc |= a;
                 cc |= b;
+            }
+            if self.extra.ghost && !self.overlaps_cup_or_handle() {
+                self.set_ghost(false);
             }
             self.gaze_step();
         }
         self.extra.handle_contact = hc;
         self.extra.cup_contact = cc;
+        self.extra.handle_touch = touch;
         self.check_diverged()
+    }
+
+    /// The substeps of one physics step of `dt` with the EPs `eps`, `epe` (clamped): at
+    /// least `substeps`, more when a part could reach the cup or the handle or the arm
+    /// presses against a joint limit ([`crate::impact`]), at most `max_substeps`.
+    fn substeps_for(&self, eps: f64, epe: f64, dt: f64) -> usize {
+        let base = self.cfg.substeps as usize;
+        let max = self.cfg.max_substeps as usize;
+        if max <= base || self.extra.ghost {
+            return base;
+        }
+        let (s, e, vs, ve) = self.joint_state();
+        let (kp, kd) = (self.cfg.kp, self.cfg.kd);
+        let step = dt / base as f64;
+        let ws = impact::joint_speed_bound(kp, kd, step, eps, s, vs);
+        let we = impact::joint_speed_bound(kp, kd, step, epe, e, ve);
+        // A quick bound first: the farthest arm point moving at every joint's speed.
+        let hand = self.sim.hand();
+        let r_fore = self.sim.forearm_length + hand.length() + hand.palm_half_width;
+        let wf = self.finger_speed();
+        let travel = dt * (ws * (self.sim.upper_arm_length + r_fore) + we * r_fore + wf * (hand.finger_length + hand.finger_radius));
+        if travel <= impact::IMPACT_SUBSTEP_TRAVEL * base as f64 {
+            return base;
+        }
+        let parts = self.impact_parts([ws, we], [vs.abs(), ve.abs()]);
+        let obstacles = self.obstacles();
+        let mut needed = impact::needed(step, &parts, &obstacles);
+        if impact::near_limit(s, e) && impact::touching(&parts, &obstacles) {
+            needed = needed.max(impact::JAM_SUBSTEPS);
+        }
+        (base * needed).clamp(base, max)
+    }
+
+    /// The fastest finger joint's speed, rad/s (0 for the rigid hand).
+    fn finger_speed(&self) -> f64 {
+        let Some((mb, _)) = self.world.multibody_joints.get(self.h.shoulder_joint) else { return 0.0 };
+        let v = mb.generalized_velocity();
+        self.h.moves_with.iter().filter_map(|m| m.finger).filter_map(|(_, d)| v.get(d)).fold(0.0, |a, x| a.max(x.abs() as f64))
+    }
+
+    /// The arm's parts as the impact rule sees them, with the joints' speed bounds (free:
+    /// `free`, shoulder and elbow; touching an obstacle: `now`).
+    fn impact_parts(&self, free: [f64; 2], now: [f64; 2]) -> Vec<Part> {
+        let w = &self.world;
+        let at = |b: RigidBodyHandle| {
+            let t = w.bodies[b].position().translation;
+            [t.x as f64, t.y as f64]
+        };
+        let (shoulder, elbow) = (at(self.h.upper), at(self.h.forearm));
+        let v = w.multibody_joints.get(self.h.shoulder_joint).map(|(mb, _)| mb.generalized_velocity());
+        let pivot = |at, free_speed, speed| Some(Pivot { at, free_speed, speed });
+        self.h
+            .arm_colliders
+            .iter()
+            .zip(&self.h.moves_with)
+            .filter_map(|(&ch, m)| {
+                let c = &w.colliders[ch];
+                let footprint = footprint(&collider_pose(w, c), c.shape())?;
+                let finger = m.finger.and_then(|(b, dof)| {
+                    let wf = v.as_ref().and_then(|v| v.get(dof)).map_or(0.0, |x| x.abs() as f64);
+                    pivot(at(b), wf, wf)
+                });
+                let elbow = if m.elbow { pivot(elbow, free[1], now[1]) } else { None };
+                Some(Part { footprint, pivots: [pivot(shoulder, free[0], now[0]), elbow, finger] })
+            })
+            .collect()
+    }
+
+    /// The cup and the handle seen from above (the simulated world).
+    fn obstacles(&self) -> [Obstacle; 2] {
+        let hc = self.sim.handle_centre();
+        [
+            Obstacle { centre: [self.sim.cup_x, self.sim.cup_y], radius: self.sim.cup_radius },
+            Obstacle { centre: [hc[0], hc[1]], radius: self.sim.handle_radius },
+        ]
+    }
+
+    /// Some arm or hand collider intersects the cup body or the handle sphere.
+    fn overlaps_cup_or_handle(&self) -> bool {
+        let w = &self.world;
+        let cup = &w.colliders[self.h.cup];
+        self.h.arm_colliders.iter().any(|&ch| {
+            let c = &w.colliders[ch];
+            let pose = collider_pose(w, c);
+            crate::touch::intersects(&pose, c.shape(), cup.position(), cup.shape())
+                || crate::touch::intersects(&pose, c.shape(), &self.h.handle_pose, &self.h.handle_ball)
+        })
+    }
+
+    /// Turns the arm's contacts with the cup and the handle off (`ghost`) or on.
+    fn set_ghost(&mut self, ghost: bool) {
+        let groups = if ghost { InteractionGroups::none() } else { cup_groups() };
+        for ch in [self.h.cup, self.h.handle] {
+            if let Some(c) = self.world.colliders.get_mut(ch) {
+                c.set_solver_groups(groups);
+            }
+        }
+        self.extra.ghost = ghost;
+    }
+
+    /// Which hand part touches the handle now (the deepest of those that intersect it) and,
+    /// for a finger, whether the handle centre projects onto its distal third.
+    fn handle_touch(&self) -> Option<HandTouch> {
+        let w = &self.world;
+        let centre = self.h.handle_pose.translation;
+        let r = self.h.handle_ball.radius;
+        let mut best: Option<(f32, usize)> = None;
+        for (k, &ch) in self.h.hand_colliders.iter().enumerate() {
+            let c = &w.colliders[ch];
+            let pose = collider_pose(w, c);
+            if !crate::touch::intersects(&pose, c.shape(), &self.h.handle_pose, &self.h.handle_ball) {
+                continue;
+            }
+            let depth = r - c.shape().distance_to_point(&pose, centre, true);
+            if best.is_none_or(|(d, _)| depth > d) {
+                best = Some((depth, k));
+            }
+        }
+        let (_, k) = best?;
+        let part = match k {
+            0 => HandPart::Wrist,
+            1 => HandPart::Palm,
+            f => HandPart::Finger((f - 2) as u8),
+        };
+        let fingertip = match part {
+            HandPart::Finger(_) => self.along_finger(self.h.hand_colliders[k]).is_some_and(|t| t >= 2.0 / 3.0),
+            _ => false,
+        };
+        Some(HandTouch { part, fingertip })
+    }
+
+    /// Where the handle centre projects onto a finger's axis: 0 at the finger's base, 1 at
+    /// its tip (the capsule's segment runs from base + radius to tip - radius).
+    fn along_finger(&self, ch: ColliderHandle) -> Option<f64> {
+        let w = &self.world;
+        let c = &w.colliders[ch];
+        let cap = c.shape().as_capsule()?;
+        let pose = collider_pose(w, c);
+        let (a, b) = (pose.transform_point(cap.segment.a), pose.transform_point(cap.segment.b));
+        let h = self.h.handle_pose.translation;
+        let (dx, dy) = ((b.x - a.x) as f64, (b.y - a.y) as f64);
+        let t = (((h.x - a.x) as f64 * dx + (h.y - a.y) as f64 * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        let hand = self.sim.hand();
+        Some((hand.finger_radius + t * (hand.finger_length - 2.0 * hand.finger_radius)) / hand.finger_length)
     }
 
     /// The divergence guard: rapier's one-iteration solver can blow up after a large EP
@@ -404,9 +672,9 @@ impl ArmPlant {
     fn touches(&self, all_parts: bool) -> (bool, bool) {
         let w = &self.world;
         let cup = &w.colliders[self.h.cup];
-        let handle = &w.colliders[self.h.handle];
         let cup_pose = *cup.position();
-        let handle_pose = *handle.position();
+        let handle_pose = self.h.handle_pose;
+        let handle_ball = &self.h.handle_ball;
         let hc_centre = handle_pose.translation;
         let handle_r = self.sim.handle_radius as f32;
         let (cx, cy, cr) = (self.sim.cup_x as f32, self.sim.cup_y as f32, self.sim.cup_radius as f32);
@@ -425,7 +693,7 @@ impl ArmPlant {
             if (centre - hc_centre).length() > bs.radius + handle_r + 1e-3 {
                 continue;
             }
-            if crate::touch::intersects(&pose, c.shape(), &handle_pose, handle.shape()) {
+            if crate::touch::intersects(&pose, c.shape(), &handle_pose, handle_ball) {
                 hand_touch = true;
                 break;
             }
@@ -506,6 +774,7 @@ impl ArmPlant {
             fingertip: [tip_x, tip.y as f64, tip.z as f64],
             handle_contact: self.extra.handle_contact,
             cup_contact: self.extra.cup_contact,
+            handle_touch: self.extra.handle_touch,
         }
     }
 
@@ -573,8 +842,7 @@ impl ArmPlant {
     /// tests as `handle_contact` (for analyses such as Fig. 6's "touches with the fingertips").
     pub fn handle_touching_parts(&self) -> Vec<usize> {
         let w = &self.world;
-        let handle = &w.colliders[self.h.handle];
-        let handle_pose = *handle.position();
+        let (handle, handle_pose) = (&self.h.handle_ball, self.h.handle_pose);
         let mut v = Vec::new();
         for (k, &ch) in self.h.hand_colliders.iter().enumerate() {
             let c = &w.colliders[ch];
@@ -582,7 +850,7 @@ impl ArmPlant {
                 (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
                 _ => *c.position(),
             };
-            if crate::touch::intersects(&pose, c.shape(), &handle_pose, handle.shape()) {
+            if crate::touch::intersects(&pose, c.shape(), &handle_pose, handle) {
                 v.push(k);
             }
         }
@@ -634,7 +902,6 @@ impl ArmPlant {
     /// at the current poses (negative values are clamped to 0 by parry: intersecting).
     pub fn hand_handle_distance(&self) -> f64 {
         let w = &self.world;
-        let handle = &w.colliders[self.h.handle];
         let mut d = f64::INFINITY;
         for &ch in &self.h.hand_colliders {
             let c = &w.colliders[ch];
@@ -642,7 +909,7 @@ impl ArmPlant {
                 (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
                 _ => *c.position(),
             };
-            if let Ok(x) = rapier3d::parry::query::distance(&pose, c.shape(), handle.position(), handle.shape()) {
+            if let Ok(x) = rapier3d::parry::query::distance(&pose, c.shape(), &self.h.handle_pose, &self.h.handle_ball) {
                 d = d.min(x.distance as f64);
             }
         }
@@ -653,17 +920,17 @@ impl ArmPlant {
     /// current poses (0 when apart): parry's contact query of each arm collider against
     /// the cup collider.
     pub fn cup_penetration(&self) -> f64 {
-        self.penetration_into(self.h.cup, &self.h.arm_colliders)
+        let cup = &self.world.colliders[self.h.cup];
+        self.penetration_into(cup.position(), cup.shape(), &self.h.arm_colliders)
     }
 
-    /// How deep, m, the deepest hand collider reaches into the handle (0 when apart).
+    /// How deep, m, the deepest hand collider reaches into the handle sphere (0 when apart).
     pub fn handle_penetration(&self) -> f64 {
-        self.penetration_into(self.h.handle, &self.h.hand_colliders)
+        self.penetration_into(&self.h.handle_pose, &self.h.handle_ball, &self.h.hand_colliders)
     }
 
-    fn penetration_into(&self, target: ColliderHandle, parts: &[ColliderHandle]) -> f64 {
+    fn penetration_into(&self, target_pose: &Pose, target: &dyn Shape, parts: &[ColliderHandle]) -> f64 {
         let w = &self.world;
-        let t = &w.colliders[target];
         let mut depth = 0.0f64;
         for &ch in parts {
             let c = &w.colliders[ch];
@@ -671,7 +938,7 @@ impl ArmPlant {
                 (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
                 _ => *c.position(),
             };
-            if let Ok(Some(k)) = rapier3d::parry::query::contact(&pose, c.shape(), t.position(), t.shape(), 0.0) {
+            if let Ok(Some(k)) = rapier3d::parry::query::contact(&pose, c.shape(), target_pose, target, 0.0) {
                 depth = depth.max(-k.dist as f64);
             }
         }
@@ -694,6 +961,40 @@ impl ArmPlant {
             })
             .collect()
     }
+}
+
+/// A collider's world pose (from its parent body's pose, not the collider's cached one).
+fn collider_pose(w: &World, c: &Collider) -> Pose {
+    match (c.parent(), c.position_wrt_parent()) {
+        (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
+        _ => *c.position(),
+    }
+}
+
+/// The footprint in the plane z = 0 of an arm collider (ball, capsule along its local x,
+/// or the palm box) at `pose`.
+fn footprint(pose: &Pose, shape: &dyn Shape) -> Option<Footprint> {
+    let xy = |p: Vector| {
+        let q = pose.transform_point(p);
+        [q.x as f64, q.y as f64]
+    };
+    if let Some(b) = shape.as_ball() {
+        let c = xy(Vector::ZERO);
+        return Some(Footprint::Swept { a: c, b: c, radius: b.radius as f64 });
+    }
+    if let Some(c) = shape.as_capsule() {
+        return Some(Footprint::Swept { a: xy(c.segment.a), b: xy(c.segment.b), radius: c.radius as f64 });
+    }
+    let b = shape.as_cuboid()?;
+    let (c, x) = (xy(Vector::ZERO), xy(Vector::X));
+    let (ux, uy) = (x[0] - c[0], x[1] - c[1]);
+    let n = ux.hypot(uy);
+    Some(Footprint::Rect {
+        centre: c,
+        axis: [ux / n, uy / n],
+        half_length: b.half_extents.x as f64,
+        half_width: b.half_extents.y as f64,
+    })
 }
 
 fn plant_ndofs(cfg: &ArmConfig) -> usize {
@@ -804,12 +1105,19 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         &mut bodies,
     );
     // The handle's centre on the cup wall at `handle_angle` (0: the +x wall, offset exactly
-    // (radius, 0)).
+    // (radius, 0)). The touch tests use the handle sphere; its physical collider is a
+    // vertical capsule of the same radius through the sphere's centre, reaching 5 cm above
+    // and below the arm's plane. Every arm collider spans that plane z = 0 symmetrically, so
+    // where the two shapes meet the arm they have the same cross-section and the same first
+    // contacts; but a sphere's contact normal tilts out of the plane when the flat palm sinks
+    // more than its half-thickness into it, and a planar arm has no mass along z to answer
+    // such a constraint: rapier diverged there (1e5 rad in one step). A vertical collider
+    // keeps every normal in the plane.
     let (ha_s, ha_c) = cfg.handle_angle.sin_cos();
+    let handle_offset = Vector::new((cfg.cup_radius * ha_c) as f32, (cfg.cup_radius * ha_s) as f32, 0.0);
     let handle = colliders.insert_with_parent(
         cup_material(
-            ColliderBuilder::ball(cfg.handle_radius as f32)
-                .translation(Vector::new((cfg.cup_radius * ha_c) as f32, (cfg.cup_radius * ha_s) as f32, 0.0)),
+            ColliderBuilder::capsule_z(0.05, cfg.handle_radius as f32).translation(handle_offset),
             cfg.handle_friction,
             cfg.handle_restitution,
         )
@@ -817,6 +1125,7 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         cup_body,
         &mut bodies,
     );
+    let handle_pose = Pose::from_translation(Vector::new(cfg.cup_x as f32, cfg.cup_y as f32, 0.0) + handle_offset);
 
     let rev = |a1: Vector| {
         RevoluteJointBuilder::new(Vector::Z)
@@ -824,6 +1133,7 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
             .local_anchor2(Vector::ZERO)
             .contacts_enabled(false)
     };
+    let finger_limit = [-FINGER_LIMIT as f32, FINGER_LIMIT as f32];
 
     let weld = |a1: Vector, q: f64| -> GenericJoint {
         FixedJointBuilder::new()
@@ -849,11 +1159,12 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
     let mut finger_joints = Vec::new();
     for &(fb, anchor_y, _) in &finger_bodies {
         let a1 = Vector::new((l2 + hand.finger_base()) as f32, anchor_y as f32, 0.0);
-        finger_joints.push(mbj.insert(forearm, fb, rev(a1), true).expect("finger joint"));
+        finger_joints.push(mbj.insert(forearm, fb, rev(a1).limits(finger_limit), true).expect("finger joint"));
     }
 
     // Collapse the fixed root's DOFs, set the start posture, springs and damping.
     let (shoulder_link, elbow_link, shoulder_dof, elbow_dof, n_links);
+    let finger_dofs: Vec<(RigidBodyHandle, usize)>;
     {
         let sl = mbj.get(shoulder_joint).unwrap().1;
         let el = mbj.get(elbow_joint).unwrap().1;
@@ -878,6 +1189,7 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         shoulder_dof = dof_of(mb, sl);
         elbow_dof = dof_of(mb, el);
         let fdofs: Vec<usize> = fl.iter().map(|&f| dof_of(mb, f)).collect();
+        let fdofs_all = fdofs.clone();
         let damping = mb.damping_mut();
         if lock != Some(Joint::Shoulder) {
             damping[shoulder_dof] = cfg.kd as f32;
@@ -891,7 +1203,17 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         shoulder_link = sl;
         elbow_link = el;
         n_links = mb.num_links();
+        finger_dofs = finger_bodies.iter().map(|&(b, _, _)| b).zip(fdofs_all).collect();
     }
+    let moves_with: Vec<MovesWith> = arm_colliders
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| {
+            let parent = colliders[c].parent();
+            let finger = finger_dofs.iter().find(|(b, _)| Some(*b) == parent).copied();
+            MovesWith { elbow: i > 0, finger }
+        })
+        .collect();
 
     let mut params = IntegrationParameters {
         num_solver_iterations: 1,
@@ -903,7 +1225,7 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         // so that they stay. At 0.5 cm, or without CCD, a fast hand sinks up to about 1 cm
         // deeper into the cup or the handle at the speeds training reaches; 4 cm buys
         // nothing. Decided by tests/contact_speed.rs.
-        normalized_prediction_distance: 0.02,
+        normalized_prediction_distance: PREDICTION_DISTANCE as f32,
         max_ccd_substeps: 1,
         dt: 0.0,
         ..IntegrationParameters::default()
@@ -957,6 +1279,9 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
         hand_colliders,
         cup,
         handle,
+        handle_ball: Ball::new(cfg.handle_radius as f32),
+        handle_pose,
+        moves_with,
         n_bodies,
         n_colliders,
         n_links,
