@@ -35,8 +35,15 @@
 /// stays; see `build_world`).
 pub const PREDICTION_DISTANCE: f64 = 0.02;
 
-/// The most a part may travel in one impact substep, m: half the prediction distance.
-pub const IMPACT_SUBSTEP_TRAVEL: f64 = PREDICTION_DISTANCE / 2.0;
+/// The most a part may travel in one impact substep, m: three quarters of the prediction
+/// distance, so that a part that rapier does not yet see as a contact cannot reach the cup
+/// within a substep. (Half of it cost 60 % more extra substeps for the same robustness;
+/// nine tenths let the random controller push a joint 0.3 rad past its limit.)
+pub const IMPACT_SUBSTEP_TRAVEL: f64 = 0.75 * PREDICTION_DISTANCE;
+
+/// A part that could come this close to the cup or the handle within the step, m, needs
+/// impact substeps.
+pub const IMPACT_MARGIN: f64 = 0.005;
 
 /// How close to a joint limit, rad, a joint of an arm that touches the cup or the handle
 /// counts as jammed (see [`JAM_SUBSTEPS`]).
@@ -66,6 +73,12 @@ pub(crate) enum Footprint {
     Rect { centre: [f64; 2], axis: [f64; 2], half_length: f64, half_width: f64 },
 }
 
+impl Default for Footprint {
+    fn default() -> Self {
+        Footprint::Swept { a: [0.0; 2], b: [0.0; 2], radius: 0.0 }
+    }
+}
+
 impl Footprint {
     /// Distance from the footprint to a point (0 inside).
     pub fn distance_to(&self, p: [f64; 2]) -> f64 {
@@ -75,14 +88,14 @@ impl Footprint {
                 let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
                 let u = (dx * axis[0] + dy * axis[1]).abs() - half_length;
                 let w = (-dx * axis[1] + dy * axis[0]).abs() - half_width;
-                u.max(0.0).hypot(w.max(0.0))
+                norm(u.max(0.0), w.max(0.0))
             }
         }
     }
 
     /// The farthest distance of the footprint's points from `p`.
     pub fn reach_from(&self, p: [f64; 2]) -> f64 {
-        let d = |q: [f64; 2]| (q[0] - p[0]).hypot(q[1] - p[1]);
+        let d = |q: [f64; 2]| norm(q[0] - p[0], q[1] - p[1]);
         match *self {
             Footprint::Swept { a, b, radius } => d(a).max(d(b)) + radius,
             Footprint::Rect { centre, axis, half_length, half_width } => {
@@ -102,7 +115,7 @@ impl Footprint {
 /// step, rad/s: the free arm's (the PD drive included) and the arm's when it already
 /// touches the obstacle (the speed it has: the contact takes up the drive). None: the part
 /// does not move with that joint.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub(crate) struct Part {
     pub footprint: Footprint,
     pub pivots: [Option<Pivot>; 3],
@@ -116,22 +129,23 @@ pub(crate) struct Pivot {
     pub speed: f64,
 }
 
+/// The length of (x, y): `sqrt`, not `hypot` (libm's hypot guards against overflow at
+/// several times the cost; these are lengths of centimetres).
+fn norm(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 fn segment_point_distance(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
     let t = if l2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    (a[0] + t * dx - p[0]).hypot(a[1] + t * dy - p[1])
+    norm(a[0] + t * dx - p[0], a[1] + t * dy - p[1])
 }
 
 /// The bound on a PD joint's speed during a step of `dt` (see the module docs).
 pub(crate) fn joint_speed_bound(kp: f64, kd: f64, dt: f64, ep: f64, q: f64, v: f64) -> f64 {
     let drive = if kd + dt * kp > 0.0 { kp * (ep - q) / (kd + dt * kp) } else { 0.0 };
     v.abs().max(drive.abs())
-}
-
-/// Some part is within the prediction distance of an obstacle: rapier sees a contact.
-pub(crate) fn touching(parts: &[Part], obstacles: &[Obstacle]) -> bool {
-    parts.iter().any(|p| obstacles.iter().any(|o| p.footprint.distance_to(o.centre) - o.radius < PREDICTION_DISTANCE))
 }
 
 /// A controlled joint within [`JAM_MARGIN`] of a limit (or beyond it).
@@ -143,17 +157,25 @@ pub(crate) fn near_limit(shoulder: f64, elbow: f64) -> bool {
         || elbow > ELBOW_MAX - JAM_MARGIN
 }
 
-/// Substeps a step of `dt` needs for `parts` near `obstacles`, before clamping to the
-/// configured bounds. 1 when no part can reach an obstacle.
-pub(crate) fn needed(dt: f64, parts: &[Part], obstacles: &[Obstacle]) -> usize {
-    let clearance: Vec<f64> = parts
-        .iter()
-        .map(|p| obstacles.iter().map(|o| p.footprint.distance_to(o.centre) - o.radius).fold(f64::INFINITY, f64::min))
-        .collect();
-    // Rapier sees a contact for every part within the prediction distance; while some part
-    // of the arm touches the cup or the handle, the arm moves only as fast as it moves now
-    // (the contact takes up the drive).
-    let touching = clearance.iter().any(|&c| c < PREDICTION_DISTANCE);
+/// What the impact rule finds for one step: the substeps it needs (before clamping to the
+/// configured bounds; 1 when no part can reach an obstacle) and whether some part already
+/// touches an obstacle (is within the prediction distance: rapier sees the contact).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Assessment {
+    pub substeps: usize,
+    pub touching: bool,
+}
+
+/// The impact rule for `parts` (at most [`MAX_PARTS`]) near `obstacles` over a step of `dt`.
+pub(crate) fn assess(dt: f64, parts: &[Part], obstacles: &[Obstacle]) -> Assessment {
+    let mut clearance = [0.0; MAX_PARTS];
+    let parts = &parts[..parts.len().min(MAX_PARTS)];
+    for (c, p) in clearance.iter_mut().zip(parts) {
+        *c = obstacles.iter().map(|o| p.footprint.distance_to(o.centre) - o.radius).fold(f64::INFINITY, f64::min);
+    }
+    // While some part of the arm touches the cup or the handle, the arm moves only as fast
+    // as it moves now (the contact takes up the drive).
+    let touching = clearance[..parts.len()].iter().any(|&c| c < PREDICTION_DISTANCE);
     let mut n = 1usize;
     for (part, &c) in parts.iter().zip(&clearance) {
         if c < PREDICTION_DISTANCE {
@@ -166,12 +188,15 @@ pub(crate) fn needed(dt: f64, parts: &[Part], obstacles: &[Obstacle]) -> usize {
                 .flatten()
                 .map(|p| if touching { p.speed } else { p.free_speed } * part.footprint.reach_from(p.at))
                 .sum::<f64>();
-        if travel > IMPACT_SUBSTEP_TRAVEL && travel > c - IMPACT_SUBSTEP_TRAVEL {
+        if travel > IMPACT_SUBSTEP_TRAVEL && travel > c - IMPACT_MARGIN {
             n = n.max((travel / IMPACT_SUBSTEP_TRAVEL).ceil().min(1e6) as usize);
         }
     }
-    n
+    Assessment { substeps: n, touching }
 }
+
+/// The most parts [`assess`] looks at: upper arm, forearm, wrist, palm and four fingers.
+pub(crate) const MAX_PARTS: usize = 8;
 
 #[cfg(test)]
 mod tests {
@@ -217,12 +242,12 @@ mod tests {
         // a stick from the shoulder along +x, 0.3 m long, the cup 0.26 m away from its tip
         // 3 rad/s moves the tip (reach 0.31 m) 9.3 mm: below the 1 cm substep travel
         let p = stick([0.0, 0.0], [0.3, 0.0], 3.0);
-        assert_eq!(needed(0.01, &[p], &[CUP]), 1);
+        assert_eq!(assess(0.01, &[p], &[CUP]).substeps, 1);
         // 50 rad/s moves it 15.5 cm, but the cup is 0.3 - 0.04 - 0.01 = 0.25 m away at the
         // closest (the stick's end at (0, 0) is nearest to the cup)
         let clearance = p.footprint.distance_to(CUP.centre) - CUP.radius;
         assert!((clearance - 0.25).abs() < 1e-12);
-        assert_eq!(needed(0.01, &[stick([0.0, 0.0], [0.3, 0.0], 50.0)], &[CUP]), 1);
+        assert_eq!(assess(0.01, &[stick([0.0, 0.0], [0.3, 0.0], 50.0)], &[CUP]).substeps, 1);
     }
 
     #[test]
@@ -232,13 +257,22 @@ mod tests {
         let clearance = tip(0.0)[0].footprint.distance_to(CUP.centre) - CUP.radius;
         assert!((clearance - 0.05).abs() < 1e-12);
         // travel = 0.01 * 20 * 0.21 = 4.2 cm > 5 cm - 1 cm: ceil(4.2) = 5 substeps
-        assert_eq!(needed(0.01, &tip(20.0), &[CUP]), 5);
+        assert_eq!(assess(0.01, &tip(20.0), &[CUP]).substeps, 5);
         // 3.9 cm stays 1.1 cm away: none
-        assert_eq!(needed(0.01, &tip(3.9 / 0.21), &[CUP]), 1);
-        // already within the prediction distance (1 cm away): only a travel above 2 cm
-        let near = |w| [stick([0.0, 0.0], [0.0, 0.24], w)];
-        assert_eq!(needed(0.01, &near(1.5 / 0.25), &[CUP]), 1);
-        assert_eq!(needed(0.01, &near(2.6 / 0.25), &[CUP]), 3);
+        assert_eq!(assess(0.01, &tip(3.9 / 0.21), &[CUP]).substeps, 1);
+        // already within the prediction distance (1 cm away): rapier sees the contact, and
+        // a part that touches never asks for substeps
+        let near = |w| stick([0.0, 0.0], [0.0, 0.24], w);
+        assert_eq!(assess(0.01, &[near(1.0 / 0.25)], &[CUP]), Assessment { substeps: 1, touching: true });
+        assert_eq!(assess(0.01, &[near(20.0)], &[CUP]), Assessment { substeps: 1, touching: true });
+        // while one part touches, another moves at its current speed, not the drive's: the
+        // tip of `tip` 5 cm away, free speed 20 rad/s (4.2 cm), current 10 rad/s (2.1 cm)
+        let mut other = tip(20.0)[0];
+        other.pivots[0] = Some(Pivot { at: [0.0, 0.0], free_speed: 20.0, speed: 10.0 });
+        assert_eq!(assess(0.01, &[other], &[CUP]), Assessment { substeps: 5, touching: false });
+        assert_eq!(assess(0.01, &[other, near(0.0)], &[CUP]), Assessment { substeps: 1, touching: true });
+        other.pivots[0] = Some(Pivot { at: [0.0, 0.0], free_speed: 20.0, speed: 19.0 });
+        assert_eq!(assess(0.01, &[other, near(0.0)], &[CUP]).substeps, 4);
     }
 
     #[test]
@@ -250,8 +284,8 @@ mod tests {
             [p]
         };
         // shoulder 10 rad/s * 0.235 m + elbow 10 rad/s * 0.085 m = 3.2 cm per step
-        assert_eq!(needed(0.01, &p(10.0, 10.0), &[CUP]), 4);
-        assert_eq!(needed(0.01, &p(10.0, 0.0), &[CUP]), 3); // 2.35 cm
-        assert_eq!(needed(0.01, &p(0.0, 10.0), &[CUP]), 1); // 0.85 cm: below 1 cm
+        assert_eq!(assess(0.01, &p(10.0, 10.0), &[CUP]).substeps, 4);
+        assert_eq!(assess(0.01, &p(10.0, 0.0), &[CUP]).substeps, 3); // 2.35 cm
+        assert_eq!(assess(0.01, &p(0.0, 10.0), &[CUP]).substeps, 1); // 0.85 cm: below 1 cm
     }
 }

@@ -476,12 +476,18 @@ impl ArmPlant {
         if travel <= impact::IMPACT_SUBSTEP_TRAVEL * base as f64 {
             return base;
         }
-        let parts = self.impact_parts([ws, we], [vs.abs(), ve.abs()]);
-        let obstacles = self.obstacles();
-        let mut needed = impact::needed(step, &parts, &obstacles);
-        if impact::near_limit(s, e) && impact::touching(&parts, &obstacles) {
-            needed = needed.max(impact::JAM_SUBSTEPS);
+        // The arm touched the cup or the handle during the last step and moves slowly: then
+        // no part of it can move fast towards either (see `impact::assess`); only the jam
+        // rule can ask for substeps. (The common case near the cup, and the cheap one.)
+        let touched = self.extra.cup_contact || self.extra.handle_contact;
+        let now = dt * (vs.abs() * (self.sim.upper_arm_length + r_fore) + ve.abs() * r_fore + wf * (hand.finger_length + hand.finger_radius));
+        if touched && now <= impact::IMPACT_SUBSTEP_TRAVEL * base as f64 {
+            let jam = impact::near_limit(s, e);
+            return if jam { (base * impact::JAM_SUBSTEPS).clamp(base, max) } else { base };
         }
+        let (parts, count) = self.impact_parts([ws, we], [vs.abs(), ve.abs()]);
+        let a = impact::assess(step, &parts[..count], &self.obstacles());
+        let needed = if a.touching && impact::near_limit(s, e) { a.substeps.max(impact::JAM_SUBSTEPS) } else { a.substeps };
         (base * needed).clamp(base, max)
     }
 
@@ -493,8 +499,8 @@ impl ArmPlant {
     }
 
     /// The arm's parts as the impact rule sees them, with the joints' speed bounds (free:
-    /// `free`, shoulder and elbow; touching an obstacle: `now`).
-    fn impact_parts(&self, free: [f64; 2], now: [f64; 2]) -> Vec<Part> {
+    /// `free`, shoulder and elbow; touching an obstacle: `now`), and their number.
+    fn impact_parts(&self, free: [f64; 2], now: [f64; 2]) -> ([Part; impact::MAX_PARTS], usize) {
         let w = &self.world;
         let at = |b: RigidBodyHandle| {
             let t = w.bodies[b].position().translation;
@@ -503,21 +509,22 @@ impl ArmPlant {
         let (shoulder, elbow) = (at(self.h.upper), at(self.h.forearm));
         let v = w.multibody_joints.get(self.h.shoulder_joint).map(|(mb, _)| mb.generalized_velocity());
         let pivot = |at, free_speed, speed| Some(Pivot { at, free_speed, speed });
-        self.h
-            .arm_colliders
-            .iter()
-            .zip(&self.h.moves_with)
-            .filter_map(|(&ch, m)| {
-                let c = &w.colliders[ch];
-                let footprint = footprint(&collider_pose(w, c), c.shape())?;
-                let finger = m.finger.and_then(|(b, dof)| {
-                    let wf = v.as_ref().and_then(|v| v.get(dof)).map_or(0.0, |x| x.abs() as f64);
-                    pivot(at(b), wf, wf)
-                });
-                let elbow = if m.elbow { pivot(elbow, free[1], now[1]) } else { None };
-                Some(Part { footprint, pivots: [pivot(shoulder, free[0], now[0]), elbow, finger] })
-            })
-            .collect()
+        let mut parts = [Part::default(); impact::MAX_PARTS];
+        let mut n = 0;
+        for (&ch, m) in self.h.arm_colliders.iter().zip(&self.h.moves_with) {
+            let c = &w.colliders[ch];
+            let Some(footprint) = footprint(&collider_pose(w, c), c.shape()) else { continue };
+            let finger = m.finger.and_then(|(b, dof)| {
+                let wf = v.as_ref().and_then(|v| v.get(dof)).map_or(0.0, |x| x.abs() as f64);
+                pivot(at(b), wf, wf)
+            });
+            let elbow = if m.elbow { pivot(elbow, free[1], now[1]) } else { None };
+            if let Some(slot) = parts.get_mut(n) {
+                *slot = Part { footprint, pivots: [pivot(shoulder, free[0], now[0]), elbow, finger] };
+                n += 1;
+            }
+        }
+        (parts, n)
     }
 
     /// The cup and the handle seen from above (the simulated world).
