@@ -238,10 +238,16 @@ mod tests {
     }
 
     #[test]
+    fn the_constants_are_the_documented_ones() {
+        // 0.75 x 2 cm and 5 mm: the hand numbers below rely on them
+        assert_eq!((PREDICTION_DISTANCE, IMPACT_SUBSTEP_TRAVEL, IMPACT_MARGIN), (0.02, 0.015, 0.005));
+    }
+
+    #[test]
     fn slow_or_distant_parts_need_no_substeps() {
         // a stick from the shoulder along +x, 0.3 m long, the cup 0.26 m away from its tip
-        // 3 rad/s moves the tip (reach 0.31 m) 9.3 mm: below the 1 cm substep travel
-        let p = stick([0.0, 0.0], [0.3, 0.0], 3.0);
+        // 4 rad/s moves the tip (reach 0.31 m) 12.4 mm: below the 15 mm substep travel
+        let p = stick([0.0, 0.0], [0.3, 0.0], 4.0);
         assert_eq!(assess(0.01, &[p], &[CUP]).substeps, 1);
         // 50 rad/s moves it 15.5 cm, but the cup is 0.3 - 0.04 - 0.01 = 0.25 m away at the
         // closest (the stick's end at (0, 0) is nearest to the cup)
@@ -256,22 +262,23 @@ mod tests {
         let tip = |w| [stick([0.0, 0.0], [0.0, 0.20], w)];
         let clearance = tip(0.0)[0].footprint.distance_to(CUP.centre) - CUP.radius;
         assert!((clearance - 0.05).abs() < 1e-12);
-        // travel = 0.01 * 20 * 0.21 = 4.2 cm > 5 cm - 1 cm: ceil(4.2) = 5 substeps
-        assert_eq!(assess(0.01, &tip(20.0), &[CUP]).substeps, 5);
-        // 3.9 cm stays 1.1 cm away: none
-        assert_eq!(assess(0.01, &tip(3.9 / 0.21), &[CUP]).substeps, 1);
+        // travel = 0.01 * 25 * 0.21 = 5.25 cm > 5 cm - 0.5 cm: ceil(5.25 / 1.5) = 4 substeps
+        assert_eq!(assess(0.01, &tip(25.0), &[CUP]).substeps, 4);
+        // 4.4 cm stays 6 mm away: none
+        assert_eq!(assess(0.01, &tip(4.4 / 0.21), &[CUP]).substeps, 1);
         // already within the prediction distance (1 cm away): rapier sees the contact, and
         // a part that touches never asks for substeps
         let near = |w| stick([0.0, 0.0], [0.0, 0.24], w);
         assert_eq!(assess(0.01, &[near(1.0 / 0.25)], &[CUP]), Assessment { substeps: 1, touching: true });
         assert_eq!(assess(0.01, &[near(20.0)], &[CUP]), Assessment { substeps: 1, touching: true });
         // while one part touches, another moves at its current speed, not the drive's: the
-        // tip of `tip` 5 cm away, free speed 20 rad/s (4.2 cm), current 10 rad/s (2.1 cm)
-        let mut other = tip(20.0)[0];
-        other.pivots[0] = Some(Pivot { at: [0.0, 0.0], free_speed: 20.0, speed: 10.0 });
-        assert_eq!(assess(0.01, &[other], &[CUP]), Assessment { substeps: 5, touching: false });
+        // tip of `tip` 5 cm away, free speed 25 rad/s (5.25 cm), current 10 rad/s (2.1 cm)
+        let mut other = tip(25.0)[0];
+        other.pivots[0] = Some(Pivot { at: [0.0, 0.0], free_speed: 25.0, speed: 10.0 });
+        assert_eq!(assess(0.01, &[other], &[CUP]), Assessment { substeps: 4, touching: false });
         assert_eq!(assess(0.01, &[other, near(0.0)], &[CUP]), Assessment { substeps: 1, touching: true });
-        other.pivots[0] = Some(Pivot { at: [0.0, 0.0], free_speed: 20.0, speed: 19.0 });
+        // current 24 rad/s: 5.04 cm, ceil(3.36) = 4
+        other.pivots[0] = Some(Pivot { at: [0.0, 0.0], free_speed: 25.0, speed: 24.0 });
         assert_eq!(assess(0.01, &[other, near(0.0)], &[CUP]).substeps, 4);
     }
 
@@ -284,8 +291,18 @@ mod tests {
             [p]
         };
         // shoulder 10 rad/s * 0.235 m + elbow 10 rad/s * 0.085 m = 3.2 cm per step
-        assert_eq!(assess(0.01, &p(10.0, 10.0), &[CUP]).substeps, 4);
-        assert_eq!(assess(0.01, &p(10.0, 0.0), &[CUP]).substeps, 3); // 2.35 cm
-        assert_eq!(assess(0.01, &p(0.0, 10.0), &[CUP]).substeps, 1); // 0.85 cm: below 1 cm
+        assert_eq!(assess(0.01, &p(10.0, 10.0), &[CUP]).substeps, 3);
+        assert_eq!(assess(0.01, &p(10.0, 0.0), &[CUP]).substeps, 2); // 2.35 cm
+        assert_eq!(assess(0.01, &p(0.0, 10.0), &[CUP]).substeps, 1); // 0.85 cm: below 1.5 cm
+    }
+
+    #[test]
+    fn a_joint_near_its_limit_counts_as_jammed() {
+        use crate::config::{ELBOW_MAX, SHOULDER_MAX};
+        assert!(!near_limit(1.0, 1.0));
+        assert!(near_limit(0.049, 1.0) && near_limit(SHOULDER_MAX - 0.049, 1.0));
+        assert!(near_limit(1.0, 0.049) && near_limit(1.0, ELBOW_MAX - 0.049));
+        assert!(near_limit(-0.2, 1.0) && near_limit(1.0, ELBOW_MAX + 0.2));
+        assert!(!near_limit(0.051, 0.051) && !near_limit(SHOULDER_MAX - 0.051, ELBOW_MAX - 0.051));
     }
 }

@@ -285,10 +285,6 @@ fn link_collider_shape(x0: f64, len: f64, radius: f64, mass: f64) -> ColliderBui
         .collision_groups(arm_groups())
 }
 
-/// The finger joints' range, rad: the compliant fingers bend at most this far either way
-/// (a joint stop, like the arm's limits; without it contacts bent them through the palm).
-pub const FINGER_LIMIT: f64 = std::f64::consts::FRAC_PI_4;
-
 /// A finger capsule along local x from `x0` (base) to `x0 + finger_length` at lateral `y`.
 fn finger_capsule(hand: &HandGeometry, x0: f64, y: f64) -> Collider {
     let (len, r) = (hand.finger_length, hand.finger_radius);
@@ -377,6 +373,22 @@ impl ArmPlant {
         let w = &mut self.world;
         w.params.normalized_prediction_distance = prediction_distance as f32 / w.params.length_unit;
         w.params.max_ccd_substeps = ccd as usize;
+    }
+
+    /// For tests of the divergence guard: sets the controlled joints' velocities, rad/s (a
+    /// state no step of the physics reaches).
+    #[doc(hidden)]
+    pub fn set_joint_velocities(&mut self, shoulder: f64, elbow: f64) {
+        let (sd, ed) = (self.h.shoulder_dof, self.h.elbow_dof);
+        if let Some((mb, _)) = self.world.multibody_joints.get_mut(self.h.shoulder_joint) {
+            let mut v = mb.generalized_velocity_mut();
+            if let Some(x) = v.get_mut(sd) {
+                *x = shoulder as f32;
+            }
+            if let Some(x) = v.get_mut(ed) {
+                *x = elbow as f32;
+            }
+        }
     }
 
     /// Diagnostics: how many physics substeps the last [`Self::step`] used (at least
@@ -1140,7 +1152,6 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
             .local_anchor2(Vector::ZERO)
             .contacts_enabled(false)
     };
-    let finger_limit = [-FINGER_LIMIT as f32, FINGER_LIMIT as f32];
 
     let weld = |a1: Vector, q: f64| -> GenericJoint {
         FixedJointBuilder::new()
@@ -1166,7 +1177,7 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
     let mut finger_joints = Vec::new();
     for &(fb, anchor_y, _) in &finger_bodies {
         let a1 = Vector::new((l2 + hand.finger_base()) as f32, anchor_y as f32, 0.0);
-        finger_joints.push(mbj.insert(forearm, fb, rev(a1).limits(finger_limit), true).expect("finger joint"));
+        finger_joints.push(mbj.insert(forearm, fb, rev(a1), true).expect("finger joint"));
     }
 
     // Collapse the fixed root's DOFs, set the start posture, springs and damping.

@@ -9,18 +9,18 @@
 //! handle from its right with EP jumps, and keep those whose contact begins at up to
 //! [`TRAINING_MAX`] m/s.
 //!
-//! Findings, asserted below:
-//! - CCD is needed: this rapier (0.36) sweeps fast dynamic bodies against fixed colliders on its
-//!   own (`max_ccd_substeps` 1, its default); switched off (0), contacts at training speeds
-//!   begin later and the hand sinks up to ~8 mm deeper into the cup and ~11 mm into the
-//!   handle. It stays on (about 6 % of the plant's instructions, callgrind on a replay).
-//! - The prediction distance matters at one physics step per 0.01 s: at 0.005 m the
-//!   contacts come too late and the arm sinks about 1 cm deeper into the cup than at the
-//!   shipped 0.02 m (rapier's default); 0.04 m buys nothing. It stays 0.02 m.
-//! - The cup stops the arm at training speeds (no pass-through), but with one substep
-//!   (the shipped `substeps`) the arm sinks into it by up to ~2.2 cm (half its radius) and
-//!   the hand into the handle by ~2.4 cm; four substeps keep both under ~7 mm. That is
-//!   the plant's `substeps` choice (accuracy against cost), asserted here for the record.
+//! Findings, asserted below (the plant as shipped: impact substeps, `crate::impact`):
+//! - Impact substeps halve the worst penetration at training speeds: cup 10.9 mm and handle
+//!   9.0 mm against 21.8 / 24.4 mm with a fixed single substep (`max_substeps` 1, the plant
+//!   before them), and over all the scenarios' speeds 35 mm against 67 mm. Four fixed
+//!   substeps do better still (5 / 6 mm) at four times the cost of every step.
+//! - CCD still helps: this rapier (0.36) sweeps fast dynamic bodies against fixed colliders on
+//!   its own (`max_ccd_substeps` 1, its default); switched off (0), the hand sinks up to
+//!   5 mm deeper into the cup and 9 mm into the handle at training speeds. It stays on
+//!   (about 6 % of the plant's instructions, callgrind on a replay).
+//! - The prediction distance: at 0.005 m the contacts come too late and the arm sinks about
+//!   5 mm deeper into the cup than at the shipped 0.02 m (rapier's default), which the
+//!   impact rule's substep travel is tied to (`impact::PREDICTION_DISTANCE`).
 
 use reach_models::*;
 
@@ -43,7 +43,11 @@ fn wrist(cfg: &ArmConfig, s: f64, e: f64) -> [f64; 2] {
 /// One second of a constant EP from a start posture, with rapier's CCD on or off and a
 /// prediction distance; `None` when the start touches or nothing is touched.
 fn drive(substeps: u32, start: (f64, f64), ep: (f64, f64), ccd: bool, prediction: f64) -> Option<Hit> {
-    let cfg = ArmConfig { substeps, shoulder_start: start.0, elbow_start: start.1, ..ArmConfig::default() };
+    drive_with(ArmConfig { substeps, ..ArmConfig::default() }, start, ep, ccd, prediction)
+}
+
+fn drive_with(cfg: ArmConfig, start: (f64, f64), ep: (f64, f64), ccd: bool, prediction: f64) -> Option<Hit> {
+    let cfg = ArmConfig { shoulder_start: start.0, elbow_start: start.1, ..cfg };
     let mut p = ArmPlant::new(&cfg).ok()?;
     let o = p.outputs();
     if o.cup_contact || o.handle_contact {
@@ -142,24 +146,51 @@ fn ccd_keeps_fast_hands_out_of_cup_and_handle() {
     eprintln!("{compared} contacts at training speeds: CCD prevents up to {}, adds up to {}", mm(prevented), mm(added));
     assert!(compared > 50, "only {compared} contacts at training speeds");
     for k in 0..2 {
-        assert!(prevented[k] > 0.005 && added[k] < 0.5 * prevented[k], "CCD prevents {}, adds {}", mm(prevented), mm(added));
+        assert!(prevented[k] > 0.004 && added[k] < 0.5 * prevented[k], "CCD prevents {}, adds {}", mm(prevented), mm(added));
     }
 }
 
-#[test]
-fn the_cup_stops_fast_hands_and_the_prediction_distance_is_needed() {
-    let cfg = ArmConfig::default();
-    let shipped = worst(1, true, 0.02);
-    assert!(shipped.0 > 50 && shipped.1 > 0.8 * TRAINING_MAX, "the scenarios must reach training speeds: {shipped:?}");
-    // no pass-through: the deepest point stays well short of the cup's axis
-    assert!(shipped.2 < 0.75 * cfg.cup_radius, "the arm sank {:.1} mm into the cup", shipped.2 * 1e3);
-    // a shorter prediction distance lets the arm sink clearly deeper; a longer one buys little
-    let short = worst(1, true, 0.005);
-    assert!(short.2 > shipped.2 + 0.005, "0.005 m: cup {:.1} mm against {:.1} mm", short.2 * 1e3, shipped.2 * 1e3);
-    let long = worst(1, true, 0.04);
-    assert!(long.2 > shipped.2 - 0.005, "0.04 m: cup {:.1} mm against {:.1} mm", long.2 * 1e3, shipped.2 * 1e3);
-    // for the record: what substeps buy
-    let fine = worst(4, true, 0.02);
-    assert!(fine.2 < 0.5 * shipped.2 && fine.3 < 0.5 * shipped.3, "4 substeps: cup {:.1} mm, handle {:.1} mm", fine.2 * 1e3, fine.3 * 1e3);
+/// The worst penetrations over the scenarios: (at training speeds: count, fastest onset,
+/// cup, handle; at any speed: the deepest of both), m.
+fn worst_of(cfg: &ArmConfig, ccd: bool, prediction: f64) -> (usize, f64, f64, f64, f64) {
+    let mut w = (0, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (start, ep) in scenarios() {
+        if let Some(h) = drive_with(cfg.clone(), start, ep, ccd, prediction) {
+            w.4 = w.4.max(h.cup).max(h.handle);
+            if h.onset_speed <= TRAINING_MAX {
+                w = (w.0 + 1, w.1.max(h.onset_speed), w.2.max(h.cup), w.3.max(h.handle), w.4);
+            }
+        }
+    }
+    eprintln!(
+        "substeps {}..{}, CCD {ccd}, prediction {prediction} m: {} contacts up to {:.2} m/s; deepest: cup {:.1} mm, handle {:.1} mm; at any speed {:.1} mm",
+        cfg.substeps,
+        cfg.max_substeps,
+        w.0,
+        w.1,
+        w.2 * 1e3,
+        w.3 * 1e3,
+        w.4 * 1e3
+    );
+    w
 }
 
+#[test]
+fn impact_substeps_keep_fast_hands_out_of_the_cup_and_the_handle() {
+    let cfg = ArmConfig::default();
+    let shipped = worst_of(&cfg, true, 0.02);
+    assert!(shipped.0 > 50 && shipped.1 > 0.8 * TRAINING_MAX, "the scenarios must reach training speeds: {shipped:?}");
+    // no pass-through: the deepest point stays well short of the cup's axis
+    assert!(shipped.2 < 0.4 * cfg.cup_radius, "the arm sank {:.1} mm into the cup", shipped.2 * 1e3);
+    let fixed = worst_of(&ArmConfig { max_substeps: 1, ..cfg.clone() }, true, 0.02);
+    for (k, what) in [(2, "cup"), (3, "handle"), (4, "any speed")] {
+        let (a, b) = ([shipped.2, shipped.3, shipped.4][k - 2], [fixed.2, fixed.3, fixed.4][k - 2]);
+        assert!(a < 0.67 * b, "{what}: {:.1} mm with impact substeps against {:.1} mm with one", a * 1e3, b * 1e3);
+    }
+    // a shorter prediction distance lets the arm sink clearly deeper
+    let short = worst_of(&cfg, true, 0.005);
+    assert!(short.2 > shipped.2 + 0.003, "0.005 m: cup {:.1} mm against {:.1} mm", short.2 * 1e3, shipped.2 * 1e3);
+    // for the record: what four fixed substeps buy
+    let four = worst_of(&ArmConfig { substeps: 4, max_substeps: 4, ..cfg.clone() }, true, 0.02);
+    assert!(four.2 < shipped.2 && four.3 < shipped.3, "4 substeps: cup {:.1} mm, handle {:.1} mm", four.2 * 1e3, four.3 * 1e3);
+}

@@ -1,7 +1,11 @@
-//! The divergence guard of `ArmPlant::step`: a hard impact that rapier's one-iteration
-//! solver cannot integrate is reported as `ModelError::Diverged`, never passed on as
-//! outputs. The scenario was found by `reach run --fmpy-like` on the calibrated system
-//! (connectors start at 0, so the learner's first EP is a 1.3 rad step away from the arm).
+//! The divergence guard of `ArmPlant::step` and the impact that used to trip it.
+//!
+//! The scenario was found by `reach run --fmpy-like` on the calibrated system (connectors
+//! start at 0, so the learner's first EP is a 1.3 rad step away from the arm): rapier's
+//! one-iteration solve reached joint angles of 1e5 rad two steps after the palm sank into
+//! the handle sphere, whose contact normal then pointed out of the arm's plane. The handle's
+//! vertical capsule collider and the impact substeps integrate it now; the guard stays as
+//! the last line of defence and is tested with a state no physics step reaches.
 
 use reach_models::*;
 use std::f64::consts::FRAC_PI_2;
@@ -15,11 +19,12 @@ const EPS: [(f64, f64); 5] = [
     (1.1335477922896442, 1.0448519308201794),
 ];
 
-fn calibrated(substeps: u32) -> ArmPlant {
+fn calibrated(substeps: u32, max_substeps: u32) -> ArmPlant {
     ArmPlant::new(&ArmConfig {
         mirror: true,
         hand_scale: 1.3,
         substeps,
+        max_substeps,
         shoulder_start: FRAC_PI_2,
         elbow_start: FRAC_PI_2,
         ..ArmConfig::default()
@@ -27,45 +32,51 @@ fn calibrated(substeps: u32) -> ArmPlant {
     .unwrap()
 }
 
+/// Within the joint ranges +- 0.1 rad and the PD arm's speeds (Kp / Kd x range = 63 rad/s).
 fn sane(o: &ArmOutputs) -> bool {
-    let within = |q: f64, lo: f64, hi: f64| q >= lo - DIVERGED_BEYOND_LIMIT && q <= hi + DIVERGED_BEYOND_LIMIT;
+    let within = |q: f64, lo: f64, hi: f64| q >= lo - 0.1 && q <= hi + 0.1;
     within(o.shoulder, SHOULDER_MIN, SHOULDER_MAX)
         && within(o.elbow, ELBOW_MIN, ELBOW_MAX)
-        && o.shoulder_velocity.abs() <= DIVERGED_SPEED
-        && o.elbow_velocity.abs() <= DIVERGED_SPEED
+        && o.shoulder_velocity.abs() <= 70.0
+        && o.elbow_velocity.abs() <= 70.0
 }
 
 #[test]
-fn a_diverging_impact_is_an_error_not_an_output() {
-    let mut p = calibrated(1);
-    for (k, &(s, e)) in EPS.iter().enumerate() {
-        match p.step(s, e, 0.01) {
-            Ok(()) => {
-                assert!(k < 3, "step {k} should have diverged (rapier blew up here); outputs {:?}", p.outputs());
-                assert!(sane(&p.outputs()), "step {k}: {:?}", p.outputs());
-            }
-            Err(ModelError::Diverged { shoulder, elbow, .. }) => {
-                assert_eq!(k, 3, "diverged early, at step {k}");
-                assert!(shoulder.abs() > 10.0 || elbow.abs() > 10.0, "{shoulder} {elbow}");
-                let msg = p.step(s, e, 0.01).unwrap_err().to_string();
-                assert!(msg.contains("the physics diverged") && msg.contains("substeps"), "{msg}");
-                // fmi2Reset starts over from a sane state
-                p.reset();
-                assert!(sane(&p.outputs()));
-                p.step(FRAC_PI_2, FRAC_PI_2, 0.01).unwrap();
-                return;
-            }
-            Err(e) => panic!("step {k}: {e}"),
+fn the_impact_that_diverged_integrates_stably() {
+    // as shipped (impact substeps), with a single substep (the capsule handle alone) and
+    // with two fixed substeps
+    for (sub, max) in [(1, 16), (1, 1), (2, 2)] {
+        let mut p = calibrated(sub, max);
+        let mut touched = false;
+        for (k, &(s, e)) in EPS.iter().chain([(1.1335, 1.0449); 100].iter()).enumerate() {
+            p.step(s, e, 0.01).unwrap_or_else(|err| panic!("substeps {sub}..{max}, step {k}: {err}"));
+            assert!(sane(&p.outputs()), "substeps {sub}..{max}, step {k}: {:?}", p.outputs());
+            touched |= p.outputs().handle_contact;
         }
+        assert!(touched, "the scenario must reach the handle");
     }
-    panic!("no divergence");
 }
 
 #[test]
-fn two_substeps_integrate_the_same_impact_stably() {
-    let mut p = calibrated(2);
-    for &(s, e) in EPS.iter().chain([(1.1335, 1.0449); 100].iter()) {
-        p.step(s, e, 0.01).unwrap();
-        assert!(sane(&p.outputs()), "{:?}", p.outputs());
+fn a_state_beyond_the_bounds_is_an_error_not_an_output() {
+    let mut p = calibrated(1, 16);
+    p.step(1.4, 1.4, 0.01).unwrap();
+    let before = p.outputs();
+    // 1e4 rad/s: the step moves the shoulder about 100 rad
+    p.set_joint_velocities(1.0e4, 0.0);
+    match p.step(1.4, 1.4, 0.01) {
+        Err(ModelError::Diverged { shoulder, shoulder_velocity, .. }) => {
+            let beyond = !(SHOULDER_MIN - DIVERGED_BEYOND_LIMIT..=SHOULDER_MAX + DIVERGED_BEYOND_LIMIT).contains(&shoulder);
+            assert!(beyond || shoulder_velocity.abs() > DIVERGED_SPEED, "{shoulder} {shoulder_velocity}");
+        }
+        other => panic!("expected Diverged, got {other:?} with {:?}", p.outputs()),
     }
+    let msg = p.step(1.4, 1.4, 0.01).unwrap_err().to_string();
+    assert!(msg.contains("the physics diverged") && msg.contains("substeps"), "{msg}");
+    // fmi2Reset starts over from a sane state, the one a fresh plant has
+    p.reset();
+    let fresh = calibrated(1, 16);
+    assert_eq!(p.outputs(), fresh.outputs());
+    assert!(sane(&p.outputs()) && before != p.outputs());
+    p.step(FRAC_PI_2, FRAC_PI_2, 0.01).unwrap();
 }

@@ -3,7 +3,7 @@
 //! the mapping between variables and the model; the FMI machinery is in `fmi-export-layer`.
 
 use fmi_export_layer::{export_fmu, Logger, Model, ModelInfo, Values, Variable};
-use reach_models::{ArmConfig, ArmPlant};
+use reach_models::{ArmConfig, ArmOutputs, ArmPlant};
 use std::sync::OnceLock;
 
 /// Value references: the contract's ([`plant_contract::vr`]), then ArmPlant's own parameters.
@@ -27,8 +27,11 @@ pub mod vr {
     pub const GAZE_START_Y: u32 = CONTRACT_END + 14;
     pub const GAZE_START_Z: u32 = CONTRACT_END + 15;
     pub const FINGER_STIFFNESS: u32 = CONTRACT_END + 16;
+    pub const MAX_SUBSTEPS: u32 = CONTRACT_END + 17;
+    pub const HANDLE_TOUCH_PART: u32 = CONTRACT_END + 18;
+    pub const HANDLE_TOUCH_FINGERTIP: u32 = CONTRACT_END + 19;
     /// One past the last value reference.
-    pub const END: u32 = CONTRACT_END + 17;
+    pub const END: u32 = CONTRACT_END + 20;
 }
 
 /// The variable table of ArmPlant.
@@ -110,6 +113,19 @@ pub fn info() -> &'static ModelInfo {
                     Variable::real_parameter("finger_stiffness", d.finger_stiffness, Some("N.m/rad"), "Spring holding each finger open")
                         .with_range(1e-3, 1e6),
                 );
+                v.push(Variable::int_parameter(
+                    "max_substeps",
+                    d.max_substeps as i32,
+                    "The most physics substeps an impact step may use (at least `substeps`; equal to it: no adaptation)",
+                ));
+                v.push(Variable::int_output(
+                    "handle_touch_part",
+                    "The hand part that touched the handle first during the last step: 0 none, 1 wrist, 2 palm, 3 index, 4 middle, 5 ring, 6 little finger",
+                ));
+                v.push(Variable::bool_output(
+                    "handle_touch_fingertip",
+                    "The first touch of the handle during the last step was made with the distal third of a finger (paper Fig. 6)",
+                ));
                 v
             },
         }
@@ -139,14 +155,22 @@ fn config(v: &Values) -> ArmConfig {
         cup_contact_parts: u32::try_from(v.integer(vr::CUP_CONTACT_PARTS)).unwrap_or(u32::MAX),
         gaze_start_target: [v.real(vr::GAZE_START_X), v.real(vr::GAZE_START_Y), v.real(vr::GAZE_START_Z)],
         finger_stiffness: v.real(vr::FINGER_STIFFNESS),
+        max_substeps: u32::try_from(v.integer(vr::MAX_SUBSTEPS)).unwrap_or(0),
         ..plant_contract::config(v)
     }
 }
 
 impl ArmPlantFmu {
     fn write(&self, v: &mut Values) {
-        plant_contract::write_outputs(v, &self.plant.outputs());
+        write_outputs(v, &self.plant.outputs());
     }
+}
+
+/// The contract's outputs and ArmPlant's own (which hand part touched the handle).
+fn write_outputs(v: &mut Values, o: &ArmOutputs) {
+    plant_contract::write_outputs(v, o);
+    v.set_integer(vr::HANDLE_TOUCH_PART, o.handle_touch.map_or(0, |t| t.part.code()));
+    v.set_boolean(vr::HANDLE_TOUCH_FINGERTIP, o.handle_touch.is_some_and(|t| t.fingertip));
 }
 
 impl Model for ArmPlantFmu {
@@ -187,7 +211,7 @@ impl Model for ArmPlantFmu {
             .step(values.real(vr::EP_SHOULDER), values.real(vr::EP_ELBOW), h)
             .map_err(|e| e.to_string())?;
         let o = self.plant.outputs();
-        plant_contract::write_outputs(values, &o);
+        write_outputs(values, &o);
         plant_contract::log_touches(log, &o);
         Ok(())
     }
@@ -231,6 +255,9 @@ mod tests {
             (vr::GAZE_START_Y, "gaze_start_y"),
             (vr::GAZE_START_Z, "gaze_start_z"),
             (vr::FINGER_STIFFNESS, "finger_stiffness"),
+            (vr::MAX_SUBSTEPS, "max_substeps"),
+            (vr::HANDLE_TOUCH_PART, "handle_touch_part"),
+            (vr::HANDLE_TOUCH_FINGERTIP, "handle_touch_fingertip"),
         ] {
             assert_eq!(i.variables[r as usize].name, name, "vr {r}");
         }
@@ -243,7 +270,7 @@ mod tests {
     fn open_choice_parameters_map_onto_the_config() {
         let mut v = Values::start(info());
         assert_eq!(config(&v), ArmConfig::default());
-        let set: [(u32, f64); 15] = [
+        let set: [(u32, f64); 16] = [
             (vr::HANDLE_ANGLE, 3.0),
             (vr::MIRROR, 1.0),
             (vr::HAND_SCALE, 1.25),
@@ -259,6 +286,7 @@ mod tests {
             (vr::GAZE_START_Y, 0.25),
             (vr::GAZE_START_Z, -0.03),
             (vr::FINGER_STIFFNESS, 0.5),
+            (vr::MAX_SUBSTEPS, 7.0),
         ];
         for (r, x) in set {
             v.set_real(r, x);
@@ -280,6 +308,7 @@ mod tests {
             c.gaze_start_target[1],
             c.gaze_start_target[2],
             c.finger_stiffness,
+            c.max_substeps as f64,
         ];
         for ((r, x), g) in set.iter().zip(got) {
             assert_eq!(*x, g, "vr {r} ({})", info().variables[*r as usize].name);

@@ -115,6 +115,11 @@ impl Values {
     pub fn set_boolean(&mut self, vr: u32, b: bool) {
         self.v[vr as usize] = if b { 1.0 } else { 0.0 };
     }
+    /// Writes an Integer (exactly: every i32 is an f64).
+    #[inline]
+    pub fn set_integer(&mut self, vr: u32, i: i32) {
+        self.v[vr as usize] = f64::from(i);
+    }
 }
 
 /// Logging handle given to a model so it can report events cheaply.

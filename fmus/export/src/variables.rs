@@ -218,6 +218,10 @@ impl Variable {
     pub fn int_parameter(name: &'static str, start: i32, description: &'static str) -> Self {
         Variable { name, description, causality: Causality::Parameter, kind: Kind::Integer { start }, range: None }
     }
+    /// An Integer output (discrete, initial calculated).
+    pub fn int_output(name: &'static str, description: &'static str) -> Self {
+        Variable { name, description, causality: Causality::Output, kind: Kind::Integer { start: 0 }, range: None }
+    }
 
     /// Declares the allowed range `[min, max]` of a Real variable.
     pub fn with_range(mut self, min: f64, max: f64) -> Self {

@@ -310,3 +310,13 @@ fn numbers_are_written_as_the_shortest_round_trip_double() {
         assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "round trip of {x:e}");
     }
 }
+
+#[test]
+fn an_integer_output_is_discrete_calculated_and_starts_at_zero() {
+    let v = Variable::int_output("n", "a count");
+    assert_eq!((v.causality, &v.kind, v.range), (Causality::Output, &Kind::Integer { start: 0 }, None));
+    assert_eq!(v.variability().as_str(), "discrete");
+    assert_eq!(v.initial(), Some("calculated"));
+    assert!(!v.has_start());
+    assert_eq!((v.name, v.description), ("n", "a count"));
+}

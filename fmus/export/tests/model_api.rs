@@ -24,6 +24,7 @@ const ON_AND_NOT_B: u32 = 7;
 const EVENTS_ON: u32 = 8;
 const STOP_AFTER: u32 = 9;
 const STEPS: u32 = 10;
+const K_TIMES_STEPS: u32 = 11;
 
 /// y' = u from y(0) = y0; the Integer and Boolean parameters and inputs are echoed as
 /// outputs; every step sends an event, a step with u > 1 a warning; after `stop_after`
@@ -53,6 +54,7 @@ fn table() -> &'static ModelInfo {
             Variable::bool_output("events_on", "whether the model's event messages would be delivered"),
             Variable::int_parameter("stop_after", 0, "end the simulation after this many steps (0: never)"),
             Variable::real_output("steps", None, "steps taken"),
+            Variable::int_output("k_times_steps", "k times the steps taken, an Integer output"),
         ],
         default_stop_time: 1.0,
         default_step_size: 0.01,
@@ -67,6 +69,7 @@ impl Probe {
         v.set_boolean(ON_AND_NOT_B, v.boolean(ON) && !v.boolean(B));
         v.set_boolean(EVENTS_ON, log.events_enabled());
         v.set_real(STEPS, f64::from(self.steps));
+        v.set_integer(K_TIMES_STEPS, v.integer(K).saturating_mul(self.steps));
     }
 }
 
@@ -218,6 +221,17 @@ fn integers_and_booleans_reach_the_model_as_set() {
     let mut k_back: fmi2Integer = 0;
     assert_eq!(unsafe { fmi2GetInteger(i.0, &K, 1, &mut k_back) }, fmi2Status::OK);
     assert_eq!(k_back, -42);
+    // An Integer output written by the model (`set_integer`) reads back exactly, also at
+    // the ends of the i32 range.
+    assert_eq!(step(&i, 0.01, 0.01), fmi2Status::OK);
+    let mut prod: fmi2Integer = 0;
+    assert_eq!(unsafe { fmi2GetInteger(i.0, &K_TIMES_STEPS, 1, &mut prod) }, fmi2Status::OK);
+    assert_eq!(prod, -84);
+    let mut v = Values::start(table());
+    for x in [i32::MIN, -1, 0, 1, i32::MAX] {
+        v.set_integer(K_TIMES_STEPS, x);
+        assert_eq!(v.integer(K_TIMES_STEPS), x);
+    }
 }
 
 #[test]

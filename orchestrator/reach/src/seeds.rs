@@ -136,12 +136,13 @@ pub fn run(base: &RunConfig, n: u64, out: &Path, threads: usize, quiet: bool) ->
 /// Fig. 8 inversion leads' mean and CI (shoulder, elbow).
 fn write_tables(out: &Path, s: &Seeds) -> Result<(MeanCi, MeanCi)> {
     let (per_seed, ci, seeds, base, threads, elapsed) = (&s.per_seed, &s.ci, &s.seeds, &s.base, s.threads, s.elapsed);
-    let mut csv = String::from("seed,condition,mean_time_s,cup_hits,valid_postures,timeouts,ability,at_cycle\n");
+    let mut csv = String::from("seed,condition,mean_time_s,cup_hits,valid_postures,timeouts,ability,at_cycle,touches_reported,fingertip_touches\n");
     for r in per_seed.iter() {
         for (name, c) in &r.conditions {
+            let (told, tips) = c.touches.as_ref().map(|t| (t.reported.to_string(), t.fingertip.to_string())).unwrap_or_default();
             let _ = writeln!(
                 csv,
-                "{},{name},{},{},{},{},{},{}",
+                "{},{name},{},{},{},{},{},{},{told},{tips}",
                 r.seed, c.mean_time_s, c.cup_hits, c.valid_postures, c.timeouts, c.ability, c.at_cycle
             );
         }
@@ -272,6 +273,10 @@ fn write_doc(out: &Path, s: &Seeds, lead_s: &MeanCi, lead_e: &MeanCi) -> Result<
             .get("trained")
             .map(|c| format!("{} / {}", c.cup_hits, c.valid_postures))
             .unwrap_or_default();
+        let tips = match r.conditions.get("trained").and_then(|c| c.touches.as_ref()) {
+            Some(t) => format!("{} / {}", t.fingertip, t.reported),
+            None => "not reported".into(),
+        };
         rows.push(vec![
             format!("[{}](seed-{}/report.md)", r.seed, r.seed),
             t("before"),
@@ -280,10 +285,11 @@ fn write_doc(out: &Path, s: &Seeds, lead_s: &MeanCi, lead_e: &MeanCi) -> Result<
             hits,
             r.inversion_lead_shoulder_s.map(|l| format!("{l:.2} s")).unwrap_or_default(),
             r.inversion_lead_elbow_s.map(|l| format!("{l:.2} s")).unwrap_or_default(),
+            tips,
         ]);
     }
     d.table(
-        &["seed", "before", "after 3 contacts", "trained", "trained cup hits", "lead shoulder", "lead elbow"],
+        &["seed", "before", "after 3 contacts", "trained", "trained cup hits", "lead shoulder", "lead elbow", "trained fingertip touches (Fig. 6)"],
         rows,
     );
     let md = out.join("report.md");

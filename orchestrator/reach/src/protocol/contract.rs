@@ -69,9 +69,10 @@ const fn opt(name: &'static str, causality: Causality, ty: VarType, without: &'s
 }
 
 const CUP: &str = "the report draws no cup or handle (Figs. 3-7, workspace)";
+const TOUCH: &str = "the report cannot say which hand part touched the handle (Fig. 6)";
 
-/// Plant parameters the report reads when present.
-pub const PLANT_OPTIONAL: [Optional; 8] = [
+/// Plant variables the protocol and the report read when present.
+pub const PLANT_OPTIONAL: [Optional; 10] = [
     opt("cup_x", Parameter, Real, CUP),
     opt("cup_y", Parameter, Real, CUP),
     opt("cup_radius", Parameter, Real, CUP),
@@ -80,6 +81,8 @@ pub const PLANT_OPTIONAL: [Optional; 8] = [
     opt("handle_angle", Parameter, Real, "the report draws the handle on the cup's +x wall"),
     opt("mirror", Parameter, Boolean, "the report takes the arm's side from its fingertip at posture (0, 0)"),
     opt("upper_arm_length", Parameter, Real, "the report does not check its measured upper arm against the plant's"),
+    opt("handle_touch_part", Output, Integer, TOUCH),
+    opt("handle_touch_fingertip", Output, Boolean, TOUCH),
 ];
 
 /// Learner parameters the protocol and the report use when present.

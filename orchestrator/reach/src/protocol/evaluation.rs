@@ -30,6 +30,7 @@ impl EvalRun {
             cycles: 0,
             reached: false,
             cup_hit: true,
+            touch: None,
         });
         EvalTrial {
             start_shoulder: self.start.0.to_degrees(),
@@ -38,6 +39,8 @@ impl EvalRun {
             reached: out.reached,
             cup_hit: out.cup_hit,
             valid: self.out.is_some(),
+            touch_part: out.touch.map(|t| t.part.to_string()),
+            touch_fingertip: out.touch.map(|t| t.fingertip),
         }
     }
 }

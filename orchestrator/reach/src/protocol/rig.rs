@@ -14,7 +14,7 @@ use super::contract;
 use super::postures::{PostureSource, Ranges, MAX_INVALID_IN_A_ROW};
 use super::DT;
 use crate::locate;
-use crate::runfolder::TrajRow;
+use crate::runfolder::{Touch, TrajRow};
 
 /// FMU-state slots of the learner.
 pub(crate) const EVAL_SLOT: usize = 0;
@@ -36,6 +36,9 @@ pub(crate) struct Io {
     pub l_ability: u32,
     /// trial_start, learning
     pub l_flags: [u32; 2],
+    /// The plant's `handle_touch_part` and `handle_touch_fingertip` (value references),
+    /// when it has both: read on a trial's rewarded step.
+    pub touch: Option<[u32; 2]>,
 }
 
 /// Wall time inside the FMU steps of the trial loop, seconds (`reach bench`).
@@ -167,6 +170,11 @@ impl Io {
         let l = sys.index("learner").expect("checked by read_system");
         let lf = &sys.comps[l];
         let vr = |n: &str| lf.var(n).map(|v| v.vr).expect("checked by the contract");
+        let pf = &sys.comps[p];
+        let touch = match (pf.var("handle_touch_part"), pf.var("handle_touch_fingertip")) {
+            (Some(a), Some(b)) => Some([a.vr, b.vr]),
+            _ => None,
+        };
         Ok(Io {
             plant: p,
             learner: l,
@@ -188,6 +196,7 @@ impl Io {
             ],
             l_ability: vr("ability"),
             l_flags: [vr("trial_start"), vr("learning")],
+            touch,
         })
     }
 }
@@ -397,6 +406,19 @@ impl Rig {
             Value::Real(v) => Ok((ep, v)),
             v => Err(anyhow!("learner.value is not Real ({v})")),
         }
+    }
+
+    /// Which hand part touched the handle on the plant's last step, as the plant reports
+    /// it (`handle_touch_part`, `handle_touch_fingertip`); None when the plant does not
+    /// report it or nothing touched. `k` is the plant's step count in the trial.
+    pub fn handle_touch(&mut self, k: u32) -> Result<Option<Touch>> {
+        let Some([part, tip]) = self.io.touch else { return Ok(None) };
+        let f = &mut self.sys.comps[self.io.plant];
+        let t = k as f64 * DT;
+        let (mut code, mut fingertip) = ([0i32], [0i32]);
+        f.get_integer(&[part], &mut code, t)?;
+        f.get_boolean(&[tip], &mut fingertip, t)?;
+        Ok(Touch::from_code(code[0], fingertip[0] != 0))
     }
 
     /// The plant's contact flags (cup, handle) as they are now (after a start or a step).

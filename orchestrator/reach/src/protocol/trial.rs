@@ -16,6 +16,7 @@ use std::io::Write;
 use anyhow::Result;
 
 use super::rig::Rig;
+use crate::runfolder::Touch;
 use super::schedule::Schedule;
 use super::DT;
 
@@ -68,6 +69,8 @@ pub struct TrialOut {
     pub reached: bool,
     /// `cup_contact` on a plant step before the rewarded one.
     pub cup_hit: bool,
+    /// Which hand part touched the handle on the rewarded step, when the plant says so.
+    pub touch: Option<Touch>,
 }
 
 impl Rig {
@@ -78,6 +81,7 @@ impl Rig {
         let mut cycles: u32 = 0;
         let mut reached = false;
         let mut cup_hit = false;
+        let mut touch = None;
         if spec.record {
             self.traj.clear();
             let r = self.sample(0);
@@ -159,6 +163,7 @@ impl Rig {
             }
             if reward && spec.stop_on_reward {
                 reached = true;
+                touch = self.handle_touch(cycles)?;
             } else if cup && !reward {
                 cup_hit = true;
             }
@@ -167,6 +172,7 @@ impl Rig {
             cycles,
             reached,
             cup_hit,
+            touch,
         })
     }
 }

@@ -1,6 +1,6 @@
 //! Fig. 6: (a) where the ring-finger tip touches the handle, 3 x 3 grid before and after
-//! training, trials that hit the cup discarded (fig6.csv); (b) the trained 3 x 3
-//! trajectories (fig6b.csv).
+//! training, trials that hit the cup discarded, with the hand part that touched when the
+//! plant reports it (fig6.csv); (b) the trained 3 x 3 trajectories (fig6b.csv).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -31,8 +31,10 @@ fn zoom(ctx: &Ctx) -> Scene {
 
 /// fig6.csv, fig6b.csv, fig6.png/svg.
 pub fn draw(ctx: &Ctx, grids: &BTreeMap<String, Vec<EvalRun>>) -> Result<()> {
-    let mut csv = String::from("condition,trial,start_shoulder_deg,start_elbow_deg,valid,reached,cup_hit,final_x,final_y\n");
+    let mut csv = String::from("condition,trial,start_shoulder_deg,start_elbow_deg,valid,reached,cup_hit,final_x,final_y,touch_part,touch_fingertip\n");
     let mut finals: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
+    // the trained touches by a fingertip, apart (when the plant reports the part)
+    let mut tips: Vec<(f64, f64)> = Vec::new();
     for name in ["before", "trained"] {
         let Some(t) = grids.get(name) else { continue };
         for (k, g) in t.iter().enumerate() {
@@ -42,17 +44,23 @@ pub fn draw(ctx: &Ctx, grids: &BTreeMap<String, Vec<EvalRun>>) -> Result<()> {
             let hit = o.valid && o.cup_hit;
             let _ = writeln!(
                 csv,
-                "{name},{k},{},{},{},{},{},{},{}",
+                "{name},{k},{},{},{},{},{},{},{},{},{}",
                 o.start_shoulder,
                 o.start_elbow,
                 o.valid as u8,
                 o.reached as u8,
                 hit as u8,
                 f(last.0),
-                f(last.1)
+                f(last.1),
+                o.touch_part.as_deref().unwrap_or(""),
+                o.touch_fingertip.map(|b| (b as u8).to_string()).unwrap_or_default()
             );
             if o.valid && o.reached && !hit {
-                finals.entry(name).or_default().push(last);
+                if name == "trained" && o.touch_fingertip == Some(true) {
+                    tips.push(last);
+                } else {
+                    finals.entry(name).or_default().push(last);
+                }
             }
         }
     }
@@ -62,19 +70,21 @@ pub fn draw(ctx: &Ctx, grids: &BTreeMap<String, Vec<EvalRun>>) -> Result<()> {
     let (lines, _) = grid_lines(&trained);
     let before = finals.get("before").cloned().unwrap_or_default();
     let after = finals.get("trained").cloned().unwrap_or_default();
-    let (nb, na) = (before.len(), after.len());
+    let (nb, na) = (before.len(), after.len() + tips.len());
+    let tip_note = if tips.is_empty() { String::new() } else { format!(", {} of them with a fingertip (filled)", tips.len()) };
     ctx.save(
         Figure {
             title: "Fig. 6: where the ring-finger tip touches the handle (3 x 3 grid, trials that hit the cup discarded)".into(),
             panels: vec![
                 Panel::Scene {
-                    title: format!("(a) final tip: {nb} before (dots), {na} after training (circles)"),
+                    title: format!("(a) final tip: {nb} before (dots), {na} after training (circles{tip_note})"),
                     scene: zoom(ctx),
                     cells: Vec::new(),
                     lines: Vec::new(),
                     points: vec![
                         Points::new(before, RED, 4, Marker::Dot).label("before training"),
                         Points::new(after, BLUE, 6, Marker::Circle).label("after training"),
+                        Points::new(tips, BLUE, 6, Marker::Dot).label("after training, fingertip touch"),
                     ],
                     note: None,
                 },

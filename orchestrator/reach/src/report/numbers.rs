@@ -56,6 +56,44 @@ pub struct CondNumbers {
     pub timeouts: u32,
     pub ability: f64,
     pub at_cycle: u64,
+    /// Which hand parts touched the handle in the reached trials, as the plant reports it
+    /// (`handle_touch_part`); None when the plant does not.
+    #[serde(default)]
+    pub touches: Option<TouchCounts>,
+}
+
+/// The hand parts of a condition's handle touches (reached trials).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TouchCounts {
+    /// Reached trials whose part the plant reported.
+    pub reported: u32,
+    /// Of them, touches with a finger's distal third (Fig. 6's "tip of the fingers").
+    pub fingertip: u32,
+    /// By part (`wrist`, `palm`, `index`, `middle`, `ring`, `little`).
+    pub by_part: BTreeMap<String, u32>,
+}
+
+impl TouchCounts {
+    /// The counts of a condition's trials; None without any reported part.
+    pub fn of(c: &Condition) -> Option<TouchCounts> {
+        let (fingertip, reported) = c.fingertip_touches()?;
+        let mut by_part = BTreeMap::new();
+        for t in &c.trials {
+            if let (true, true, Some(p)) = (t.valid, t.reached, &t.touch_part) {
+                *by_part.entry(p.clone()).or_insert(0) += 1;
+            }
+        }
+        Some(TouchCounts { reported, fingertip, by_part })
+    }
+
+    /// The share of fingertip touches.
+    pub fn fingertip_share(&self) -> f64 {
+        if self.reported == 0 {
+            f64::NAN
+        } else {
+            self.fingertip as f64 / self.reported as f64
+        }
+    }
 }
 
 impl ReportNumbers {
@@ -98,6 +136,7 @@ impl ReportNumbers {
                     timeouts: c.timeouts(),
                     ability,
                     at_cycle: at,
+                    touches: TouchCounts::of(c),
                 },
             );
             n.invalid_postures = c.trials.iter().filter(|t| !t.valid).count() as u32;

@@ -21,7 +21,8 @@ pub const COVERAGE_MIN: f64 = 0.75;
 /// A handle touch counts as near the ring-finger tip within this distance of the handle's
 /// surface (top view), m.
 pub const TIP_NEAR_M: f64 = 0.01;
-/// The command that tells which hand part touched (the plant's outputs do not).
+/// The command that replays an evaluation through the model crate and tells which hand
+/// part touched (for plants that do not report it; it agrees with ArmPlant's outputs).
 pub const TOUCHES_CMD: &str = "cargo run --release -p reach-models --example touches -- replay RUN trained";
 
 /// The arm-map cell (nearest unit, 21 x 21) of each posture; the number of distinct ones.
@@ -142,12 +143,26 @@ fn figure_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
         ),
         None => String::new(),
     };
-    rows.push(vec![
-        "trained touches with the fingertips (Fig. 6)".into(),
-        "yes".into(),
-        format!("{tip}which hand part touched is not an output of the plant: `{TOUCHES_CMD}` replays the evaluation and tells"),
-        "not decided through FMI".into(),
-    ]);
+    let touches = n.conditions.get("trained").and_then(|c| c.touches.as_ref());
+    rows.push(match touches {
+        Some(t) => vec![
+            "trained touches with the fingertips (Fig. 6)".into(),
+            "yes".into(),
+            format!(
+                "{} of {} trained touches with a fingertip (a finger's distal third; the plant's `handle_touch_fingertip`); by part: {}",
+                t.fingertip,
+                t.reported,
+                t.by_part.iter().map(|(p, k)| format!("{p} {k}")).collect::<Vec<_>>().join(", ")
+            ),
+            verdict(2 * t.fingertip > t.reported, "fewer than half"),
+        ],
+        None => vec![
+            "trained touches with the fingertips (Fig. 6)".into(),
+            "yes".into(),
+            format!("{tip}which hand part touched is not reported by this plant (no `handle_touch_part` output): `{TOUCHES_CMD}` replays the evaluation through ArmPlant's model and tells"),
+            "not reported by this plant".into(),
+        ],
+    });
     let inv = |v: Option<f64>| v.map(|x| format!("{x:.2} s")).unwrap_or_else(|| "none".into());
     let xc = |l: &Option<crate::analysis::Lead>| l.map(|l| format!("{:+.2}", l.seconds)).unwrap_or_else(|| "n/a".into());
     let (s, e) = (n.inversion_lead_shoulder_s, n.inversion_lead_elbow_s);

@@ -122,6 +122,56 @@ pub struct EvalTrial {
     /// false: the posture touched the cup (or the handle) right after initialization and
     /// was skipped (then cycles = 0).
     pub valid: bool,
+    /// For a reached trial on a plant that reports it (`handle_touch_part`): the hand part
+    /// that touched the handle (`wrist`, `palm`, `index`, `middle`, `ring`, `little`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub touch_part: Option<String>,
+    /// With `touch_part`: the touch was made with a finger's distal third.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub touch_fingertip: Option<bool>,
+}
+
+/// Which hand part touched the handle, as the plant reports it (`handle_touch_part`:
+/// 1 wrist, 2 palm, 3-6 index, middle, ring, little finger; `handle_touch_fingertip`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Touch {
+    pub part: HandPart,
+    pub fingertip: bool,
+}
+
+/// A hand part of [`Touch`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HandPart {
+    Wrist,
+    Palm,
+    /// 0 index, 1 middle, 2 ring, 3 little.
+    Finger(u8),
+}
+
+impl Touch {
+    /// From the plant's outputs; None for code 0 (no touch) or an unknown code.
+    pub fn from_code(code: i32, fingertip: bool) -> Option<Touch> {
+        let part = match code {
+            1 => HandPart::Wrist,
+            2 => HandPart::Palm,
+            3..=6 => HandPart::Finger((code - 3) as u8),
+            _ => return None,
+        };
+        Some(Touch { part, fingertip: fingertip && matches!(part, HandPart::Finger(_)) })
+    }
+}
+
+impl std::fmt::Display for HandPart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            HandPart::Wrist => "wrist",
+            HandPart::Palm => "palm",
+            HandPart::Finger(0) => "index",
+            HandPart::Finger(1) => "middle",
+            HandPart::Finger(2) => "ring",
+            _ => "little",
+        })
+    }
 }
 
 /// One evaluation condition of eval.json.
@@ -155,6 +205,16 @@ impl Condition {
     /// Valid trials that did not reach the handle.
     pub fn timeouts(&self) -> u32 {
         self.trials.iter().filter(|t| t.valid && !t.reached).count() as u32
+    }
+
+    /// Of the reached trials whose hand part the plant reported: (fingertip touches,
+    /// reported touches). None when the plant reported none (it lacks the outputs).
+    pub fn fingertip_touches(&self) -> Option<(u32, u32)> {
+        let told: Vec<&EvalTrial> = self.trials.iter().filter(|t| t.valid && t.reached && t.touch_part.is_some()).collect();
+        if told.is_empty() {
+            return None;
+        }
+        Some((told.iter().filter(|t| t.touch_fingertip == Some(true)).count() as u32, told.len() as u32))
     }
 }
 

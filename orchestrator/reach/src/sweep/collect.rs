@@ -14,7 +14,7 @@ use crate::analysis::{self, MeanCi};
 use crate::runfolder::{write_atomic, EvalFile, Summary};
 
 /// A measure of a run, as a sweep.csv column.
-pub const MEASURES: [&str; 12] = [
+pub const MEASURES: [&str; 14] = [
     "before_s",
     "after_3_contacts_s",
     "trained_s",
@@ -26,11 +26,13 @@ pub const MEASURES: [&str; 12] = [
     "trials",
     "contacts",
     "invalid_draws",
+    "trained_touches_reported",
+    "trained_fingertip_touches",
     "wall_s",
 ];
 
 /// The measures summarised over seeds (wall time aside).
-pub const SUMMARISED: usize = 11;
+pub const SUMMARISED: usize = 13;
 
 /// One run read back.
 #[derive(Debug, Clone)]
@@ -40,7 +42,7 @@ pub struct RunRow {
     pub status: &'static str,
     pub error: String,
     /// [`MEASURES`] in order (NaN when absent).
-    pub values: [f64; 12],
+    pub values: [f64; MEASURES.len()],
 }
 
 fn nan_or<T: Into<f64>>(x: Option<T>) -> f64 {
@@ -55,10 +57,10 @@ pub fn read_run(plan: &Plan, run: &Run) -> RunRow {
         run: run.clone(),
         status: "missing",
         error: String::new(),
-        values: [f64::NAN; 12],
+        values: [f64::NAN; MEASURES.len()],
     };
     let Some(rec) = record else { return row };
-    row.values[11] = rec.wall_s;
+    row.values[13] = rec.wall_s;
     if rec.status == Status::Failed {
         row.status = "failed";
         row.error = rec.error.unwrap_or_default();
@@ -85,6 +87,9 @@ pub fn read_run(plan: &Plan, run: &Run) -> RunRow {
     row.values[8] = summary.trials as f64;
     row.values[9] = summary.contacts as f64;
     row.values[10] = summary.invalid_draws as f64;
+    let touches = eval.get("trained").and_then(|c| c.fingertip_touches());
+    row.values[11] = nan_or(touches.map(|t| t.1));
+    row.values[12] = nan_or(touches.map(|t| t.0));
     row
 }
 
