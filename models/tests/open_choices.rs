@@ -90,7 +90,10 @@ fn mirror_is_the_reflected_world() {
         differs += (oa.shoulder - oc.shoulder).abs().max((oa.elbow - oc.elbow).abs()).gt(&1e-3) as usize;
         // the left arm's fingertip is the mirrored forward kinematics (fingers deflect a little)
         let fk = left.fingertip_at(oa.shoulder, oa.elbow);
-        assert!((fk[0] - oa.fingertip[0]).hypot(fk[1] - oa.fingertip[1]) < 0.03);
+        // (in contact with the cup or the handle the fingers bend: up to a finger's length)
+        let dev = (fk[0] - oa.fingertip[0]).hypot(fk[1] - oa.fingertip[1]);
+        let touching = oa.cup_contact || oa.handle_contact;
+        assert!(dev < if touching { FINGER_LENGTH } else { 0.03 }, "fingertip {dev} m off the kinematics, touching {touching}");
     }
     assert!(cups > 10, "the sweep should meet the cup ({cups} contact steps)");
     assert!(differs > 50, "mirroring must change the motion through the cup ({differs} steps differ)");
@@ -151,29 +154,26 @@ fn cup_friction_holds_the_arm_on_the_cup() {
 
 #[test]
 fn cup_restitution_makes_the_arm_bounce() {
-    // A fast swing into the cup with the EP held just behind the cup wall: with restitution
-    // the arm leaves the cup again after the first impact.
+    // A fast swing into the cup (shoulder at -14 rad/s) with the EP held just behind the cup
+    // wall: with restitution the arm swings back out. The bounce comes at rapier's
+    // speculative contact, before the hand intersects the cup (so before `cup_contact`):
+    // the rebound is the largest outward (positive) shoulder speed of the whole trial.
     let bounce = |e: f64| {
         let cfg = ArmConfig { cup_restitution: e, ..ArmConfig::default() };
         let mut p = at(&cfg, 1.9, 0.9);
-        let mut first = None;
-        let mut max_out_vel: f64 = 0.0;
-        for k in 0..80 {
+        let (mut touched, mut max_out_vel) = (false, 0.0f64);
+        for _ in 0..80 {
             p.step(1.0, 0.9, 0.01).unwrap();
             let o = p.outputs();
-            if o.cup_contact && first.is_none() {
-                first = Some(k);
-            }
-            if first.is_some() {
-                max_out_vel = max_out_vel.max(o.shoulder_velocity); // swinging in is negative
-            }
+            touched |= o.cup_contact;
+            max_out_vel = max_out_vel.max(o.shoulder_velocity);
         }
-        assert!(first.is_some(), "restitution {e}: the swing must reach the cup");
+        assert!(touched, "restitution {e}: the swing must reach the cup");
         max_out_vel
     };
     let (v0, v1) = (bounce(0.0), bounce(1.0));
     eprintln!("rebound shoulder velocity: restitution 0 {v0:.3} rad/s, 1 {v1:.3} rad/s");
-    assert!(v1 > v0 + 0.5, "restitution 1 must bounce the arm back: {v0} vs {v1}");
+    assert!(v1 > v0 + 2.0, "restitution 1 must bounce the arm back: {v0} vs {v1}");
 }
 
 #[test]
@@ -347,3 +347,4 @@ fn new_choices_are_validated() {
         }
     }
 }
+

@@ -111,7 +111,6 @@ fn plant(name: &'static str) {
     let (mut r, mut b) = (vec![0.0; ro.len()], vec![0; bo.len()]);
     let mut s = Samples::new(name);
     let mut j = 0u64; // steps since the last reset: the plant's time is j * DT
-    let mut diverged = 0u64;
     for k in 1..=STEPS {
         if k % TRIAL == 0 {
             f.reset(j as f64 * DT).unwrap();
@@ -122,18 +121,11 @@ fn plant(name: &'static str) {
         let x = k as f64 * 0.013;
         f.set_real(&ep, &[1.5 + 1.2 * x.sin(), 1.3 + 1.1 * (0.7 * x).cos()], t)
             .unwrap();
+        // These EPs jump up to 1.3 rad from a fresh start posture and drive the arm into
+        // the cup; the plant integrates every step (its impact substeps, models/README.md):
+        // a diverged step (fmi2Error) is a failure, not something to reset and count.
         if let Err(e) = f.do_step(t, DT) {
-            // These EPs jump up to 1.3 rad from a fresh start posture; some drive the arm
-            // into the cup hard enough that rapier's one-substep solve diverges, which
-            // ArmPlant reports as fmi2Error (models/README.md, "Hard impacts"). The error
-            // path and its reset are part of what must not leak.
-            assert!(name == "ArmPlant" && e.status == "fmi2Error", "{e}");
-            diverged += 1;
-            f.reset(t).unwrap();
-            init(&mut f, &start(k));
-            j = 0;
-            s.take(k);
-            continue;
+            panic!("{name}, step {k} (trial {}, {j} steps into it): {e}", k / TRIAL);
         }
         j += 1;
         f.get_real(&ro, &mut r, t + DT).unwrap();
@@ -144,7 +136,7 @@ fn plant(name: &'static str) {
     let t = j as f64 * DT;
     f.terminate(t).unwrap();
     drop(f);
-    eprintln!("{name}: {diverged} diverged steps (fmi2Error, then reset) in {} trials", STEPS / TRIAL);
+    eprintln!("{name}: 0 diverged steps in {} trials", STEPS / TRIAL);
     s.check(t0.elapsed().as_secs_f64());
 }
 
