@@ -2,7 +2,9 @@
 //!
 //! ```sh
 //! # replay a run's evaluation trajectories through the plant: which hand part touched the
-//! # handle (Fig. 6: fingers or palm), cup-contact steps, and a check that the replay is exact
+//! # handle (Fig. 6: fingers or palm; the plant's own report, `ArmOutputs::handle_touch`,
+//! # beside one computed here from the geometry after the step), cup-contact steps, and a
+//! # check that the replay is exact
 //! cargo run --release -p reach-models --example touches -- replay RUN [trained|before|after_3_contacts]
 //! # the joint space: share of postures on the cup / on the handle, the handle region
 //! cargo run --release -p reach-models --example touches -- map [name=value ...]
@@ -47,6 +49,7 @@ fn set(cfg: &mut ArmConfig, name: &str, value: &str) {
         "gaze_start_y" => cfg.gaze_start_target[1] = v,
         "gaze_start_z" => cfg.gaze_start_target[2] = v,
         "finger_stiffness" => cfg.finger_stiffness = v,
+        "max_substeps" => cfg.max_substeps = v as u32,
         _ => panic!("unknown ArmPlant parameter {name}"),
     }
 }
@@ -61,16 +64,21 @@ fn config_from(args: &[String]) -> ArmConfig {
     cfg
 }
 
-/// The `plant.NAME=VALUE` entries of run.json's "set" list (a minimal reader: the strings
-/// between the brackets).
+/// The plant's parameters of a run: run.json's `parameters.plant` (the system's bindings
+/// after `--set`), or for run folders written before those were recorded, the
+/// `plant.NAME=VALUE` entries of its `set` list. As `name=value` strings.
 fn run_overrides(run_json: &str) -> Vec<String> {
-    let Some(i) = run_json.find("\"set\"") else { return Vec::new() };
-    let rest = &run_json[i..];
-    let (a, b) = (rest.find('[').unwrap(), rest.find(']').unwrap());
-    rest[a + 1..b]
-        .split(',')
-        .map(|s| s.trim().trim_matches('"').to_string())
+    let run: serde_json::Value = serde_json::from_str(run_json).expect("run.json is not JSON");
+    if let Some(p) = run["parameters"]["plant"].as_object() {
+        return p.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    }
+    run["config"]["set"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|s| s.as_str())
         .filter(|s| s.starts_with("plant."))
+        .map(str::to_owned)
         .collect()
 }
 
@@ -106,12 +114,13 @@ fn replay(dir: &str, cond: &str) {
     let mut cup_steps_total = 0;
     let mut per_part = [0usize; 6];
     let mut along: Vec<f64> = Vec::new();
-    println!("trial,start_shoulder_deg,start_elbow_deg,reached,cycles,cup_steps,first_part,parts,tip_x,tip_y");
+    println!("trial,start_shoulder_deg,start_elbow_deg,reached,cycles,cup_steps,first_part,fingertip,geometric_part,geometric_fingertip,substeps,parts,tip_x,tip_y");
     for (t, rows) in &trials {
         let r0 = &rows[0];
         let c = ArmConfig { shoulder_start: r0[cs0].to_radians(), elbow_start: r0[ce0].to_radians(), ..cfg.clone() };
         let mut p = ArmPlant::new(&c).unwrap();
         let (mut cup_steps, mut parts, mut touched) = (0, Vec::new(), false);
+        let (mut reported, mut geometric, mut substeps) = (None, None, 0);
         for k in 0..rows.len() - 1 {
             p.step(rows[k][eps], rows[k][epe], 0.01).unwrap();
             let o = p.outputs();
@@ -120,6 +129,9 @@ fn replay(dir: &str, cond: &str) {
             if o.handle_contact {
                 parts = p.handle_touching_parts();
                 touched = true;
+                reported = o.handle_touch;
+                substeps = p.last_substeps();
+                geometric = deepest(&p, &c, &parts).map(|q| (q, finger_position(&p, &c, &[q]).is_some_and(|t| t >= 2.0 / 3.0)));
                 if let Some(t) = finger_position(&p, &c, &parts) {
                     along.push(t);
                 }
@@ -127,7 +139,6 @@ fn replay(dir: &str, cond: &str) {
             }
         }
         cup_steps_total += cup_steps;
-        let first = parts.first().copied();
         if touched {
             reached += 1;
             for &q in &parts {
@@ -143,12 +154,15 @@ fn replay(dir: &str, cond: &str) {
         }
         let o = p.outputs();
         println!(
-            "{t},{:.2},{:.2},{},{},{cup_steps},{},{},{:.4},{:.4}",
+            "{t},{:.2},{:.2},{},{},{cup_steps},{},{},{},{},{substeps},{},{:.4},{:.4}",
             r0[cs0],
             r0[ce0],
             touched as u8,
             rows.len() - 1,
-            first.map(|q| PART[q]).unwrap_or("-"),
+            reported.map(|h| h.part.name()).unwrap_or("-"),
+            reported.map(|h| (h.fingertip as u8).to_string()).unwrap_or_default(),
+            geometric.map(|(q, _)| PART[q]).unwrap_or("-"),
+            geometric.map(|(_, tip)| (tip as u8).to_string()).unwrap_or_default(),
             parts.iter().map(|&q| PART[q]).collect::<Vec<_>>().join("+"),
             o.fingertip[0],
             o.fingertip[1]
@@ -165,6 +179,23 @@ fn replay(dir: &str, cond: &str) {
         "  finger touches: the handle centre projects onto the finger at {} (0 base, 1 tip); in the distal third (fingertip touches): {tips} of {reached} reached trials",
         along.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(" ")
     );
+}
+
+/// Of the hand parts that intersect the handle (`handle_touching_parts` indices), the one
+/// reaching deepest into it: the smallest distance from the part to the handle's centre
+/// (parry's point query on the part's shape), as the handle's radius minus that is its depth.
+fn deepest(p: &ArmPlant, cfg: &ArmConfig, parts: &[usize]) -> Option<usize> {
+    let poses = p.arm_collider_poses();
+    let h = cfg.simulated().handle_centre();
+    let centre = rapier3d::prelude::Vector::new(h[0] as f32, h[1] as f32, h[2] as f32);
+    parts
+        .iter()
+        .map(|&q| {
+            let (shape, pose) = &poses[2 + q];
+            (q, shape.distance_to_point(pose, centre, true))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(q, _)| q)
 }
 
 /// For a touch by a finger: where the handle centre projects onto that finger's axis,

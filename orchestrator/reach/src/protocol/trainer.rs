@@ -56,7 +56,33 @@ fn run_file(cfg: &RunConfig, rig: &Rig) -> RunFile {
         ranges_rad: rig.ranges,
         step_s: DT,
         reach_version: env!("CARGO_PKG_VERSION").to_owned(),
+        parameters: bound_parameters(rig),
     }
+}
+
+/// The system's parameter bindings (after `--set`) by component, as JSON values.
+fn bound_parameters(rig: &Rig) -> std::collections::BTreeMap<String, std::collections::BTreeMap<String, serde_json::Value>> {
+    let sys = &rig.sys;
+    sys.structure
+        .components
+        .iter()
+        .zip(&sys.params)
+        .map(|(c, params)| {
+            let values = params
+                .iter()
+                .map(|(name, v)| {
+                    let j = match v {
+                        ssp::Value::Real(x) => serde_json::json!(x),
+                        ssp::Value::Integer(i) => serde_json::json!(i),
+                        ssp::Value::Boolean(b) => serde_json::json!(b),
+                        ssp::Value::String(s) => serde_json::json!(s),
+                    };
+                    (name.clone(), j)
+                })
+                .collect();
+            (c.name.clone(), values)
+        })
+        .collect()
 }
 
 /// The posture source of a run: its postures file, else random draws from its seed.

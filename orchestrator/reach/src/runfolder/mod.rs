@@ -84,6 +84,12 @@ pub struct RunFile {
     /// The master step, s.
     pub step_s: f64,
     pub reach_version: String,
+    /// The parameter values the system binds, by component and variable name, after the
+    /// run's `--set` overrides (every other parameter keeps its FMU's start value): what a
+    /// replay of the run outside FMI needs (`models/examples/touches.rs`). Absent in run
+    /// folders written before it was recorded.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, BTreeMap<String, serde_json::Value>>,
 }
 
 fn format_1() -> u32 {
@@ -373,6 +379,7 @@ mod tests {
                 elbow: (0.0, 1.0),
             },
             step_s: 0.01,
+            parameters: BTreeMap::new(),
             reach_version: "9.9.9".into(),
         };
         r.write(d.path()).unwrap();
