@@ -404,6 +404,8 @@ mod tests {
                 reached: true,
                 cup_hit: false,
                 valid: true,
+                touch_part: None,
+                touch_fingertip: None,
             }],
             0.01,
         );
@@ -419,5 +421,43 @@ mod tests {
             at += i;
         }
         assert_eq!(EvalFile::read(d.path()).unwrap().present().len(), 1);
+    }
+
+    #[test]
+    fn touch_codes_and_fingertip_counts() {
+        assert_eq!(Touch::from_code(0, true), None);
+        assert_eq!(Touch::from_code(7, false), None);
+        assert_eq!(Touch::from_code(2, true), Some(Touch { part: HandPart::Palm, fingertip: false }), "only a finger has a tip");
+        let names: Vec<String> = (1..=6).map(|c| Touch::from_code(c, false).unwrap().part.to_string()).collect();
+        assert_eq!(names, ["wrist", "palm", "index", "middle", "ring", "little"]);
+        assert_eq!(Touch::from_code(5, true), Some(Touch { part: HandPart::Finger(2), fingertip: true }));
+        let t = |reached: bool, valid: bool, part: Option<&str>, tip: Option<bool>| EvalTrial {
+            start_shoulder: 0.0,
+            start_elbow: 0.0,
+            cycles: 1,
+            reached,
+            cup_hit: false,
+            valid,
+            touch_part: part.map(str::to_owned),
+            touch_fingertip: tip,
+        };
+        let plain = Condition::from_trials(vec![t(true, true, None, None), t(false, true, None, None)], 0.01);
+        assert_eq!(plain.fingertip_touches(), None, "a plant that reports no part");
+        let c = Condition::from_trials(
+            vec![
+                t(true, true, Some("ring"), Some(true)),
+                t(true, true, Some("palm"), Some(false)),
+                t(true, true, Some("index"), Some(true)),
+                t(false, true, None, None),
+                // a skipped posture never counts
+                t(true, false, Some("ring"), Some(true)),
+            ],
+            0.01,
+        );
+        assert_eq!(c.fingertip_touches(), Some((2, 3)));
+        // written only when present, in key order
+        let json = serde_json::to_string(&c.trials[0]).unwrap();
+        assert!(json.contains("\"touch_part\":\"ring\"") && json.contains("\"touch_fingertip\":true"), "{json}");
+        assert!(!serde_json::to_string(&c.trials[3]).unwrap().contains("touch"));
     }
 }
