@@ -48,6 +48,22 @@ pub enum Command {
     /// core (--backend local) or as a Slurm job array (--backend slurm); sweep.csv,
     /// summary.csv (mean and 95% CI per setting), sweep.md with figures
     Sweep(SweepArgs),
+    /// The world check without training: the plant's joint space (which postures touch the
+    /// cup or the handle), the evaluation starts that are forced or need a curve, and
+    /// whether the world is the paper's (docs/calibration.md, C1); world.json, world.png
+    World(WorldArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct WorldArgs {
+    #[command(flatten)]
+    pub system: SystemArgs,
+    /// Grid resolution over the joint space, deg
+    #[arg(long, value_name = "DEG", default_value_t = crate::world::RESOLUTION_DEG)]
+    pub resolution: f64,
+    /// Output folder for world.json and world.png (default: runs/world-<UTC time>)
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// Which FMUs: the system, and replacements for its components.

@@ -10,7 +10,7 @@ use fmu_host::{cosim, simulate, Sources};
 use crate::bench;
 use crate::cli::{
     BenchArgs, Cli, Command, EvaluateArgs, ExportArgs, FmuArgs, ReportArgs, RunArgs, SimulateArgs, SweepArgs, SystemArgs,
-    TrainArgs,
+    TrainArgs, WorldArgs,
 };
 use crate::sweep::{self, spec::SweepSpec};
 use crate::locate::{self, absolute};
@@ -38,7 +38,31 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::ExportSsp(a) => export_ssp(a, quiet),
         Command::Report(a) => report_run(a, quiet),
         Command::Sweep(a) => sweep_run(a, quiet),
+        Command::World(a) => world_check(a, quiet, fmu_log),
     }
+}
+
+fn world_check(a: WorldArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+    if !(a.resolution.is_finite() && a.resolution >= 0.1 && a.resolution <= 20.0) {
+        return Err(anyhow!("--resolution {}: must lie in 0.1..20 deg", a.resolution));
+    }
+    let cfg = config(&a.system, 0, 1, fmu_log);
+    let mut rig = crate::protocol::Rig::new(&cfg)?;
+    let out = default_out(&a.out, "world");
+    let w = crate::world::check(&mut rig, a.resolution)?;
+    rig.terminate()?;
+    w.write(&out)?;
+    for l in w.summary() {
+        if quiet {
+            println!("{l}");
+        } else {
+            eprintln!("{l}");
+        }
+    }
+    if !quiet {
+        eprintln!("world.json and world.png in {}", out.display());
+    }
+    Ok(())
 }
 
 /// A UTC time stamp `YYYYMMDD-HHMMSS` for default output folders.

@@ -31,3 +31,4 @@ pub mod report;
 pub mod runfolder;
 pub mod seeds;
 pub mod sweep;
+pub mod world;

@@ -330,7 +330,7 @@ fn phenomena_table_covers_issue_15_and_html_renders_emphasis() {
         "trained reaching",
         "a minority hit it",
         "fingertips (Fig. 6)",
-        "touches -- replay RUN trained",
+        "handle_touch_fingertip",
         "lead both joints (Fig. 8",
         "covers the working space (Fig. 7)",
         "time out",

@@ -58,7 +58,7 @@ fn posture_90_90() -> (f64, f64) {
 }
 
 /// The cup from the plant's parameters, if it has them.
-fn geometry(rig: &mut Rig) -> Result<Option<Geometry>> {
+pub(crate) fn geometry(rig: &mut Rig) -> Result<Option<Geometry>> {
     if !contract::has_all(rig.plant(), &CUP_VARS) {
         return Ok(None);
     }

@@ -1,0 +1,426 @@
+//! The world check (docs/calibration.md, objective v2, C1): whether a plant's world is the
+//! paper's, computed through FMI without training. The plant is initialized at every posture
+//! of a grid over the joint space and its `cup_contact` / `handle_contact` read right after
+//! initialization; from that map:
+//!
+//! - *handle postures*: the hand on the handle and the arm off the cup;
+//! - *forced* starts: valid evaluation starts with no cup-free joint-space path (grid cells
+//!   joined by edges, 4-neighbourhood) to a handle posture: every way to the handle goes
+//!   through the cup, at any speed;
+//! - starts that *need a curve*: no straight joint-space line from them to any handle posture
+//!   stays off the cup (the line sampled every half cell);
+//! - the hand (ring-finger tip) at 90/90 deg left of the cup's left edge, the handle's centre
+//!   right of the cup's axis; from 90/90 deg the straight lines cross the cup and a cup-free
+//!   path exists.
+//!
+//! `reach world` prints it and writes `world.json` and `world.png`; `reach sweep` writes one
+//! per setting and adds its counts to every row.
+
+use std::collections::VecDeque;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+
+use crate::figures::{self, Figure, Geometry, Marker, Panel, Points, CUP, DARK, GREEN, RED};
+use crate::protocol::{Ranges, Rig, GRID};
+use crate::report::cosims;
+use crate::runfolder::{read_json, write_json};
+
+/// The file of a world check.
+pub const WORLD_FILE: &str = "world.json";
+/// The default grid resolution, deg.
+pub const RESOLUTION_DEG: f64 = 1.0;
+/// C1's bound on forced starts.
+pub const MAX_FORCED: u32 = 2;
+/// C1's preferred number of valid evaluation starts (of 64).
+pub const PREFERRED_VALID: u32 = 60;
+
+/// One evaluation start, classified.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Start {
+    pub shoulder_deg: f64,
+    pub elbow_deg: f64,
+    /// No contact right after initialization (the protocol runs it).
+    pub valid: bool,
+    /// No cup-free path to a handle posture.
+    pub forced: bool,
+    /// No cup-free straight line to a handle posture.
+    pub needs_curve: bool,
+}
+
+/// world.json.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct WorldFile {
+    pub resolution_deg: f64,
+    /// Grid cells (shoulder x elbow) and how many touch the cup, the handle without the cup.
+    pub cells: [usize; 2],
+    pub cup_cells: usize,
+    pub handle_cells: usize,
+    /// `None`: the plant has no cup parameters (then only the map is known).
+    pub geometry: Option<Geometry>,
+    /// The ring-finger tip at 90/90 deg, m.
+    pub tip_90_90: [f64; 2],
+    pub hand_left_of_cup: bool,
+    pub handle_right_of_cup: bool,
+    /// The 64 evaluation starts, in grid order.
+    pub starts: Vec<Start>,
+    pub valid_starts: u32,
+    pub forced_starts: u32,
+    pub need_curve_starts: u32,
+    /// 90/90 deg as a start.
+    pub start_90_90: Start,
+    /// C1 holds.
+    pub c1: bool,
+    /// What fails, when it does not.
+    pub c1_fails: Vec<String>,
+    /// The map's cells for the figure: (shoulder0, elbow0, shoulder1, elbow1 deg, kind: 0 on
+    /// the cup, 1 on the handle, 2 cut off from the handle); not in world.json.
+    #[serde(skip)]
+    pub map: Vec<(f64, f64, f64, f64, u8)>,
+}
+
+impl WorldFile {
+    pub fn read(dir: &Path) -> Result<WorldFile> {
+        read_json(&dir.join(WORLD_FILE))
+    }
+}
+
+/// The contact map of the joint space.
+struct Map {
+    ranges: Ranges,
+    n: [usize; 2],
+    cup: Vec<bool>,
+    handle: Vec<bool>,
+}
+
+impl Map {
+    fn measure(rig: &mut Rig, resolution_deg: f64) -> Result<Map> {
+        let ranges = rig.ranges;
+        let count = |(lo, hi): (f64, f64)| ((hi - lo).to_degrees() / resolution_deg).round() as usize + 1;
+        let n = [count(ranges.shoulder), count(ranges.elbow)];
+        let mut map = Map { ranges, n, cup: vec![false; n[0] * n[1]], handle: vec![false; n[0] * n[1]] };
+        for i in 0..n[0] {
+            for j in 0..n[1] {
+                let (s, e) = map.posture(i as f64, j as f64);
+                rig.start_plant(s, e)?;
+                let (cup, handle) = rig.plant_contacts();
+                let k = map.idx(i, j);
+                map.cup[k] = cup;
+                map.handle[k] = handle;
+            }
+        }
+        Ok(map)
+    }
+
+    fn idx(&self, i: usize, j: usize) -> usize {
+        i * self.n[1] + j
+    }
+
+    /// The posture (rad) of fractional grid coordinates.
+    fn posture(&self, i: f64, j: f64) -> (f64, f64) {
+        let at = |(lo, hi): (f64, f64), k: f64, n: usize| lo + (hi - lo) * k / (n - 1).max(1) as f64;
+        (at(self.ranges.shoulder, i, self.n[0]), at(self.ranges.elbow, j, self.n[1]))
+    }
+
+    /// The fractional grid coordinates of a posture.
+    fn coords(&self, (s, e): (f64, f64)) -> (f64, f64) {
+        let at = |(lo, hi): (f64, f64), x: f64, n: usize| (x - lo) / (hi - lo) * (n - 1) as f64;
+        (at(self.ranges.shoulder, s, self.n[0]), at(self.ranges.elbow, e, self.n[1]))
+    }
+
+    /// The nearest cell of fractional coordinates, clamped to the grid.
+    fn cell(&self, (i, j): (f64, f64)) -> (usize, usize) {
+        let c = |x: f64, n: usize| (x.round().max(0.0) as usize).min(n - 1);
+        (c(i, self.n[0]), c(j, self.n[1]))
+    }
+
+    fn goal(&self, k: usize) -> bool {
+        self.handle[k] && !self.cup[k]
+    }
+
+    /// The cells joined to a handle posture through cup-free cells.
+    fn reachable(&self) -> Vec<bool> {
+        let mut seen: Vec<bool> = (0..self.cup.len()).map(|k| self.goal(k)).collect();
+        let mut queue: VecDeque<(usize, usize)> =
+            (0..self.n[0]).flat_map(|i| (0..self.n[1]).map(move |j| (i, j))).filter(|&(i, j)| seen[self.idx(i, j)]).collect();
+        while let Some((i, j)) = queue.pop_front() {
+            let mut next = Vec::with_capacity(4);
+            if i > 0 {
+                next.push((i - 1, j));
+            }
+            if i + 1 < self.n[0] {
+                next.push((i + 1, j));
+            }
+            if j > 0 {
+                next.push((i, j - 1));
+            }
+            if j + 1 < self.n[1] {
+                next.push((i, j + 1));
+            }
+            for (a, b) in next {
+                let k = self.idx(a, b);
+                if !seen[k] && !self.cup[k] {
+                    seen[k] = true;
+                    queue.push_back((a, b));
+                }
+            }
+        }
+        seen
+    }
+
+    /// A straight joint-space line from `from` (fractional coordinates) to cell `to` stays
+    /// off the cup (sampled every half cell, the start's own cell excluded: the start is
+    /// valid whatever its nearest cell).
+    fn straight_free(&self, from: (f64, f64), to: (usize, usize)) -> bool {
+        let (dx, dy) = (to.0 as f64 - from.0, to.1 as f64 - from.1);
+        let steps = (2.0 * dx.abs().max(dy.abs())).ceil().max(1.0) as usize;
+        let start = self.cell(from);
+        (1..=steps).all(|s| {
+            let t = s as f64 / steps as f64;
+            let c = self.cell((from.0 + t * dx, from.1 + t * dy));
+            c == start || !self.cup[self.idx(c.0, c.1)]
+        })
+    }
+
+    /// Classify a start (rad) that is `valid`.
+    fn classify(&self, posture: (f64, f64), valid: bool, reachable: &[bool], goals: &[(usize, usize)]) -> Start {
+        let from = self.coords(posture);
+        let (i, j) = self.cell(from);
+        // the start's nearest cell, or a cup-free neighbour of it when the start itself is
+        // valid but its cell touches (the cell is up to half a degree away)
+        let joined = std::iter::once((i, j))
+            .chain([(i.wrapping_sub(1), j), (i + 1, j), (i, j.wrapping_sub(1)), (i, j + 1)])
+            .filter(|&(a, b)| a < self.n[0] && b < self.n[1])
+            .any(|(a, b)| reachable[self.idx(a, b)]);
+        let forced = valid && !joined;
+        let needs_curve = valid && !goals.iter().any(|&g| self.straight_free(from, g));
+        Start { shoulder_deg: posture.0.to_degrees(), elbow_deg: posture.1.to_degrees(), valid, forced, needs_curve }
+    }
+}
+
+/// The world check of the rig's plant (with the rig's system parameters).
+pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
+    let map = Map::measure(rig, resolution_deg)?;
+    let geometry = cosims::geometry(rig)?;
+    let reachable = map.reachable();
+    let goals: Vec<(usize, usize)> =
+        (0..map.n[0]).flat_map(|i| (0..map.n[1]).map(move |j| (i, j))).filter(|&(i, j)| map.goal(map.idx(i, j))).collect();
+    let mut starts = Vec::with_capacity(64);
+    for (s, e) in rig.ranges.grid(GRID) {
+        let valid = rig.start_plant(s, e)?;
+        starts.push(map.classify((s, e), valid, &reachable, &goals));
+    }
+    let p9090 = (std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
+    let valid_9090 = rig.start_plant(p9090.0, p9090.1)?;
+    let tip = rig.sample(0).tip;
+    let start_90_90 = map.classify(p9090, valid_9090, &reachable, &goals);
+    let (hand_left_of_cup, handle_right_of_cup) = match geometry {
+        Some(g) => (tip[0] < g.cup_x - g.cup_radius, g.handle_centre().0 > g.cup_x),
+        None => (false, false),
+    };
+    let count = |f: &dyn Fn(&Start) -> bool| starts.iter().filter(|s| f(s)).count() as u32;
+    let (valid, forced, curve) = (count(&|s| s.valid), count(&|s| s.forced), count(&|s| s.needs_curve));
+    let mut fails = Vec::new();
+    if geometry.is_none() {
+        fails.push("the plant has no cup parameters".to_owned());
+    }
+    if !hand_left_of_cup {
+        fails.push(format!("the hand at 90/90 deg (x = {:.3} m) is not left of the cup", tip[0]));
+    }
+    if !handle_right_of_cup {
+        fails.push("the handle is not on the cup's right".to_owned());
+    }
+    if forced > MAX_FORCED {
+        fails.push(format!("{forced} forced starts (at most {MAX_FORCED})"));
+    }
+    if 2 * curve < valid {
+        fails.push(format!("{curve} of {valid} valid starts need a curve (at least half)"));
+    }
+    if !start_90_90.valid || !start_90_90.needs_curve || start_90_90.forced {
+        fails.push(format!(
+            "from 90/90 deg: {}",
+            if !start_90_90.valid {
+                "the posture touches the cup or the handle"
+            } else if start_90_90.forced {
+                "no cup-free path to the handle"
+            } else {
+                "a straight line reaches the handle"
+            }
+        ));
+    }
+    Ok(WorldFile {
+        resolution_deg,
+        cells: map.n,
+        cup_cells: map.cup.iter().filter(|&&c| c).count(),
+        handle_cells: goals.len(),
+        geometry,
+        tip_90_90: [tip[0], tip[1]],
+        hand_left_of_cup,
+        handle_right_of_cup,
+        valid_starts: valid,
+        forced_starts: forced,
+        need_curve_starts: curve,
+        start_90_90,
+        c1: fails.is_empty(),
+        c1_fails: fails,
+        starts,
+        map: map_cells(&map, &reachable),
+    })
+}
+
+impl WorldFile {
+    /// The lines `reach world` prints.
+    pub fn summary(&self) -> Vec<String> {
+        let yes = |b: bool| if b { "yes" } else { "no" };
+        vec![
+            format!(
+                "joint space at {} deg: {} x {} postures, {} on the cup, {} on the handle without the cup",
+                self.resolution_deg, self.cells[0], self.cells[1], self.cup_cells, self.handle_cells
+            ),
+            format!(
+                "the hand at 90/90 deg at ({:.3}, {:.3}) m: left of the cup {}; the handle on the cup's right {}",
+                self.tip_90_90[0],
+                self.tip_90_90[1],
+                yes(self.hand_left_of_cup),
+                yes(self.handle_right_of_cup)
+            ),
+            format!(
+                "evaluation starts: {} of 64 valid (preferred: at least {PREFERRED_VALID}), {} forced (at most {MAX_FORCED}), {} need a curve (at least half of the valid)",
+                self.valid_starts, self.forced_starts, self.need_curve_starts
+            ),
+            format!(
+                "from 90/90 deg: valid {}, needs a curve {}, a cup-free path exists {}",
+                yes(self.start_90_90.valid),
+                yes(self.start_90_90.needs_curve),
+                yes(self.start_90_90.valid && !self.start_90_90.forced)
+            ),
+            if self.c1 {
+                "C1 (the paper's geometry) holds".to_owned()
+            } else {
+                format!("C1 (the paper's geometry) fails: {}", self.c1_fails.join("; "))
+            },
+        ]
+    }
+
+    /// world.json and world.png / world.svg into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        write_json(&dir.join(WORLD_FILE), self)?;
+        let grey = plotters::style::RGBColor(200, 200, 200);
+        let cells = self.map.iter().map(|&(a, b, c, d, k)| (a, b, c, d, [CUP, GREEN, grey][k as usize % 3])).collect();
+        let (lo_s, hi_s) = (0.0f64, 180.0f64);
+        let mark = |f: &dyn Fn(&Start) -> bool| -> Vec<(f64, f64)> {
+            self.starts.iter().filter(|s| f(s)).map(|s| (s.shoulder_deg, s.elbow_deg)).collect()
+        };
+        let fig = Figure {
+            title: "The world check: the joint space as the plant reports it right after initialization".into(),
+            panels: vec![Panel::Field {
+                title: self.summary()[2].clone(),
+                x_label: "shoulder (deg)".into(),
+                y_label: "elbow (deg)".into(),
+                view: (lo_s, hi_s, 0.0, 160.0),
+                cells,
+                lines: Vec::new(),
+                points: vec![
+                    Points::new(mark(&|s| s.valid && !s.needs_curve), DARK, 4, Marker::Circle).label("start, a straight line reaches the handle"),
+                    Points::new(mark(&|s| s.needs_curve && !s.forced), DARK, 5, Marker::Dot).label("start that needs a curve"),
+                    Points::new(mark(&|s| s.forced), RED, 6, Marker::Cross).label("forced start (no cup-free path)"),
+                ],
+                note: Some("blue: on the cup; green: on the handle; grey: cup-free but cut off from the handle".into()),
+            }],
+            cols: 1,
+            panel_size: (760, 640),
+        };
+        figures::save(&fig, dir, "world")
+    }
+}
+
+/// The map's cells as rectangles in degrees with their kind (see [`WorldFile::map`]).
+fn map_cells(map: &Map, reachable: &[bool]) -> Vec<(f64, f64, f64, f64, u8)> {
+    let mut v = Vec::new();
+    for i in 0..map.n[0] {
+        for j in 0..map.n[1] {
+            let k = map.idx(i, j);
+            let kind = if map.cup[k] {
+                0
+            } else if map.goal(k) {
+                1
+            } else if !reachable[k] {
+                2
+            } else {
+                continue;
+            };
+            let (s0, e0) = map.posture(i as f64 - 0.5, j as f64 - 0.5);
+            let (s1, e1) = map.posture(i as f64 + 0.5, j as f64 + 0.5);
+            v.push((s0.to_degrees(), e0.to_degrees(), s1.to_degrees(), e1.to_degrees(), kind));
+        }
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 5 x 5 map with a cup wall across the middle column but one gap.
+    fn wall(gap: Option<usize>) -> Map {
+        let n = [5, 5];
+        let r = Ranges { shoulder: (0.0, 4f64.to_radians()), elbow: (0.0, 4f64.to_radians()) };
+        let mut m = Map { ranges: r, n, cup: vec![false; 25], handle: vec![false; 25] };
+        for j in 0..5 {
+            if Some(j) != gap {
+                let k = m.idx(2, j);
+                m.cup[k] = true;
+            }
+        }
+        let k = m.idx(4, 2);
+        m.handle[k] = true;
+        m
+    }
+
+    #[test]
+    fn a_wall_cuts_the_starts_behind_it_off() {
+        let m = wall(None);
+        let r = m.reachable();
+        assert!(r[m.idx(4, 2)] && r[m.idx(3, 0)] && r[m.idx(3, 4)]);
+        assert!(!r[m.idx(0, 0)] && !r[m.idx(1, 4)], "behind the wall");
+        assert!(!r[m.idx(2, 1)], "the wall itself");
+        let goals = [(4usize, 2usize)];
+        let behind = m.classify(m.posture(0.0, 2.0), true, &r, &goals);
+        assert!(behind.forced && behind.needs_curve);
+        let front = m.classify(m.posture(3.0, 0.0), true, &r, &goals);
+        assert!(!front.forced && !front.needs_curve);
+        // an invalid start is neither
+        let invalid = m.classify(m.posture(0.0, 2.0), false, &r, &goals);
+        assert!(!invalid.forced && !invalid.needs_curve);
+    }
+
+    #[test]
+    fn a_gap_joins_them_and_only_a_curve_goes_through_it() {
+        let m = wall(Some(4));
+        let r = m.reachable();
+        assert!(r[m.idx(0, 0)], "through the gap at elbow 4");
+        let goals = [(4usize, 2usize)];
+        // (0, 2) -> (4, 2) is straight through the wall: a curve round the gap is needed
+        let s = m.classify(m.posture(0.0, 2.0), true, &r, &goals);
+        assert!(!s.forced && s.needs_curve);
+        // (1, 4) -> (4, 2): the line passes (2, 3.33) -> cell (2, 3), on the wall
+        let s = m.classify(m.posture(1.0, 4.0), true, &r, &goals);
+        assert!(s.needs_curve);
+        // (3, 4) -> (4, 2) stays right of the wall
+        let s = m.classify(m.posture(3.0, 4.0), true, &r, &goals);
+        assert!(!s.forced && !s.needs_curve);
+    }
+
+    #[test]
+    fn postures_and_coordinates_are_inverse() {
+        let m = wall(None);
+        let (s, e) = m.posture(1.5, 3.0);
+        assert!((s.to_degrees() - 1.5).abs() < 1e-12 && (e.to_degrees() - 3.0).abs() < 1e-12);
+        let (i, j) = m.coords((s, e));
+        assert!((i - 1.5).abs() < 1e-12 && (j - 3.0).abs() < 1e-12);
+        assert_eq!(m.cell((1.49, 3.51)), (1, 4));
+        assert_eq!(m.cell((-3.0, 9.0)), (0, 4));
+    }
+}
