@@ -22,7 +22,10 @@ RAPIER_ONLY = {
     "substeps", "finger_joints", "finger_stiffness", "hand_scale", "contact_frequency",
     "cup_friction", "cup_restitution", "handle_friction", "handle_restitution",
     "muscle_torque_max", "joint_friction", "cup_contact_parts", "handle_angle", "mirror",
-    "gaze_start_x", "gaze_start_y", "gaze_start_z",
+    "gaze_start_x", "gaze_start_y", "gaze_start_z", "max_substeps",
+    # which hand part touched: ArmPlant only (the analytic plant has a rigid hand and reports
+    # no touch parts; the master reads them when present)
+    "handle_touch_part", "handle_touch_fingertip",
 }
 
 

@@ -138,7 +138,7 @@ pub(crate) fn load_moment(rig: &mut Rig, bin: &std::path::Path) -> Result<()> {
 
 /// The exploration test of Fig. 7: EP_d clamped at 90/90 deg, learning off, the noise of
 /// eq. 3 at each ability for 3000 cycles, contacts ignored.
-fn fig7(cfg: &RunConfig) -> Result<Vec<(f64, Vec<TrajRow>)>> {
+pub(crate) fn fig7(cfg: &RunConfig) -> Result<Vec<(f64, Vec<TrajRow>)>> {
     let (s, e) = posture_90_90();
     let clamp = [
         ("clamp_desired", Value::Boolean(true)),

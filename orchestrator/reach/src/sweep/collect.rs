@@ -12,9 +12,10 @@ use super::plan::{Plan, Run};
 use super::spec::SweepSpec;
 use crate::analysis::{self, MeanCi};
 use crate::runfolder::{write_atomic, EvalFile, Summary};
+use crate::world::WorldFile;
 
 /// A measure of a run, as a sweep.csv column.
-pub const MEASURES: [&str; 14] = [
+pub const MEASURES: [&str; 24] = [
     "before_s",
     "after_3_contacts_s",
     "trained_s",
@@ -28,11 +29,29 @@ pub const MEASURES: [&str; 14] = [
     "invalid_draws",
     "trained_touches_reported",
     "trained_fingertip_touches",
+    "c1",
+    "forced_starts",
+    "need_curve_starts",
+    "trained_hits_forced",
+    "trained_hits_need_curve",
+    "fig8_leads_in_range",
+    "fig8_south",
+    "fig7_cells_a01",
+    "fig7_spread_ratio",
+    "after_3_below_before",
     "wall_s",
 ];
 
 /// The measures summarised over seeds (wall time aside).
-pub const SUMMARISED: usize = 13;
+pub const SUMMARISED: usize = MEASURES.len() - 1;
+
+/// The index of a measure in [`MEASURES`].
+pub fn measure(name: &str) -> usize {
+    MEASURES.iter().position(|m| *m == name).unwrap_or_else(|| panic!("no measure {name}"))
+}
+
+/// Fig. 8's inversion leads count for C3 within this range, s (docs/calibration.md, v2).
+pub const LEAD_RANGE_S: (f64, f64) = (0.03, 0.15);
 
 /// One run read back.
 #[derive(Debug, Clone)]
@@ -60,7 +79,7 @@ pub fn read_run(plan: &Plan, run: &Run) -> RunRow {
         values: [f64::NAN; MEASURES.len()],
     };
     let Some(rec) = record else { return row };
-    row.values[13] = rec.wall_s;
+    row.values[measure("wall_s")] = rec.wall_s;
     if rec.status == Status::Failed {
         row.status = "failed";
         row.error = rec.error.unwrap_or_default();
@@ -90,6 +109,30 @@ pub fn read_run(plan: &Plan, run: &Run) -> RunRow {
     let touches = eval.get("trained").and_then(|c| c.fingertip_touches());
     row.values[11] = nan_or(touches.map(|t| t.1));
     row.values[12] = nan_or(touches.map(|t| t.0));
+    let flag = |b: bool| if b { 1.0 } else { 0.0 };
+    if let Ok(w) = WorldFile::read(&plan.setting_dir(run.setting)) {
+        row.values[measure("c1")] = flag(w.c1);
+        row.values[measure("forced_starts")] = w.forced_starts as f64;
+        row.values[measure("need_curve_starts")] = w.need_curve_starts as f64;
+        if let Some(c) = eval.get("trained") {
+            let hits = |f: &dyn Fn(&crate::world::Start) -> bool| {
+                c.trials.iter().zip(&w.starts).filter(|(t, s)| t.valid && t.cup_hit && f(s)).count() as f64
+            };
+            row.values[measure("trained_hits_forced")] = hits(&|s| s.forced);
+            row.values[measure("trained_hits_need_curve")] = hits(&|s| s.needs_curve);
+        }
+    }
+    let in_range = |l: Option<f64>| l.is_some_and(|l| (LEAD_RANGE_S.0..=LEAD_RANGE_S.1).contains(&l));
+    row.values[measure("fig8_leads_in_range")] = flag(in_range(rec.inversion_lead_s[0]) && in_range(rec.inversion_lead_s[1]));
+    row.values[measure("fig8_south")] = nan_or(rec.fig8_south.map(flag));
+    row.values[measure("fig7_cells_a01")] = nan_or(rec.fig7_cells_a01);
+    if rec.fig7_spread_m.len() == 4 && rec.fig7_spread_m[0] > 0.0 {
+        row.values[measure("fig7_spread_ratio")] = rec.fig7_spread_m[3] / rec.fig7_spread_m[0];
+    }
+    let (tb, t3) = (row.values[0], row.values[1]);
+    if tb.is_finite() && t3.is_finite() {
+        row.values[measure("after_3_below_before")] = flag(t3 < tb);
+    }
     row
 }
 

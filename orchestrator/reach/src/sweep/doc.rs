@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 
-use super::collect::{RunRow, MEASURES};
+use super::collect::{measure, RunRow, MEASURES};
+use crate::objective::v2;
+use crate::runfolder::RunFile;
 use super::plan::Plan;
 use super::spec::{BackendKind, SweepSpec};
 use crate::analysis::MeanCi;
@@ -151,6 +153,46 @@ pub(crate) fn problems(spec: &SweepSpec, plan: &Plan, rows: &[RunRow], dir: &Pat
         .collect()
 }
 
+/// Objective v2 (docs/calibration.md, v2.1): the settings ranked, each constraint's verdict
+/// with what was seen, the numbers met, J and the departures from the printed protocol.
+fn v2_table(d: &mut Doc, plan: &Plan, dir: &Path, rows: &[RunRow]) {
+    let mut judged: Vec<(usize, v2::Judged, usize)> = (0..plan.settings.len())
+        .filter_map(|k| {
+            let seeds: Vec<Vec<f64>> = rows.iter().filter(|r| r.run.setting == k && r.status == "ok").map(|r| r.values.to_vec()).collect();
+            let first = rows.iter().find(|r| r.run.setting == k && r.status == "ok")?;
+            let params = RunFile::read(&plan.run_dir(&first.run)).map(|r| r.parameters).unwrap_or_default();
+            Some((k, v2::judge(&seeds, &measure, v2::departures(&params)), seeds.len()))
+        })
+        .collect();
+    if judged.is_empty() {
+        return;
+    }
+    judged.sort_by(|a, b| a.1.cmp(&b.1));
+    d.h(2, "Objective v2: the paper's world first");
+    let cell = |v: &v2::Verdict| format!("{} ({})", if v.holds { "yes" } else { "**no**" }, v.seen);
+    let table: Vec<Vec<String>> = judged
+        .iter()
+        .enumerate()
+        .map(|(rank, (k, j, n))| {
+            let mut r = vec![(rank + 1).to_string(), format!("`{}`", plan.settings[*k].label())];
+            r.extend(j.constraints.iter().map(cell));
+            r.push(format!("{} of 3", j.numbers_met));
+            r.push(if j.j.is_finite() { format!("{:.3}", j.j) } else { "-".into() });
+            r.push(if j.departures.is_empty() { "none".into() } else { j.departures.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", ") });
+            r.push(n.to_string());
+            r
+        })
+        .collect();
+    d.table(
+        &["rank", "setting", "C1 geometry", "C2 avoidance", "C3 Fig. 8", "C4 Fig. 7", "C5 scaffolding", "numbers met", "J", "departures", "seeds"],
+        table,
+    );
+    d.p(&format!(
+        "Ranked lexicographically: C1 to C5 in order, then the numbers met (untrained 1.25-2.33 s, after 3 contacts 0.98-1.82 s, trained 0.33-0.61 s), then J, then fewer departures from the printed protocol (`eval_noise_scale` 1, `noise_buffer` 0, no torque limit or joint friction, `cup_contact_parts` 0, the plant's link lengths, no `mirror`; read from each setting's run.json). C1 is the world check of each setting (`runs/<setting>/world.json`, `reach world`); C2 at most 20 of 64 trained cup hits, at most 2 at forced starts and 30 % of the starts that need a curve; C3 both inversion leads within 0.03-0.15 s and the 90/90 trial south of the cup in 80 % of the seeds; C4 at least 75 % of the 441 arm-map cells at A = 0.1 and the spread at 0.9 below half of 0.1's; C5 after 3 contacts below untrained in 80 % of the seeds. Folder: {}.",
+        dir.display()
+    ));
+}
+
 /// Write sweep.md, sweep.html and the figure; returns the Markdown's path.
 pub fn write(spec: &SweepSpec, plan: &Plan, dir: &Path, rows: &[RunRow], sums: &[(usize, Vec<MeanCi>)]) -> Result<PathBuf> {
     let mut d = Doc::default();
@@ -187,7 +229,8 @@ pub fn write(spec: &SweepSpec, plan: &Plan, dir: &Path, rows: &[RunRow], sums: &
         &["setting", "untrained (s)", "after 3 contacts (s)", "trained (s)", "trained cup hits", "J", "targets met", "seeds"],
         rows_md,
     );
-    d.p("J and the targets are the calibration objective of docs/calibration.md, on the means over the seeds: J is the mean squared relative error of the untrained, after-3-contacts and trained times and the trained cup-hit fraction of the valid postures against the paper's (1.79 s, 1.40 s, 0.47 s, 13 of 64); the targets are untrained 1.25-2.33 s, after 3 contacts 0.98-1.82 s and below untrained, trained 0.33-0.61 s, at most 20 of 64 cup hits, and both Fig. 8 inversion leads positive (in at least half of the seeds). Fingertip touches, the sixth target, need a replay of the plant (`touches replay`).");
+    d.p("J and the targets are the calibration objective of docs/calibration.md, on the means over the seeds: J is the mean squared relative error of the untrained, after-3-contacts and trained times and the trained cup-hit fraction of the valid postures against the paper's (1.79 s, 1.40 s, 0.47 s, 13 of 64); the targets are untrained 1.25-2.33 s, after 3 contacts 0.98-1.82 s and below untrained, trained 0.33-0.61 s, at most 20 of 64 cup hits, and both Fig. 8 inversion leads positive (in at least half of the seeds).");
+    v2_table(&mut d, plan, dir, rows);
     let fig = match spec.grid.len() {
         1 => Some(one_d(spec, sums)),
         2 => Some(two_d(spec, sums)),

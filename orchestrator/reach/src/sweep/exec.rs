@@ -1,7 +1,9 @@
 //! One run of a sweep: a training run in its folder (started, resumed from its
-//! checkpoint, or skipped when finished), the Fig. 8 leads of the trained learner, the
-//! report with `report`, and its record `sweep-run.json` (status, error, wall time),
-//! which the collection reads.
+//! checkpoint, or skipped when finished), the Fig. 8 leads of the trained learner and
+//! whether its trial passes south of the cup, the Fig. 7 exploration, the report with
+//! `report`, and its record `sweep-run.json` (status, error, wall time), which the
+//! collection reads; once per setting, the world check (`world.json` in the setting's
+//! folder).
 
 use std::path::Path;
 use std::time::Instant;
@@ -11,10 +13,13 @@ use serde::{Deserialize, Serialize};
 
 use super::plan::{Plan, Run};
 use super::spec::SweepSpec;
+use crate::analysis;
+use crate::figures::Geometry;
 use crate::protocol::checkpoint::{CHECKPOINT, CHECKPOINT_PREV};
-use crate::protocol::{Rig, RunConfig, Trainer};
-use crate::report::{cosims, fig8};
-use crate::runfolder::{read_json, write_json};
+use crate::protocol::{contract, Rig, RunConfig, Trainer};
+use crate::report::{cosims, fig8, phenomena};
+use crate::runfolder::{read_json, write_json, TrajRow};
+use crate::world;
 
 /// The record of a run, in its folder.
 pub const RECORD: &str = "sweep-run.json";
@@ -35,6 +40,25 @@ pub struct RunRecord {
     pub wall_s: f64,
     /// Fig. 8 inversion leads (shoulder, elbow), s.
     pub inversion_lead_s: [Option<f64>; 2],
+    /// The Fig. 8 trial (trained, from 90/90 deg) passes south of the cup before it touches
+    /// the handle (`None`: no such trial, or no cup).
+    #[serde(default)]
+    pub fig8_south: Option<bool>,
+    /// Arm-map cells the Fig. 7 exploration visits at A = 0.1 (`None`: not measured).
+    #[serde(default)]
+    pub fig7_cells_a01: Option<u32>,
+    /// Fig. 7's RMS spread of the fingertip at A = 0.1, 0.3, 0.6, 0.9, m (empty: not measured).
+    #[serde(default)]
+    pub fig7_spread_m: Vec<f64>,
+}
+
+/// What a run adds to its training, for the record.
+#[derive(Debug, Clone, Default)]
+struct Measures {
+    leads: [Option<f64>; 2],
+    south: Option<bool>,
+    cells: Option<u32>,
+    spread: Vec<f64>,
 }
 
 impl RunRecord {
@@ -43,12 +67,50 @@ impl RunRecord {
     }
 }
 
-/// The Fig. 8 inversion leads of the trained learner in `dir`.
-fn leads(cfg: &RunConfig, dir: &Path) -> Result<[Option<f64>; 2]> {
+/// The trained trial from 90/90 deg passes south of the cup (the ring-finger tip below the
+/// cup's lowest point while within its x-range) before its first handle contact.
+pub fn passes_south(rows: &[TrajRow], g: &Geometry) -> bool {
+    rows.iter()
+        .take_while(|r| !r.handle_contact)
+        .any(|r| r.tip[1] < g.cup_y - g.cup_radius && (r.tip[0] - g.cup_x).abs() <= g.cup_radius)
+}
+
+/// Fig. 8 (leads, south pass) of the trained learner in `dir` and Fig. 7 (cells visited at
+/// A = 0.1, spreads).
+fn measures(cfg: &RunConfig, dir: &Path) -> Result<Measures> {
     let mut rig = Rig::new(cfg)?;
     let rows = cosims::fig8_trial(&mut rig, dir, cfg.ability_end, cfg.timeout_cycles)?;
+    let geometry = cosims::geometry(&mut rig)?;
+    let ranges = rig.ranges;
+    let can_clamp = contract::has_all(rig.learner(), &["clamp_desired", "clamp_shoulder", "clamp_elbow"]);
     rig.terminate()?;
-    Ok(rows.map(|r| fig8::leads(&r).inversion_s).unwrap_or([None, None]))
+    let mut m = Measures {
+        leads: rows.as_ref().map(|r| fig8::leads(r).inversion_s).unwrap_or([None, None]),
+        south: rows.as_ref().zip(geometry.as_ref()).map(|(r, g)| passes_south(r, g)),
+        ..Measures::default()
+    };
+    if can_clamp {
+        let runs = cosims::fig7(cfg)?;
+        m.cells = runs
+            .first()
+            .map(|(_, rows)| phenomena::cells_visited(rows.iter().map(|r| (r.shoulder, r.elbow)), &ranges) as u32);
+        m.spread = runs
+            .iter()
+            .map(|(_, rows)| analysis::rms_spread(&rows.iter().skip(1).map(|r| (r.tip[0], r.tip[1])).collect::<Vec<_>>()))
+            .collect();
+    }
+    Ok(m)
+}
+
+/// The world check of a run's setting, once: `world.json` in the setting's folder.
+fn world_of(cfg: &RunConfig, setting_dir: &Path) -> Result<()> {
+    if setting_dir.join(world::WORLD_FILE).is_file() {
+        return Ok(());
+    }
+    let mut rig = Rig::new(cfg)?;
+    let w = world::check(&mut rig, world::RESOLUTION_DEG)?;
+    rig.terminate()?;
+    w.write(setting_dir)
 }
 
 fn train(cfg: RunConfig, dir: &Path) -> Result<()> {
@@ -78,26 +140,33 @@ pub fn execute(plan: &Plan, spec: &SweepSpec, run: &Run) -> Result<RunRecord> {
     }
     let t0 = Instant::now();
     let cfg = plan.config(spec, run);
-    let result = (|| -> Result<[Option<f64>; 2]> {
+    let result = (|| -> Result<Measures> {
+        world_of(&cfg, &plan.setting_dir(run.setting))?;
         train(cfg.clone(), &dir)?;
-        let l = leads(&cfg, &dir)?;
+        let m = measures(&cfg, &dir)?;
         if spec.report {
             crate::report::write_report(&dir)?;
         }
-        Ok(l)
+        Ok(m)
     })();
     let record = match result {
-        Ok(l) => RunRecord {
+        Ok(m) => RunRecord {
             status: Status::Ok,
             error: None,
             wall_s: t0.elapsed().as_secs_f64(),
-            inversion_lead_s: l,
+            inversion_lead_s: m.leads,
+            fig8_south: m.south,
+            fig7_cells_a01: m.cells,
+            fig7_spread_m: m.spread,
         },
         Err(e) => RunRecord {
             status: Status::Failed,
             error: Some(format!("{e:#}")),
             wall_s: t0.elapsed().as_secs_f64(),
             inversion_lead_s: [None, None],
+            fig8_south: None,
+            fig7_cells_a01: None,
+            fig7_spread_m: Vec::new(),
         },
     };
     std::fs::create_dir_all(&dir)?;
