@@ -304,7 +304,17 @@ fn report_run(a: ReportArgs, quiet: bool) -> Result<()> {
 /// The sweep of `reach sweep`'s options (or its `--spec` file), backend options applied.
 fn sweep_spec(a: &SweepArgs) -> Result<SweepSpec> {
     let mut spec = match &a.spec {
-        Some(p) => SweepSpec::read(p)?,
+        // paths in a spec file are relative to the file (as an .ssd's are)
+        Some(p) => {
+            let mut s = SweepSpec::read(p)?;
+            let base = p.parent().unwrap_or(Path::new("."));
+            for f in [&mut s.system, &mut s.plant, &mut s.learner].into_iter().flatten() {
+                if f.is_relative() {
+                    *f = base.join(&*f);
+                }
+            }
+            s
+        }
         None => SweepSpec {
             format: sweep::spec::SPEC_FORMAT,
             seeds: a.seeds.ok_or_else(|| anyhow!("reach sweep needs --seeds N (or --spec FILE.toml)"))?,
