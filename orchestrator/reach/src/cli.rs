@@ -64,6 +64,10 @@ pub struct WorldArgs {
     /// Output folder for world.json and world.png (default: runs/world-<UTC time>)
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Where the 64 evaluations start: the 8 x 8 grid's cell centres or its vertices (from
+    /// end to end of the joint ranges)
+    #[arg(long, value_enum, value_name = "GRID")]
+    pub eval_grid: Option<crate::protocol::EvalGrid>,
 }
 
 /// Which FMUs: the system, and replacements for its components.
@@ -120,7 +124,7 @@ pub struct TrainArgs {
     pub out: Option<PathBuf>,
     /// Continue the run in DIR from its last checkpoint, with the settings of its
     /// run.json (so it takes none of the run options)
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["system", "plant", "learner", "set", "cycles", "seed", "out", "postures", "checkpoint_every", "trace", "seeds", "threads"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["system", "plant", "learner", "set", "cycles", "seed", "out", "postures", "checkpoint_every", "trace", "seeds", "threads", "eval_grid"])]
     pub resume: Option<PathBuf>,
     /// Fixed start postures instead of random ones: CSV with start_shoulder,start_elbow
     /// (or shoulder,elbow) in degrees, used in order; training stops when they run out
@@ -142,6 +146,10 @@ pub struct TrainArgs {
     /// Skip the figures and the report
     #[arg(long)]
     pub no_report: bool,
+    /// Where the 64 evaluations start: the 8 x 8 grid's cell centres or its vertices (from
+    /// end to end of the joint ranges)
+    #[arg(long, value_enum, value_name = "GRID")]
+    pub eval_grid: Option<crate::protocol::EvalGrid>,
 }
 
 #[derive(Args, Debug)]
@@ -158,6 +166,10 @@ pub struct EvaluateArgs {
     /// Condition name in eval.json
     #[arg(long, default_value = "trained")]
     pub name: String,
+    /// Where the 64 evaluations start: the 8 x 8 grid's cell centres or its vertices (from
+    /// end to end of the joint ranges)
+    #[arg(long, value_enum, value_name = "GRID")]
+    pub eval_grid: Option<crate::protocol::EvalGrid>,
     /// Output folder (default: runs/evaluate-<UTC time>)
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -289,7 +301,7 @@ pub struct SweepArgs {
     pub cycles: Option<u64>,
     /// The sweep as a TOML file (grid, set, seeds, seed, cycles, report, backend; see
     /// docs/design.md); backend options given here override the file's
-    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["grid", "system", "plant", "learner", "set", "seeds", "seed", "cycles", "report"])]
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["grid", "system", "plant", "learner", "set", "seeds", "seed", "cycles", "report", "eval_grid"])]
     pub spec: Option<PathBuf>,
     /// The sweep folder: DIR/sweep.toml, DIR/runs/<setting>/seed-<s>/, the tables
     /// (default: runs/sweep-<UTC time>); the same command again resumes it
@@ -298,6 +310,10 @@ pub struct SweepArgs {
     /// Also draw each run's figures and report
     #[arg(long)]
     pub report: bool,
+    /// Where the 64 evaluations start: the 8 x 8 grid's cell centres or its vertices (from
+    /// end to end of the joint ranges)
+    #[arg(long, value_enum, value_name = "GRID")]
+    pub eval_grid: Option<crate::protocol::EvalGrid>,
     /// Where the runs execute
     #[arg(long, value_enum)]
     pub backend: Option<crate::sweep::spec::BackendKind>,

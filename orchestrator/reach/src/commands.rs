@@ -46,7 +46,8 @@ fn world_check(a: WorldArgs, quiet: bool, fmu_log: bool) -> Result<()> {
     if !(a.resolution.is_finite() && a.resolution >= 0.1 && a.resolution <= 20.0) {
         return Err(anyhow!("--resolution {}: must lie in 0.1..20 deg", a.resolution));
     }
-    let cfg = config(&a.system, 0, 1, fmu_log);
+    let mut cfg = config(&a.system, 0, 1, fmu_log);
+    cfg.eval_grid = a.eval_grid.unwrap_or_default();
     let mut rig = crate::protocol::Rig::new(&cfg)?;
     let out = default_out(&a.out, "world");
     let w = crate::world::check(&mut rig, a.resolution)?;
@@ -155,6 +156,7 @@ fn train(a: TrainArgs, quiet: bool, fmu_log: bool) -> Result<()> {
         return if a.no_report { Ok(()) } else { report_of(dir, quiet) };
     }
     let mut cfg = config(&a.system, a.cycles.unwrap_or(PAPER_CYCLES), a.seed.unwrap_or(1), fmu_log);
+    cfg.eval_grid = a.eval_grid.unwrap_or_default();
     cfg.postures = a.postures.as_deref().map(absolute);
     cfg.checkpoint_every = a.checkpoint_every;
     cfg.trace = a.trace;
@@ -180,7 +182,8 @@ fn train(a: TrainArgs, quiet: bool, fmu_log: bool) -> Result<()> {
 }
 
 fn evaluate(a: EvaluateArgs, quiet: bool, fmu_log: bool) -> Result<()> {
-    let cfg = config(&a.system, PAPER_CYCLES, 1, fmu_log);
+    let mut cfg = config(&a.system, PAPER_CYCLES, 1, fmu_log);
+    cfg.eval_grid = a.eval_grid.unwrap_or_default();
     let out = default_out(&a.out, "evaluate");
     let c = evaluate_state(&cfg, &a.state, &out, a.ability, &a.name)?;
     if !quiet {
@@ -326,6 +329,7 @@ fn sweep_spec(a: &SweepArgs) -> Result<SweepSpec> {
             set: a.system.set.set.clone(),
             report: a.report,
             grid: a.grid.clone(),
+            eval_grid: a.eval_grid.unwrap_or_default(),
             backend: Default::default(),
         },
     };

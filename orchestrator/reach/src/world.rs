@@ -207,7 +207,7 @@ pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
     let goals: Vec<(usize, usize)> =
         (0..map.n[0]).flat_map(|i| (0..map.n[1]).map(move |j| (i, j))).filter(|&(i, j)| map.goal(map.idx(i, j))).collect();
     let mut starts = Vec::with_capacity(64);
-    for (s, e) in rig.ranges.grid(GRID) {
+    for (s, e) in rig.ranges.evaluation(GRID, rig.eval_grid) {
         let valid = rig.start_plant(s, e)?;
         starts.push(map.classify((s, e), valid, &reachable, &goals));
     }

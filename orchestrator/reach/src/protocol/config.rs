@@ -36,6 +36,28 @@ pub struct RunConfig {
     /// own parameter bindings, in order.
     #[serde(default)]
     pub set: Vec<String>,
+    /// The 64 evaluation starts: the 8 x 8 grid's cell centres (the default) or its vertices
+    /// (`--eval-grid`; absent in older run.json files: centres).
+    #[serde(default, skip_serializing_if = "EvalGrid::is_centres")]
+    pub eval_grid: EvalGrid,
+}
+
+/// Where the evaluations start (docs/design.md, "The protocol"): the paper's "8 x 8 vertexes
+/// of a regular grid overlapped with the joint space" read as the cell centres of an 8 x 8
+/// grid over the ranges, min + (k + 1/2)(max - min)/8 (the default: no start on a range's
+/// end), or as 8 x 8 vertices from end to end, min + k (max - min)/7.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum EvalGrid {
+    #[default]
+    Centres,
+    Vertices,
+}
+
+impl EvalGrid {
+    fn is_centres(&self) -> bool {
+        *self == EvalGrid::Centres
+    }
 }
 
 impl RunConfig {
@@ -55,6 +77,7 @@ impl RunConfig {
             ability_end: 0.9,
             fmu_logging: false,
             set: Vec::new(),
+            eval_grid: EvalGrid::Centres,
         }
     }
 

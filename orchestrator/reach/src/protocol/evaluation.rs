@@ -86,7 +86,7 @@ impl Rig {
     /// The paper's evaluation: the 64 trials of the 8 x 8 grid. Writes the trajectories
     /// to `traj_path` (see [`runfolder::trajectory`]).
     pub fn evaluate(&mut self, ability: f64, timeout: u32, traj_path: Option<&Path>) -> Result<Condition> {
-        let grid = self.ranges.grid(GRID);
+        let grid = self.ranges.evaluation(GRID, self.eval_grid);
         let runs = self.evaluate_postures(&grid, ability, timeout, traj_path.is_some())?;
         if let Some(p) = traj_path {
             runfolder::trajectory::write(p, &runs)?;

@@ -22,7 +22,7 @@ pub mod schedule;
 pub mod trainer;
 pub mod trial;
 
-pub use config::RunConfig;
+pub use config::{EvalGrid, RunConfig};
 pub use postures::Ranges;
 pub use rig::Rig;
 pub use schedule::Schedule;

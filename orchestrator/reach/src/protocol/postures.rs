@@ -40,6 +40,23 @@ impl Ranges {
         g
     }
 
+    /// An n x n grid from end to end of both ranges, shoulder-major: min + k (max - min) /
+    /// (n - 1).
+    pub fn vertices(&self, n: usize) -> Vec<(f64, f64)> {
+        let (s0, s1) = self.shoulder;
+        let (e0, e1) = self.elbow;
+        let at = |a: f64, b: f64, k: usize| if n > 1 { a + k as f64 * (b - a) / (n - 1) as f64 } else { 0.5 * (a + b) };
+        (0..n).flat_map(|i| (0..n).map(move |j| (at(s0, s1, i), at(e0, e1, j)))).collect()
+    }
+
+    /// The evaluation's n x n starts of `grid`.
+    pub fn evaluation(&self, n: usize, grid: super::config::EvalGrid) -> Vec<(f64, f64)> {
+        match grid {
+            super::config::EvalGrid::Centres => self.grid(n),
+            super::config::EvalGrid::Vertices => self.vertices(n),
+        }
+    }
+
     /// The middle of both ranges.
     pub fn centre(&self) -> (f64, f64) {
         (
@@ -165,6 +182,22 @@ mod tests {
         assert_eq!(r.grid(8).len(), 64);
         assert_eq!(r.grid(8)[0], (0.5, 10.25));
         assert_eq!(r.centre(), (4.0, 12.0));
+    }
+
+    #[test]
+    fn grid_vertices_end_to_end_shoulder_major() {
+        let r = Ranges {
+            shoulder: (0.0, 7.0),
+            elbow: (10.0, 24.0),
+        };
+        let v = r.vertices(8);
+        assert_eq!(v.len(), 64);
+        assert_eq!(v[0], (0.0, 10.0));
+        assert_eq!(v[1], (0.0, 12.0));
+        assert_eq!(v[8], (1.0, 10.0));
+        assert_eq!(v[63], (7.0, 24.0));
+        assert_eq!(r.evaluation(8, crate::protocol::EvalGrid::Vertices), v);
+        assert_eq!(r.evaluation(8, crate::protocol::EvalGrid::Centres), r.grid(8));
     }
 
     #[test]

@@ -63,6 +63,8 @@ pub struct Rig {
     /// When set (by `reach bench`), the trial loop adds the wall time of each learner and
     /// each plant step (set + doStep + get) here.
     pub split: Option<StepSplit>,
+    /// Where the evaluations start.
+    pub eval_grid: super::config::EvalGrid,
 }
 
 /// Variables read into the store after every step (the connections add the rest).
@@ -258,6 +260,7 @@ impl Rig {
             reward_mismatch: 0,
             traj: Vec::with_capacity(cfg.timeout_cycles as usize + 2),
             split: None,
+            eval_grid: cfg.eval_grid,
         };
         // The learner: instantiated and initialized once, never reset.
         let mut extra: Vec<(&str, Value)> = Vec::new();

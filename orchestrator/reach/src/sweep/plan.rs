@@ -111,6 +111,7 @@ impl Plan {
         cfg.system = spec.system.clone();
         cfg.plant = spec.plant.clone();
         cfg.learner = spec.learner.clone();
+        cfg.eval_grid = spec.eval_grid;
         cfg.set = spec.set.clone();
         cfg.set
             .extend(self.settings[run.setting].values.iter().map(|(n, v)| format!("{n}={v}")));
@@ -156,6 +157,7 @@ mod tests {
             set: vec!["learner.eta=0.05".into()],
             report: false,
             grid: grids.iter().map(|g| parse_grid_arg(g).unwrap()).collect(),
+            eval_grid: Default::default(),
             backend: Backend::default(),
         }
     }

@@ -107,6 +107,7 @@ mod tests {
             set: vec![],
             report: false,
             grid: vec![parse_grid_arg("plant.kp=1,2,3,4,5").unwrap()],
+            eval_grid: Default::default(),
             backend: Backend::default(),
         };
         spec.backend.max_array = 4;

@@ -141,8 +141,15 @@ pub struct SweepSpec {
     pub report: bool,
     #[serde(default)]
     pub grid: Vec<Axis>,
+    /// Where the evaluations start (default: the cell centres).
+    #[serde(default, skip_serializing_if = "is_centres")]
+    pub eval_grid: crate::protocol::EvalGrid,
     #[serde(default)]
     pub backend: Backend,
+}
+
+fn is_centres(g: &crate::protocol::EvalGrid) -> bool {
+    *g == crate::protocol::EvalGrid::Centres
 }
 
 fn spec_format() -> u32 {
@@ -241,6 +248,7 @@ impl SweepSpec {
         cmp("plant", format!("{:?}", self.plant), format!("{:?}", other.plant));
         cmp("learner", format!("{:?}", self.learner), format!("{:?}", other.learner));
         cmp("set", format!("{:?}", self.set), format!("{:?}", other.set));
+        cmp("eval_grid", format!("{:?}", self.eval_grid), format!("{:?}", other.eval_grid));
         let grid = |s: &SweepSpec| {
             s.grid
                 .iter()
@@ -269,6 +277,7 @@ mod tests {
             set: vec!["learner.eta=0.05".into()],
             report: false,
             grid: vec![parse_grid_arg("plant.kp=700,800").unwrap()],
+            eval_grid: Default::default(),
             backend: Backend::default(),
         }
     }
