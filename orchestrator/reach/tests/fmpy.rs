@@ -114,9 +114,9 @@ fn run_matches_fmpy_ssp_runner() {
     let ssp = d.path().join("paper.ssp");
     let ssv = d.path().join("paper.ssv");
     // The stated system: in fmpy's convention every connector starts at 0, so the learner's
-    // first EP is a 1.3 rad step away from the arm, and on the calibrated default system
-    // (mirrored, hand 1.3) that impact diverges in rapier's one-substep solve, which the
-    // plant reports as an error in both masters (models/tests/divergence.rs).
+    // first EP is a 1.3 rad step away from the arm, an impact the plant's impact substeps
+    // integrate (models/tests/divergence.rs); its flat parameter set holds no Boolean, which
+    // fmpy 0.3.32's SSP runner would read as true (README, "Cross-validation").
     let stated = stated_system();
     let o = run(&[
         "export-ssp",
