@@ -47,7 +47,10 @@ fn main() {
         let fmin = f.iter().cloned().fold(f64::INFINITY, f64::min);
         println!("memory floor, one pass reading+writing 2 x 1.58 MB: best {fmin:8.2} us");
         let (best, med, _, act) = run(true, 1000, 50, blocks * 4);
-        println!("dense: best {best:8.2} us/step, median {med:8.2} ({act:.1} active inputs/step); best/floor = {:.2}", best / fmin);
+        println!(
+            "dense: best {best:8.2} us/step, median {med:8.2} ({act:.1} active inputs/step); best/floor = {:.2}",
+            best / fmin
+        );
     }
     if only("fast") {
         let (best, med, mean, act) = run(false, 5000, 100, blocks * 50);

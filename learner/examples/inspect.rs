@@ -149,12 +149,19 @@ fn main() {
         return;
     }
     let n = rows.len() as f64;
-    let mean = |f: &dyn Fn(&([f64; 2], Option<[f64; 2]>, f64, f64)) -> f64| rows.iter().map(|r| f(&r.2)).sum::<f64>() / n;
+    let mean =
+        |f: &dyn Fn(&([f64; 2], Option<[f64; 2]>, f64, f64)) -> f64| rows.iter().map(|r| f(&r.2)).sum::<f64>() / n;
     let sd = |f: &dyn Fn(&([f64; 2], Option<[f64; 2]>, f64, f64)) -> f64| {
         let m = mean(f);
         (rows.iter().map(|r| (f(&r.2) - m).powi(2)).sum::<f64>() / n).sqrt()
     };
-    println!("state {path}: {} steps, gaze ({:.2}, {:.2}) deg, {} postures", l.steps(), pan / deg, tilt / deg, rows.len());
+    println!(
+        "state {path}: {} steps, gaze ({:.2}, {:.2}) deg, {} postures",
+        l.steps(),
+        pan / deg,
+        tilt / deg,
+        rows.len()
+    );
     println!(
         "EP_d (both maps):      shoulder {:.1} +- {:.1} deg, elbow {:.1} +- {:.1} deg",
         mean(&|r| r.0[0] / deg),
@@ -164,11 +171,25 @@ fn main() {
     );
     let g0 = rows[0].2 .1;
     match g0 {
-        Some(g) => println!("EP_d (gaze map only):  shoulder {:.1} deg, elbow {:.1} deg (the same at every posture)", g[0] / deg, g[1] / deg),
+        Some(g) => println!(
+            "EP_d (gaze map only):  shoulder {:.1} deg, elbow {:.1} deg (the same at every posture)",
+            g[0] / deg,
+            g[1] / deg
+        ),
         None => println!("EP_d (gaze map only):  no unit active"),
     }
-    println!("output activation sum: {:.3} +- {:.3} (uniform initial weights 0.001: about {:.3})", mean(&|r| r.2), sd(&|r| r.2), uniform_sum(&p, pan, tilt));
-    println!("critic value:          {:.4} +- {:.4} (max {:.4})", mean(&|r| r.3), sd(&|r| r.3), rows.iter().map(|r| r.2 .3).fold(f64::MIN, f64::max));
+    println!(
+        "output activation sum: {:.3} +- {:.3} (uniform initial weights 0.001: about {:.3})",
+        mean(&|r| r.2),
+        sd(&|r| r.2),
+        uniform_sum(&p, pan, tilt)
+    );
+    println!(
+        "critic value:          {:.4} +- {:.4} (max {:.4})",
+        mean(&|r| r.3),
+        sd(&|r| r.3),
+        rows.iter().map(|r| r.2 .3).fold(f64::MIN, f64::max)
+    );
     // Where the learnt bump is: the output unit with the largest gaze-driven activation.
     let mut x = vec![0f32; INPUTS];
     let mut active = Vec::new();

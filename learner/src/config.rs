@@ -148,7 +148,13 @@ impl LearnerConfig {
             return Err(bad("input_cutoff", format!("must lie in [0, 1), got {}", self.input_cutoff)));
         }
         if crate::noise::NoiseReading::from_index(self.noise_buffer).is_none() {
-            return Err(bad("noise_buffer", format!("must be 0 (printed), 1 (unit power), 2 (accumulating) or 3 (unit length), got {}", self.noise_buffer)));
+            return Err(bad(
+                "noise_buffer",
+                format!(
+                    "must be 0 (printed), 1 (unit power), 2 (accumulating) or 3 (unit length), got {}",
+                    self.noise_buffer
+                ),
+            ));
         }
         in_range("eval_noise_scale", self.eval_noise_scale, 0.0, 1e3)?;
         Ok(())

@@ -271,15 +271,27 @@ mod tests {
                 let mut e = [0f32; STRIDE];
                 for j in 0..STRIDE {
                     let r = next();
-                    w[j] = if r % 5 == 0 { special[(r >> 8) as usize % 8] } else { ((r >> 11) as f32 / (1u64 << 53) as f32) * 2.0 - 1.0 };
+                    w[j] = if r % 5 == 0 {
+                        special[(r >> 8) as usize % 8]
+                    } else {
+                        ((r >> 11) as f32 / (1u64 << 53) as f32) * 2.0 - 1.0
+                    };
                     let r = next();
                     let mag = 10f32.powf(-(((r >> 40) % 22) as f32));
-                    e[j] = if r % 7 == 0 { special[(r >> 8) as usize % 8] } else { mag * if r % 2 == 0 { 1.0 } else { -1.0 } };
+                    e[j] = if r % 7 == 0 {
+                        special[(r >> 8) as usize % 8]
+                    } else {
+                        mag * if r % 2 == 0 { 1.0 } else { -1.0 }
+                    };
                 }
                 let coefs: Vec<f32> = (0..k)
                     .map(|_| {
                         let r = next();
-                        if r % 3 == 0 { 0.0 } else { ((r >> 20) % 2000) as f32 * 1e-4 - 0.1 }
+                        if r % 3 == 0 {
+                            0.0
+                        } else {
+                            ((r >> 20) % 2000) as f32 * 1e-4 - 0.1
+                        }
                     })
                     .collect();
                 let (mut w1, mut e1) = (w, e);

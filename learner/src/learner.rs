@@ -116,11 +116,8 @@ impl Learner {
     pub fn new(cfg: LearnerConfig) -> Result<Self, LearnerError> {
         cfg.validate()?;
         let w0 = (cfg.actor_weight_start as f32) + 0.0; // + 0.0 turns -0 into +0
-        let actor = if cfg.dense_updates {
-            Actor::Dense(DenseActor::new(w0))
-        } else {
-            Actor::Sparse(SparseActor::new(w0))
-        };
+        let actor =
+            if cfg.dense_updates { Actor::Dense(DenseActor::new(w0)) } else { Actor::Sparse(SparseActor::new(w0)) };
         let axes = [
             Axis { min: cfg.shoulder_min, max: cfg.shoulder_max },
             Axis { min: cfg.elbow_min, max: cfg.elbow_max },
@@ -165,7 +162,14 @@ impl Learner {
         } else {
             (axes[0].from_grid(INTERVALS / 2.0), axes[1].from_grid(INTERVALS / 2.0))
         };
-        StepOutput { ep_shoulder: s, ep_elbow: e, ep_desired_shoulder: s, ep_desired_elbow: e, value: 0.0, surprise: 0.0 }
+        StepOutput {
+            ep_shoulder: s,
+            ep_elbow: e,
+            ep_desired_shoulder: s,
+            ep_desired_elbow: e,
+            value: 0.0,
+            surprise: 0.0,
+        }
     }
 
     /// The configuration.

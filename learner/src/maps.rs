@@ -163,7 +163,7 @@ mod tests {
         let mut a = vec![0.0; UNITS];
         a[2 * SIDE + 4] = 0.5; // (2, 4)
         a[6 * SIDE + 8] = 0.25; // (6, 8)
-        // mean = (0.5*(2,4) + 0.25*(6,8)) / 0.75 = (10/3, 16/3)
+                                // mean = (0.5*(2,4) + 0.25*(6,8)) / 0.75 = (10/3, 16/3)
         let r = readout(&a).unwrap();
         assert!((r[0] - 10.0 / 3.0).abs() < 1e-12 && (r[1] - 16.0 / 3.0).abs() < 1e-12);
         assert_eq!(readout(&vec![0.0; UNITS]), None);

@@ -161,7 +161,16 @@ impl SparseActor {
     /// Steps 1, 4 and the input sum of step 5 at step `t` (see [`crate::dense::DenseActor::forward`]),
     /// touching only the rows in `active` (increasing indices of the non-zero inputs) and
     /// the rows of the pending trace update. `coef` is eta s_t, or 0 when learning is off.
-    pub fn forward(&mut self, t: u64, x: &[f32], active: &[u32], trial_start: bool, coef: f64, decay: f32, y: &mut [f32]) {
+    pub fn forward(
+        &mut self,
+        t: u64,
+        x: &[f32],
+        active: &[u32],
+        trial_start: bool,
+        coef: f64,
+        decay: f32,
+        y: &mut [f32],
+    ) {
         self.ring[(t % RING as u64) as usize] = coef;
         y.fill(0.0);
         let ring = std::mem::take(&mut self.ring);

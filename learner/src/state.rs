@@ -300,7 +300,9 @@ impl Learner {
             Some(1) => true,
             Some(v) => return Err(LearnerError::Corrupt(format!("implementation byte {v}"))),
             // Shorter than any state: name the shortest (a dense learner's).
-            None => return Err(LearnerError::WrongLength { found: bytes.len(), expected: COMMON_BYTES + DENSE_EXTRA + 8 }),
+            None => {
+                return Err(LearnerError::WrongLength { found: bytes.len(), expected: COMMON_BYTES + DENSE_EXTRA + 8 })
+            }
         };
         let expected = COMMON_BYTES + if sparse { SPARSE_EXTRA } else { DENSE_EXTRA } + 8;
         if bytes.len() != expected {
@@ -381,4 +383,3 @@ impl Learner {
         Ok(l)
     }
 }
-

@@ -99,7 +99,7 @@ mod tests {
     #[test]
     fn eq5_replacing_trace() {
         let d = 0.99 * 0.94; // 0.9306
-        // decayed 0.9306 * 0.5 = 0.4653 < x = 0.6 -> replaced by x
+                             // decayed 0.9306 * 0.5 = 0.4653 < x = 0.6 -> replaced by x
         assert_eq!(critic_rule(0.5, d, 0.6), 0.6);
         // decayed 0.9306 * 0.8 = 0.74448 > x = 0.6 -> kept
         assert!((critic_rule(0.8, d, 0.6) - 0.74448).abs() < 1e-15);
@@ -147,7 +147,8 @@ mod tests {
         // Traces of every magnitude class (around the flush threshold, subnormal-free
         // normals, ties with `new`), both signs and signed zeros; `new` +0, the smallest
         // allowed magnitude and ordinary values.
-        let mut es: Vec<f32> = vec![0.0, -0.0, 1.0, -1.0, 0.5, 1e-19, 1.07e-20, 1e-20, 9.9e-21, 5e-21, 1e-30, 1e-18, 2e-18];
+        let mut es: Vec<f32> =
+            vec![0.0, -0.0, 1.0, -1.0, 0.5, 1e-19, 1.07e-20, 1e-20, 9.9e-21, 5e-21, 1e-30, 1e-18, 2e-18];
         for k in 0..2000 {
             let x = 10f32.powf(-(k as f32) * 0.02) * if k % 2 == 0 { 1.0 } else { -1.0 };
             es.push(x);
@@ -169,7 +170,11 @@ mod tests {
                 let ed = d * e;
                 for n in [ed, -ed] {
                     if (n == 0.0 && n.is_sign_positive()) || n.abs() >= NEW_MIN {
-                        assert_eq!(actor_rule(e, d, n).to_bits(), select_then_flush(e, d, n).to_bits(), "tie e {e:e} new {n:e}");
+                        assert_eq!(
+                            actor_rule(e, d, n).to_bits(),
+                            select_then_flush(e, d, n).to_bits(),
+                            "tie e {e:e} new {n:e}"
+                        );
                     }
                 }
             }

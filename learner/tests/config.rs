@@ -29,7 +29,11 @@ fn cases() -> Vec<(&'static str, Set, Vec<f64>, Vec<f64>)> {
     push("clamp_shoulder", |c, x| c.clamp_shoulder = x, (vec![-1e300, 0.0, 1e300], with(vec![])));
     push("clamp_elbow", |c, x| c.clamp_elbow = x, (vec![-1e300, 0.0, 1e300], with(vec![])));
     // Half open: [0, 1).
-    push("input_cutoff", |c, x| c.input_cutoff = x, (vec![0.0, 0.5, 1.0 - f64::EPSILON], with(vec![-1e-300, -0.5, 1.0, 2.0])));
+    push(
+        "input_cutoff",
+        |c, x| c.input_cutoff = x,
+        (vec![0.0, 0.5, 1.0 - f64::EPSILON], with(vec![-1e-300, -0.5, 1.0, 2.0])),
+    );
     // The upper end of a range must exceed the lower (default 0 for the shoulder).
     push("shoulder_max", |c, x| c.shoulder_max = x, (vec![1e-9, 3.0, 1e300], with(vec![0.0, -1.0])));
     push("elbow_max", |c, x| c.elbow_max = x, (vec![1e-9, 3.0], with(vec![0.0, -1.0])));
@@ -85,6 +89,10 @@ fn the_noise_buffer_is_one_of_four_readings() {
         assert_eq!(refused_field(&LearnerConfig { noise_buffer: k, ..LearnerConfig::default() }), None, "{k}");
     }
     for k in [4, 5, u32::MAX] {
-        assert_eq!(refused_field(&LearnerConfig { noise_buffer: k, ..LearnerConfig::default() }), Some("noise_buffer"), "{k}");
+        assert_eq!(
+            refused_field(&LearnerConfig { noise_buffer: k, ..LearnerConfig::default() }),
+            Some("noise_buffer"),
+            "{k}"
+        );
     }
 }

@@ -74,7 +74,16 @@ fn the_map_code_is_the_product_of_two_profiles_cut_below_the_floor() {
 }
 
 fn input(shoulder: f64, elbow: f64, pan: f64, tilt: f64, learning: bool) -> StepInput {
-    StepInput { shoulder, elbow, gaze_pan: pan, gaze_tilt: tilt, reward: 0.0, trial_start: false, ability: 0.5, learning }
+    StepInput {
+        shoulder,
+        elbow,
+        gaze_pan: pan,
+        gaze_tilt: tilt,
+        reward: 0.0,
+        trial_start: false,
+        ability: 0.5,
+        learning,
+    }
 }
 
 fn peak(x: &[f32]) -> (usize, usize) {

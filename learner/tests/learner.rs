@@ -125,7 +125,10 @@ fn trial_start_zeroes_traces_and_does_not_learn() {
                 let aep = (-((ep[0] - j1).powi(2) + (ep[1] - j2).powi(2)) / 2.0).exp();
                 let want = ((aep - a[j]) as f32 * x[i]) as f64;
                 let got = e[i * 441 + j] as f64;
-                assert!((got - if want.abs() < 1e-20 { 0.0 } else { want }).abs() <= 1e-6 * want.abs().max(1e-12), "e[{j},{i}]");
+                assert!(
+                    (got - if want.abs() < 1e-20 { 0.0 } else { want }).abs() <= 1e-6 * want.abs().max(1e-12),
+                    "e[{j},{i}]"
+                );
             }
         }
     }
@@ -196,7 +199,9 @@ fn learning_resumes_after_frozen_steps() {
             inp.trial_start |= k == 0;
             let a = never.step(&inp).unwrap();
             let ep = never.last_step().ep_noisy_grid;
-            let b = l.step_open_loop(&inp, &reach_learner::OpenLoop { activations: None, ep_noisy_grid: Some(ep) }).unwrap();
+            let b = l
+                .step_open_loop(&inp, &reach_learner::OpenLoop { activations: None, ep_noisy_grid: Some(ep) })
+                .unwrap();
             if dense {
                 assert_eq!((a.ep_desired_shoulder, a.value, a.surprise), (b.ep_desired_shoulder, b.value, b.surprise));
             }
@@ -448,9 +453,7 @@ fn fast_matches_dense_in_open_loop() {
         let od = dense.step(&inp).unwrap();
         let a = dense.last_step().activations.clone();
         let ep = dense.last_step().ep_noisy_grid;
-        let of = fast
-            .step_open_loop(&inp, &OpenLoop { activations: Some(&a), ep_noisy_grid: Some(ep) })
-            .unwrap();
+        let of = fast.step_open_loop(&inp, &OpenLoop { activations: Some(&a), ep_noisy_grid: Some(ep) }).unwrap();
         // The critic is shared code on identical inputs: bit-identical.
         assert_eq!(od.value.to_bits(), of.value.to_bits(), "value at step {k}");
         assert_eq!(od.surprise.to_bits(), of.surprise.to_bits(), "surprise at step {k}");
@@ -568,7 +571,8 @@ fn a_restored_learner_applies_the_saved_steps_pending_update_when_the_posture_ju
         let c = LearnerConfig { seed: 9, ..cfg(dense) };
         let mut a = Learner::new(c.clone()).unwrap();
         for k in 0..40 {
-            a.step(&input(&c, [5.0 + 0.1 * k as f64, 5.0], [10.0, 10.0], if k == 30 { 1.0 } else { 0.0 }, false, 0.4)).unwrap();
+            a.step(&input(&c, [5.0 + 0.1 * k as f64, 5.0], [10.0, 10.0], if k == 30 { 1.0 } else { 0.0 }, false, 0.4))
+                .unwrap();
         }
         let mut b = Learner::from_bytes(&a.to_bytes()).unwrap();
         for k in 0..5 {

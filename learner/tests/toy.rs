@@ -5,7 +5,14 @@ use reach_learner::toy::ToyTask;
 use reach_learner::{LearnerConfig, StepOutput};
 
 fn ep(shoulder: f64, elbow: f64) -> StepOutput {
-    StepOutput { ep_shoulder: shoulder, ep_elbow: elbow, ep_desired_shoulder: 0.0, ep_desired_elbow: 0.0, value: 0.0, surprise: 0.0 }
+    StepOutput {
+        ep_shoulder: shoulder,
+        ep_elbow: elbow,
+        ep_desired_shoulder: 0.0,
+        ep_desired_elbow: 0.0,
+        value: 0.0,
+        surprise: 0.0,
+    }
 }
 
 fn cfg() -> LearnerConfig {

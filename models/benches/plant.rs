@@ -65,7 +65,11 @@ fn main() {
             let (us, cpu) = bench(&cfg, &seq);
             println!(
                 "  {:<28} substeps {sub}: {us:7.2} us/step wall, {cpu:7.2} us/step cpu",
-                match joints { 0 => "rigid hand", 1 => "default hand (1 finger joint)", _ => "4 finger joints" }
+                match joints {
+                    0 => "rigid hand",
+                    1 => "default hand (1 finger joint)",
+                    _ => "4 finger joints",
+                }
             );
         }
     }

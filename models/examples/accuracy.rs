@@ -49,10 +49,7 @@ fn main() {
                 es = es.max((o.shoulder - a.q[0]).abs());
                 ee = ee.max((o.elbow - a.q[1]).abs());
             }
-            println!(
-                "finger_joints {joints}, substeps {sub}: shoulder {es:.5}  elbow {ee:.5}  max {:.5}",
-                es.max(ee)
-            );
+            println!("finger_joints {joints}, substeps {sub}: shoulder {es:.5}  elbow {ee:.5}  max {:.5}", es.max(ee));
         }
     }
 }

@@ -56,7 +56,8 @@ fn main() {
         let o = p.outputs();
         let w = wrist(&cfg, o.shoulder, o.elbow);
         let tip = [o.fingertip[0], o.fingertip[1]];
-        let v = ((w[0] - prev_w[0]).hypot(w[1] - prev_w[1])).max((tip[0] - prev_tip[0]).hypot(tip[1] - prev_tip[1])) / 0.01;
+        let v =
+            ((w[0] - prev_w[0]).hypot(w[1] - prev_w[1])).max((tip[0] - prev_tip[0]).hypot(tip[1] - prev_tip[1])) / 0.01;
         all_speeds.push(v);
         if o.cup_contact && !was_cup {
             cup_speeds.push(v);
@@ -69,7 +70,11 @@ fn main() {
         (was_cup, was_handle, prev_w, prev_tip) = (o.cup_contact, o.handle_contact, w, tip);
     }
     println!("{steps} steps, {} trials, substeps {substeps}", cur + 1);
-    for (what, v) in [("every step", &mut all_speeds), ("cup contact onset", &mut cup_speeds), ("handle contact onset", &mut handle_speeds)] {
+    for (what, v) in [
+        ("every step", &mut all_speeds),
+        ("cup contact onset", &mut cup_speeds),
+        ("handle contact onset", &mut handle_speeds),
+    ] {
         let n = v.len();
         println!(
             "hand speed at {what} (n {n}): median {:.2}, p99 {:.2}, p99.9 {:.2}, max {:.2} m/s",

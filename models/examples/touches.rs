@@ -131,7 +131,8 @@ fn replay(dir: &str, cond: &str) {
                 touched = true;
                 reported = o.handle_touch;
                 substeps = p.last_substeps();
-                geometric = deepest(&p, &c, &parts).map(|q| (q, finger_position(&p, &c, &[q]).is_some_and(|t| t >= 2.0 / 3.0)));
+                geometric =
+                    deepest(&p, &c, &parts).map(|q| (q, finger_position(&p, &c, &[q]).is_some_and(|t| t >= 2.0 / 3.0)));
                 if let Some(t) = finger_position(&p, &c, &parts) {
                     along.push(t);
                 }
@@ -246,7 +247,10 @@ fn map(cfg: &ArmConfig) {
     let g = (0..8).flat_map(|i| (0..8).map(move |j| ((i as f64 + 0.5) * 22.5, (j as f64 + 0.5) * 20.0)));
     let bad: Vec<(f64, f64)> = g
         .filter(|&(s, e)| {
-            ArmPlant::new(&ArmConfig { shoulder_start: s.to_radians(), elbow_start: e.to_radians(), ..cfg.clone() }).unwrap().outputs().cup_contact
+            ArmPlant::new(&ArmConfig { shoulder_start: s.to_radians(), elbow_start: e.to_radians(), ..cfg.clone() })
+                .unwrap()
+                .outputs()
+                .cup_contact
         })
         .collect();
     println!("{} of the 64 evaluation postures touch the cup: {bad:?}", bad.len());
@@ -266,7 +270,8 @@ fn main() {
         Some("posture") => {
             let (s, e): (f64, f64) = (args[1].parse().unwrap(), args[2].parse().unwrap());
             let cfg = config_from(&args[3..]);
-            let p = ArmPlant::new(&ArmConfig { shoulder_start: s.to_radians(), elbow_start: e.to_radians(), ..cfg }).unwrap();
+            let p = ArmPlant::new(&ArmConfig { shoulder_start: s.to_radians(), elbow_start: e.to_radians(), ..cfg })
+                .unwrap();
             let o = p.outputs();
             println!(
                 "({s}, {e}) deg: fingertip ({:.4}, {:.4}) m, cup {}, handle {} {:?}",

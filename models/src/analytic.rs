@@ -96,23 +96,12 @@ pub fn capsule_transverse(m: f64, r: f64, len: f64) -> f64 {
 /// Link inertias for a configuration (rigid hand: fingers as solid capsules on the forearm).
 pub fn link_inertia(cfg: &ArmConfig) -> LinkInertia {
     let (l1, l2) = (cfg.upper_arm_length, cfg.forearm_length);
-    let i1 = cylinder_transverse(UPPER_ARM_MASS, UPPER_ARM_RADIUS, l1)
-        + UPPER_ARM_MASS * (l1 / 2.0).powi(2);
+    let i1 = cylinder_transverse(UPPER_ARM_MASS, UPPER_ARM_RADIUS, l1) + UPPER_ARM_MASS * (l1 / 2.0).powi(2);
     // parts of the forearm assembly: (mass, distance from elbow along the axis, lateral offset, own inertia)
     let palm_i = PALM_MASS * ((PALM_LENGTH).powi(2) + (2.0 * PALM_HALF_WIDTH).powi(2)) / 12.0;
     let mut parts = vec![
-        (
-            FOREARM_MASS,
-            l2 / 2.0,
-            0.0,
-            cylinder_transverse(FOREARM_MASS, FOREARM_RADIUS, l2),
-        ),
-        (
-            WRIST_MASS,
-            l2,
-            0.0,
-            0.4 * WRIST_MASS * WRIST_RADIUS * WRIST_RADIUS,
-        ),
+        (FOREARM_MASS, l2 / 2.0, 0.0, cylinder_transverse(FOREARM_MASS, FOREARM_RADIUS, l2)),
+        (WRIST_MASS, l2, 0.0, 0.4 * WRIST_MASS * WRIST_RADIUS * WRIST_RADIUS),
         (PALM_MASS, l2 + PALM_START + PALM_LENGTH / 2.0, 0.0, palm_i),
     ];
     for &o in FINGER_OFFSETS.iter() {
@@ -125,10 +114,7 @@ pub fn link_inertia(cfg: &ArmConfig) -> LinkInertia {
     }
     let m2: f64 = parts.iter().map(|p| p.0).sum();
     let c2 = parts.iter().map(|p| p.0 * p.1).sum::<f64>() / m2;
-    let i2 = parts
-        .iter()
-        .map(|p| p.3 + p.0 * (p.1 * p.1 + p.2 * p.2))
-        .sum();
+    let i2 = parts.iter().map(|p| p.3 + p.0 * (p.1 * p.1 + p.2 * p.2)).sum();
     LinkInertia { i1, i2, m2, c2 }
 }
 
@@ -148,12 +134,7 @@ pub struct Dynamics {
 impl Dynamics {
     /// The dynamics of a configuration.
     pub fn new(cfg: &ArmConfig) -> Self {
-        Self {
-            li: link_inertia(cfg),
-            l1: cfg.upper_arm_length,
-            kp: cfg.kp,
-            kd: cfg.kd,
-        }
+        Self { li: link_inertia(cfg), l1: cfg.upper_arm_length, kp: cfg.kp, kd: cfg.kd }
     }
 
     fn h(&self) -> f64 {
@@ -171,37 +152,21 @@ impl Dynamics {
     /// Coriolis and centrifugal vector c(q, q̇) of `M q̈ + c = T`.
     pub fn coriolis(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Vector2<f64> {
         let hs = self.h() * q[1].sin();
-        Vector2::new(
-            -hs * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]),
-            hs * qd[0] * qd[0],
-        )
+        Vector2::new(-hs * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]), hs * qd[0] * qd[0])
     }
 
     /// Muscle torques of eq. 2.
-    pub fn muscle_torque(
-        &self,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        ep: &Vector2<f64>,
-    ) -> Vector2<f64> {
+    pub fn muscle_torque(&self, q: &Vector2<f64>, qd: &Vector2<f64>, ep: &Vector2<f64>) -> Vector2<f64> {
         (ep - q) * self.kp - qd * self.kd
     }
 
     /// Joint accelerations q̈ = M⁻¹ (T - c).
-    pub fn acceleration(
-        &self,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        ep: &Vector2<f64>,
-    ) -> Vector2<f64> {
+    pub fn acceleration(&self, q: &Vector2<f64>, qd: &Vector2<f64>, ep: &Vector2<f64>) -> Vector2<f64> {
         let m = self.mass_matrix(q[1]);
         let rhs = self.muscle_torque(q, qd, ep) - self.coriolis(q, qd);
         // 2 x 2 solve by the closed-form inverse (M is symmetric positive definite).
         let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
-        Vector2::new(
-            (m[(1, 1)] * rhs[0] - m[(0, 1)] * rhs[1]) / det,
-            (m[(0, 0)] * rhs[1] - m[(1, 0)] * rhs[0]) / det,
-        )
+        Vector2::new((m[(1, 1)] * rhs[0] - m[(0, 1)] * rhs[1]) / det, (m[(0, 0)] * rhs[1] - m[(1, 0)] * rhs[0]) / det)
     }
 
     /// Kinetic energy ½ q̇ᵀ M q̇, J.
@@ -259,12 +224,7 @@ pub struct AnalyticArm {
 impl AnalyticArm {
     /// At rest at the config's start posture, internal step `dt`.
     pub fn new(cfg: &ArmConfig, dt: f64) -> Self {
-        Self {
-            q: [cfg.shoulder_start, cfg.elbow_start],
-            qd: [0.0; 2],
-            dynamics: Dynamics::new(cfg),
-            dt,
-        }
+        Self { q: [cfg.shoulder_start, cfg.elbow_start], qd: [0.0; 2], dynamics: Dynamics::new(cfg), dt }
     }
 
     /// Advances `h` seconds with EPs (clamped to the joint ranges).
@@ -332,20 +292,18 @@ impl ArmPlantAnalytic {
             ("cup_contact_parts", cfg.cup_contact_parts as f64, 0.0),
         ] {
             if value != default {
-                return Err(ModelError::InvalidConfig { field, value, reason: "is not implemented by the analytic plant (only by ArmPlant)" });
+                return Err(ModelError::InvalidConfig {
+                    field,
+                    value,
+                    reason: "is not implemented by the analytic plant (only by ArmPlant)",
+                });
             }
         }
         let dynamics = Dynamics::new(cfg);
         let rate = dynamics.fastest_rate();
         let internal = ((STEP * rate / RK4_STEP_FACTOR).ceil() as usize).clamp(10, 100_000);
-        let eye = Eye::new(
-            cfg.eye_position,
-            cfg.cup_x,
-            cfg.cup_y,
-            cfg.cup_radius,
-            cfg.table_z,
-            cfg.table_z + cfg.cup_height,
-        );
+        let eye =
+            Eye::new(cfg.eye_position, cfg.cup_x, cfg.cup_y, cfg.cup_radius, cfg.table_z, cfg.table_z + cfg.cup_height);
         let (pan, tilt) = look_at(cfg.eye_position, cfg.gaze_start_target);
         let q = Vector2::new(cfg.shoulder_start, cfg.elbow_start);
         let mut s = State {
@@ -357,14 +315,7 @@ impl ArmPlantAnalytic {
             handle_contact: false,
             cup_contact: false,
         };
-        let mut plant = Self {
-            cfg: cfg.clone(),
-            dynamics,
-            internal,
-            s,
-            initial: s,
-            eye,
-        };
+        let mut plant = Self { cfg: cfg.clone(), dynamics, internal, s, initial: s, eye };
         let (hc, cc) = plant.touches(&q);
         s.handle_contact = hc;
         s.cup_contact = cc;
@@ -400,16 +351,10 @@ impl ArmPlantAnalytic {
     /// (as in `ArmPlant`). Non-finite EPs or a bad `h` give an error and change nothing.
     pub fn step(&mut self, ep_shoulder: f64, ep_elbow: f64, h: f64) -> Result<(), ModelError> {
         if !ep_shoulder.is_finite() {
-            return Err(ModelError::NonFiniteInput {
-                name: "ep_shoulder",
-                value: ep_shoulder,
-            });
+            return Err(ModelError::NonFiniteInput { name: "ep_shoulder", value: ep_shoulder });
         }
         if !ep_elbow.is_finite() {
-            return Err(ModelError::NonFiniteInput {
-                name: "ep_elbow",
-                value: ep_elbow,
-            });
+            return Err(ModelError::NonFiniteInput { name: "ep_elbow", value: ep_elbow });
         }
         if !(h.is_finite() && h > 0.0 && h <= 1.0e4) {
             return Err(ModelError::InvalidStepSize(h));
@@ -483,10 +428,7 @@ impl ArmPlantAnalytic {
             [h[0], h[1]]
         };
         let cup = [self.cfg.cup_x, self.cfg.cup_y];
-        (
-            g.hand_distance(hcen) - self.cfg.handle_radius,
-            g.arm_distance(cup) - self.cfg.cup_radius,
-        )
+        (g.hand_distance(hcen) - self.cfg.handle_radius, g.arm_distance(cup) - self.cfg.cup_radius)
     }
 
     /// Exact touch tests at joint angles `q`: (hand vs handle, arm/hand vs cup body).
@@ -517,14 +459,7 @@ impl ArmPlantAnalytic {
     /// checksum, then q, q̇, gaze (f64 little endian) and three flags.
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut p = Vec::with_capacity(PAYLOAD_LEN);
-        for x in [
-            self.s.q[0],
-            self.s.q[1],
-            self.s.qd[0],
-            self.s.qd[1],
-            self.s.pan,
-            self.s.tilt,
-        ] {
+        for x in [self.s.q[0], self.s.q[1], self.s.qd[0], self.s.qd[1], self.s.pan, self.s.tilt] {
             p.extend_from_slice(&x.to_le_bytes());
         }
         p.push(self.s.gaze_settled as u8);
@@ -580,21 +515,12 @@ impl Bodies {
         let elbow = [l1 * cs, l1 * ss];
         let u = [ca, sa];
         let wrist = [elbow[0] + l2 * u[0], elbow[1] + l2 * u[1]];
-        Bodies {
-            elbow,
-            wrist,
-            u,
-            n: [-sa, ca],
-            l2,
-        }
+        Bodies { elbow, wrist, u, n: [-sa, ca], l2 }
     }
 
     /// A point of the forearm frame: `x` along the axis from the elbow, `y` to the left.
     fn point(&self, x: f64, y: f64) -> [f64; 2] {
-        [
-            self.elbow[0] + x * self.u[0] + y * self.n[0],
-            self.elbow[1] + x * self.u[1] + y * self.n[1],
-        ]
+        [self.elbow[0] + x * self.u[0] + y * self.n[0], self.elbow[1] + x * self.u[1] + y * self.n[1]]
     }
 
     /// Distance from `p` to the hand's surface (wrist, palm, fingers); negative inside.
@@ -602,8 +528,7 @@ impl Bodies {
         let mut d = dist(self.wrist, p) - WRIST_RADIUS;
         // palm: rectangle in the forearm frame
         let rel = [p[0] - self.elbow[0], p[1] - self.elbow[1]];
-        let px =
-            rel[0] * self.u[0] + rel[1] * self.u[1] - (self.l2 + PALM_START + PALM_LENGTH / 2.0);
+        let px = rel[0] * self.u[0] + rel[1] * self.u[1] - (self.l2 + PALM_START + PALM_LENGTH / 2.0);
         let py = rel[0] * self.n[0] + rel[1] * self.n[1];
         d = d.min(rect_distance(px, py, PALM_LENGTH / 2.0, PALM_HALF_WIDTH));
         for &o in FINGER_OFFSETS.iter() {
@@ -630,11 +555,7 @@ fn seg_point_distance(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     let ab = [b[0] - a[0], b[1] - a[1]];
     let ap = [p[0] - a[0], p[1] - a[1]];
     let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-    let t = if l2 > 0.0 {
-        ((ap[0] * ab[0] + ap[1] * ab[1]) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let t = if l2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
     dist([a[0] + t * ab[0], a[1] + t * ab[1]], p)
 }
 

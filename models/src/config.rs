@@ -332,10 +332,9 @@ impl ArmConfig {
                 return Err(bad(f, v, "must be finite"));
             }
         }
-        for (f, v) in [
-            ("gaze_start_target[0]", self.gaze_start_target[0]),
-            ("gaze_start_target[1]", self.gaze_start_target[1]),
-        ] {
+        for (f, v) in
+            [("gaze_start_target[0]", self.gaze_start_target[0]), ("gaze_start_target[1]", self.gaze_start_target[1])]
+        {
             if !v.is_finite() {
                 return Err(bad(f, v, "must be finite"));
             }
@@ -362,7 +361,11 @@ impl ArmConfig {
             return Err(bad("hand_scale", self.hand_scale, "must lie in 0.25..3"));
         }
         if self.cup_contact_parts > 1 {
-            return Err(bad("cup_contact_parts", self.cup_contact_parts as f64, "must be 0 (any part of the arm) or 1 (the hand only)"));
+            return Err(bad(
+                "cup_contact_parts",
+                self.cup_contact_parts as f64,
+                "must be 0 (any part of the arm) or 1 (the hand only)",
+            ));
         }
         for (f, v, max) in [
             ("upper_arm_length", self.upper_arm_length, 2.0),
@@ -388,11 +391,7 @@ impl ArmConfig {
             ));
         }
         if self.forearm_length <= 2.0 * FOREARM_RADIUS {
-            return Err(bad(
-                "forearm_length",
-                self.forearm_length,
-                "must exceed the forearm's diameter (0.03 m)",
-            ));
+            return Err(bad("forearm_length", self.forearm_length, "must exceed the forearm's diameter (0.03 m)"));
         }
         if !(SHOULDER_MIN..=SHOULDER_MAX).contains(&self.shoulder_start) {
             return Err(bad("shoulder_start", self.shoulder_start, "must lie in 0..pi (0..180 deg)"));
@@ -401,7 +400,11 @@ impl ArmConfig {
             return Err(bad("elbow_start", self.elbow_start, "must lie in 0..160 deg (0..2.7925 rad)"));
         }
         if !matches!(self.finger_joints, 0 | 1 | 4) {
-            return Err(bad("finger_joints", self.finger_joints as f64, "must be 0 (rigid hand), 1 (one joint for all fingers) or 4 (one per finger)"));
+            return Err(bad(
+                "finger_joints",
+                self.finger_joints as f64,
+                "must be 0 (rigid hand), 1 (one joint for all fingers) or 4 (one per finger)",
+            ));
         }
         if self.substeps == 0 || self.substeps > 64 {
             return Err(bad("substeps", self.substeps as f64, "must be in 1..=64"));
@@ -417,7 +420,11 @@ impl ArmConfig {
             ));
         }
         if self.table_z + self.cup_height < UPPER_ARM_RADIUS {
-            return Err(bad("cup_height", self.cup_height, "the cup must reach above the arm (table_z + cup_height >= 0.02)"));
+            return Err(bad(
+                "cup_height",
+                self.cup_height,
+                "the cup must reach above the arm (table_z + cup_height >= 0.02)",
+            ));
         }
         let reach = self.upper_arm_length + self.forearm_length + self.hand().length();
         let d = self.cup_x.hypot(self.cup_y);

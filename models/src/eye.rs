@@ -153,11 +153,7 @@ fn basis(pan: f64, tilt: f64) -> ([f64; 3], [f64; 3], [f64; 3]) {
     let f = gaze_direction(pan, tilt);
     let r = [pan.cos(), pan.sin(), 0.0];
     // up = r x f
-    let up = [
-        r[1] * f[2] - r[2] * f[1],
-        r[2] * f[0] - r[0] * f[2],
-        r[0] * f[1] - r[1] * f[0],
-    ];
+    let up = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]];
     (f, r, up)
 }
 

@@ -44,7 +44,13 @@ pub(crate) fn frame(magic: &[u8; 8], version: u32, cfg: &ArmConfig, payload: &[u
 
 /// The payload of a framed state of `model` (its name, for messages), after checking the
 /// magic, version, configuration fingerprint, length and checksum.
-pub(crate) fn unframe<'a>(model: &str, magic: &[u8; 8], version: u32, cfg: &ArmConfig, bytes: &'a [u8]) -> Result<&'a [u8], ModelError> {
+pub(crate) fn unframe<'a>(
+    model: &str,
+    magic: &[u8; 8],
+    version: u32,
+    cfg: &ArmConfig,
+    bytes: &'a [u8],
+) -> Result<&'a [u8], ModelError> {
     let bad = |m: String| ModelError::BadState(m);
     if bytes.len() < HEADER || &bytes[0..8] != magic {
         return Err(bad(format!("not an {model} state (bad magic)")));
@@ -86,7 +92,8 @@ mod tests {
         let f = frame(b"TESTSTAT", 3, &cfg, &payload);
         assert_eq!(f.len(), HEADER + payload.len());
         assert_eq!(unframe("Test", b"TESTSTAT", 3, &cfg, &f).unwrap(), &payload[..]);
-        let err = |bytes: &[u8], version: u32, cfg: &ArmConfig| match unframe("Test", b"TESTSTAT", version, cfg, bytes) {
+        let err = |bytes: &[u8], version: u32, cfg: &ArmConfig| match unframe("Test", b"TESTSTAT", version, cfg, bytes)
+        {
             Err(ModelError::BadState(m)) => m,
             other => panic!("{other:?}"),
         };

@@ -25,8 +25,8 @@ mod impact;
 mod plant;
 mod touch;
 
+pub use analytic::ArmPlantAnalytic;
 pub use config::*;
 pub use eye::{default_gaze_range, GazeRange};
-pub use analytic::ArmPlantAnalytic;
 pub use impact::{IMPACT_SUBSTEP_TRAVEL, PREDICTION_DISTANCE};
 pub use plant::{ArmOutputs, ArmPlant, HandPart, HandTouch, Joint, DIVERGED_BEYOND_LIMIT, DIVERGED_SPEED};

@@ -276,13 +276,17 @@ fn link_collider_shape(x0: f64, len: f64, radius: f64, mass: f64) -> ColliderBui
     let (r, l) = (radius, len);
     let ia = mass * r * r / 2.0;
     let it = mass * (3.0 * r * r + l * l) / 12.0;
-    ColliderBuilder::capsule_from_endpoints(Vector::new(x0 as f32, 0.0, 0.0), Vector::new((x0 + len) as f32, 0.0, 0.0), radius as f32)
-        .mass_properties(MassProperties::new(
-            Vector::new((x0 + len / 2.0) as f32, 0.0, 0.0),
-            mass as f32,
-            Vector::new(ia as f32, it as f32, it as f32),
-        ))
-        .collision_groups(arm_groups())
+    ColliderBuilder::capsule_from_endpoints(
+        Vector::new(x0 as f32, 0.0, 0.0),
+        Vector::new((x0 + len) as f32, 0.0, 0.0),
+        radius as f32,
+    )
+    .mass_properties(MassProperties::new(
+        Vector::new((x0 + len / 2.0) as f32, 0.0, 0.0),
+        mass as f32,
+        Vector::new(ia as f32, it as f32, it as f32),
+    ))
+    .collision_groups(arm_groups())
 }
 
 /// A finger capsule along local x from `x0` (base) to `x0 + finger_length` at lateral `y`.
@@ -314,14 +318,8 @@ impl ArmPlant {
         cfg.validate()?;
         let sim = cfg.simulated();
         let (world, h) = build_world(&sim, lock);
-        let eye = Eye::new(
-            sim.eye_position,
-            sim.cup_x,
-            sim.cup_y,
-            sim.cup_radius,
-            sim.table_z,
-            sim.table_z + sim.cup_height,
-        );
+        let eye =
+            Eye::new(sim.eye_position, sim.cup_x, sim.cup_y, sim.cup_radius, sim.table_z, sim.table_z + sim.cup_height);
         let (pan, tilt) = look_at(sim.eye_position, sim.gaze_start_target);
         let extra = Extra {
             pan,
@@ -484,7 +482,10 @@ impl ArmPlant {
         let hand = self.sim.hand();
         let r_fore = self.sim.forearm_length + hand.length() + hand.palm_half_width;
         let wf = self.finger_speed();
-        let travel = dt * (ws * (self.sim.upper_arm_length + r_fore) + we * r_fore + wf * (hand.finger_length + hand.finger_radius));
+        let travel = dt
+            * (ws * (self.sim.upper_arm_length + r_fore)
+                + we * r_fore
+                + wf * (hand.finger_length + hand.finger_radius));
         if travel <= impact::IMPACT_SUBSTEP_TRAVEL * base as f64 {
             return base;
         }
@@ -492,14 +493,18 @@ impl ArmPlant {
         // no part of it can move fast towards either (see `impact::assess`); only the jam
         // rule can ask for substeps. (The common case near the cup, and the cheap one.)
         let touched = self.extra.cup_contact || self.extra.handle_contact;
-        let now = dt * (vs.abs() * (self.sim.upper_arm_length + r_fore) + ve.abs() * r_fore + wf * (hand.finger_length + hand.finger_radius));
+        let now = dt
+            * (vs.abs() * (self.sim.upper_arm_length + r_fore)
+                + ve.abs() * r_fore
+                + wf * (hand.finger_length + hand.finger_radius));
         if touched && now <= impact::IMPACT_SUBSTEP_TRAVEL * base as f64 {
             let jam = impact::near_limit(s, e);
             return if jam { (base * impact::JAM_SUBSTEPS).clamp(base, max) } else { base };
         }
         let (parts, count) = self.impact_parts([ws, we], [vs.abs(), ve.abs()]);
         let a = impact::assess(step, &parts[..count], &self.obstacles());
-        let needed = if a.touching && impact::near_limit(s, e) { a.substeps.max(impact::JAM_SUBSTEPS) } else { a.substeps };
+        let needed =
+            if a.touching && impact::near_limit(s, e) { a.substeps.max(impact::JAM_SUBSTEPS) } else { a.substeps };
         (base * needed).clamp(base, max)
     }
 
@@ -507,7 +512,12 @@ impl ArmPlant {
     fn finger_speed(&self) -> f64 {
         let Some((mb, _)) = self.world.multibody_joints.get(self.h.shoulder_joint) else { return 0.0 };
         let v = mb.generalized_velocity();
-        self.h.moves_with.iter().filter_map(|m| m.finger).filter_map(|(_, d)| v.get(d)).fold(0.0, |a, x| a.max(x.abs() as f64))
+        self.h
+            .moves_with
+            .iter()
+            .filter_map(|m| m.finger)
+            .filter_map(|(_, d)| v.get(d))
+            .fold(0.0, |a, x| a.max(x.abs() as f64))
     }
 
     /// The arm's parts as the impact rule sees them, with the joints' speed bounds (free:
@@ -629,7 +639,11 @@ impl ArmPlant {
         let (shoulder, elbow, shoulder_velocity, elbow_velocity) = self.joint_state();
         let out = |q: f64, lo: f64, hi: f64| !(q >= lo - DIVERGED_BEYOND_LIMIT && q <= hi + DIVERGED_BEYOND_LIMIT);
         let fast = |v: f64| !(v.abs() <= DIVERGED_SPEED);
-        if out(shoulder, SHOULDER_MIN, SHOULDER_MAX) || out(elbow, ELBOW_MIN, ELBOW_MAX) || fast(shoulder_velocity) || fast(elbow_velocity) {
+        if out(shoulder, SHOULDER_MIN, SHOULDER_MAX)
+            || out(elbow, ELBOW_MIN, ELBOW_MAX)
+            || fast(shoulder_velocity)
+            || fast(elbow_velocity)
+        {
             return Err(ModelError::Diverged { shoulder, elbow, shoulder_velocity, elbow_velocity });
         }
         Ok(())
@@ -658,7 +672,8 @@ impl ArmPlant {
         let kp = self.cfg.kp as f32;
         if (self.cfg.muscle_torque_max > 0.0 || self.cfg.joint_friction > 0.0) && self.cfg.kp > 0.0 {
             let dead = self.cfg.joint_friction / self.cfg.kp;
-            let cap = if self.cfg.muscle_torque_max > 0.0 { self.cfg.muscle_torque_max / self.cfg.kp } else { f64::INFINITY };
+            let cap =
+                if self.cfg.muscle_torque_max > 0.0 { self.cfg.muscle_torque_max / self.cfg.kp } else { f64::INFINITY };
             let (s, e) = self.joint_angles();
             let shape = |ep: f64, q: f64| {
                 let d = ep - q;
@@ -774,7 +789,9 @@ impl ArmPlant {
         let (s, e, vs, ve) = self.joint_state();
         let hand = self.sim.hand();
         let tip = match self.h.ring {
-            Some((r, y)) => w.bodies[r].position().transform_point(Vector::new(hand.finger_length as f32, y as f32, 0.0)),
+            Some((r, y)) => {
+                w.bodies[r].position().transform_point(Vector::new(hand.finger_length as f32, y as f32, 0.0))
+            }
             None => w.bodies[self.h.forearm].position().transform_point(Vector::new(
                 (self.sim.forearm_length + hand.length()) as f32,
                 hand.finger_offsets[RING_FINGER] as f32,
@@ -782,7 +799,8 @@ impl ArmPlant {
             )),
         };
         // With `mirror` the physics runs the reflected world: reflect x and the pan back.
-        let (tip_x, pan) = if self.cfg.mirror { (-tip.x as f64, -self.extra.pan) } else { (tip.x as f64, self.extra.pan) };
+        let (tip_x, pan) =
+            if self.cfg.mirror { (-tip.x as f64, -self.extra.pan) } else { (tip.x as f64, self.extra.pan) };
         ArmOutputs {
             shoulder: s,
             elbow: e,
@@ -809,9 +827,8 @@ impl ArmPlant {
     /// Serializes the full dynamic state (rapier sets with bincode, gaze, contact flags) with a
     /// header: magic, version, a fingerprint of the config, length and checksum.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let payload = bincode_opts()
-            .serialize(&(&self.world, &self.extra))
-            .expect("serializing the plant state cannot fail");
+        let payload =
+            bincode_opts().serialize(&(&self.world, &self.extra)).expect("serializing the plant state cannot fail");
         crate::framing::frame(STATE_MAGIC, STATE_VERSION, &self.cfg, &payload)
     }
 
@@ -823,9 +840,8 @@ impl ArmPlant {
         let payload = crate::framing::unframe("ArmPlant", STATE_MAGIC, STATE_VERSION, cfg, bytes)?;
         let len = payload.len() as u64;
         let mut plant = Self::new(cfg)?;
-        let decoded = std::panic::catch_unwind(|| {
-            bincode_opts().with_limit(len + 16).deserialize::<(World, Extra)>(payload)
-        });
+        let decoded =
+            std::panic::catch_unwind(|| bincode_opts().with_limit(len + 16).deserialize::<(World, Extra)>(payload));
         let (world, extra) = match decoded {
             Ok(Ok(x)) => x,
             Ok(Err(e)) => return Err(ModelError::BadState(format!("undecodable state: {e}"))),
@@ -841,10 +857,9 @@ impl ArmPlant {
             && h.arm_colliders.iter().chain(h.hand_colliders.iter()).all(|&c| world.colliders.get(c).is_some())
             && world.colliders.get(h.cup).is_some()
             && world.colliders.get(h.handle).is_some()
-            && world
-                .multibody_joints
-                .get(h.shoulder_joint)
-                .is_some_and(|(mb, _)| mb.num_links() == h.n_links && mb.ndofs() == plant_ndofs(cfg) - h.locked.is_some() as usize)
+            && world.multibody_joints.get(h.shoulder_joint).is_some_and(|(mb, _)| {
+                mb.num_links() == h.n_links && mb.ndofs() == plant_ndofs(cfg) - h.locked.is_some() as usize
+            })
             && world.multibody_joints.get(h.elbow_joint).is_some()
             && extra.pan.is_finite()
             && extra.tilt.is_finite();
@@ -928,7 +943,8 @@ impl ArmPlant {
                 (Some(p), Some(rel)) => *w.bodies[p].position() * *rel,
                 _ => *c.position(),
             };
-            if let Ok(x) = rapier3d::parry::query::distance(&pose, c.shape(), &self.h.handle_pose, &self.h.handle_ball) {
+            if let Ok(x) = rapier3d::parry::query::distance(&pose, c.shape(), &self.h.handle_pose, &self.h.handle_ball)
+            {
                 d = d.min(x.distance as f64);
             }
         }
@@ -1075,7 +1091,9 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
     let mut ring = None;
     for (k, &off) in hand.finger_offsets.iter().enumerate() {
         let c = match cfg.finger_joints {
-            0 => colliders.insert_with_parent(finger_capsule(&hand, l2 + hand.finger_base(), off), forearm, &mut bodies),
+            0 => {
+                colliders.insert_with_parent(finger_capsule(&hand, l2 + hand.finger_base(), off), forearm, &mut bodies)
+            }
             1 => {
                 if finger_bodies.is_empty() {
                     finger_bodies.push((bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false)), 0.0, 0));
@@ -1100,11 +1118,8 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
 
     // Cup: fixed body at the cup axis; cylinder along z standing on the table, handle sphere
     // centred on the +x wall at the arm's height.
-    let cup_body = bodies.insert(RigidBodyBuilder::fixed().translation(Vector::new(
-        cfg.cup_x as f32,
-        cfg.cup_y as f32,
-        0.0,
-    )));
+    let cup_body =
+        bodies.insert(RigidBodyBuilder::fixed().translation(Vector::new(cfg.cup_x as f32, cfg.cup_y as f32, 0.0)));
     // The physical cup: a vertical capsule of the cup's radius whose lower end is buried in
     // the table; between the table and `top - radius` its cross-section is exactly the cup's
     // disc, so for the arm (|z| <= 0.02) it is the cylinder, with exact contact manifolds.
@@ -1147,10 +1162,7 @@ fn build_world(cfg: &ArmConfig, lock: Option<Joint>) -> (World, Handles) {
     let handle_pose = Pose::from_translation(Vector::new(cfg.cup_x as f32, cfg.cup_y as f32, 0.0) + handle_offset);
 
     let rev = |a1: Vector| {
-        RevoluteJointBuilder::new(Vector::Z)
-            .local_anchor1(a1)
-            .local_anchor2(Vector::ZERO)
-            .contacts_enabled(false)
+        RevoluteJointBuilder::new(Vector::Z).local_anchor1(a1).local_anchor2(Vector::ZERO).contacts_enabled(false)
     };
 
     let weld = |a1: Vector, q: f64| -> GenericJoint {

@@ -105,15 +105,26 @@ mod tests {
     #[test]
     fn hand_derived_distances() {
         // Parallel segments 1 apart, overlapping in x.
-        assert!((segment_distance2([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 1.0, 0.0], [3.0, 1.0, 0.0]) - 1.0).abs() < 1e-15);
+        assert!(
+            (segment_distance2([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 1.0, 0.0], [3.0, 1.0, 0.0]) - 1.0).abs() < 1e-15
+        );
         // Crossing at right angles, 0.5 apart in z.
-        assert!((segment_distance2([-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.5], [0.0, 1.0, 0.5]) - 0.25).abs() < 1e-15);
+        assert!(
+            (segment_distance2([-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.5], [0.0, 1.0, 0.5]) - 0.25).abs()
+                < 1e-15
+        );
         // End point to end point: (2,0,0) to (3,1,0) -> 2.
-        assert!((segment_distance2([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 1.0, 0.0], [5.0, 3.0, 0.0]) - 2.0).abs() < 1e-15);
+        assert!(
+            (segment_distance2([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 1.0, 0.0], [5.0, 3.0, 0.0]) - 2.0).abs() < 1e-15
+        );
         // Point to segment interior.
-        assert!((segment_distance2([1.0, 2.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 0.0], [4.0, 0.0, 0.0]) - 4.0).abs() < 1e-15);
+        assert!(
+            (segment_distance2([1.0, 2.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 0.0], [4.0, 0.0, 0.0]) - 4.0).abs() < 1e-15
+        );
         // Point to point.
-        assert!((segment_distance2([1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]) - 3.0).abs() < 1e-15);
+        assert!(
+            (segment_distance2([1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]) - 3.0).abs() < 1e-15
+        );
     }
 
     /// The closed form agrees with a brute-force distance (dense sampling of one segment,
@@ -144,7 +155,10 @@ mod tests {
             let s2 = shape(&mut rnd);
             let pose = |rnd: &mut dyn FnMut() -> f32| {
                 let axis = Vector::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize_or(Vector::Z);
-                Pose::from_parts(Vector::new(0.15 * rnd(), 0.15 * rnd(), 0.05 * rnd()), Quat::from_axis_angle(axis, 6.0 * rnd()))
+                Pose::from_parts(
+                    Vector::new(0.15 * rnd(), 0.15 * rnd(), 0.05 * rnd()),
+                    Quat::from_axis_angle(axis, 6.0 * rnd()),
+                )
             };
             let p1 = pose(&mut rnd);
             let p2 = pose(&mut rnd);

@@ -146,7 +146,12 @@ fn ccd_keeps_fast_hands_out_of_cup_and_handle() {
     eprintln!("{compared} contacts at training speeds: CCD prevents up to {}, adds up to {}", mm(prevented), mm(added));
     assert!(compared > 50, "only {compared} contacts at training speeds");
     for k in 0..2 {
-        assert!(prevented[k] > 0.004 && added[k] < 0.5 * prevented[k], "CCD prevents {}, adds {}", mm(prevented), mm(added));
+        assert!(
+            prevented[k] > 0.004 && added[k] < 0.5 * prevented[k],
+            "CCD prevents {}, adds {}",
+            mm(prevented),
+            mm(added)
+        );
     }
 }
 
@@ -192,5 +197,10 @@ fn impact_substeps_keep_fast_hands_out_of_the_cup_and_the_handle() {
     assert!(short.2 > shipped.2 + 0.003, "0.005 m: cup {:.1} mm against {:.1} mm", short.2 * 1e3, shipped.2 * 1e3);
     // for the record: what four fixed substeps buy
     let four = worst_of(&ArmConfig { substeps: 4, max_substeps: 4, ..cfg.clone() }, true, 0.02);
-    assert!(four.2 < shipped.2 && four.3 < shipped.3, "4 substeps: cup {:.1} mm, handle {:.1} mm", four.2 * 1e3, four.3 * 1e3);
+    assert!(
+        four.2 < shipped.2 && four.3 < shipped.3,
+        "4 substeps: cup {:.1} mm, handle {:.1} mm",
+        four.2 * 1e3,
+        four.3 * 1e3
+    );
 }

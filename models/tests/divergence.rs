@@ -66,7 +66,8 @@ fn a_state_beyond_the_bounds_is_an_error_not_an_output() {
     p.set_joint_velocities(1.0e4, 0.0);
     match p.step(1.4, 1.4, 0.01) {
         Err(ModelError::Diverged { shoulder, shoulder_velocity, .. }) => {
-            let beyond = !(SHOULDER_MIN - DIVERGED_BEYOND_LIMIT..=SHOULDER_MAX + DIVERGED_BEYOND_LIMIT).contains(&shoulder);
+            let beyond =
+                !(SHOULDER_MIN - DIVERGED_BEYOND_LIMIT..=SHOULDER_MAX + DIVERGED_BEYOND_LIMIT).contains(&shoulder);
             assert!(beyond || shoulder_velocity.abs() > DIVERGED_SPEED, "{shoulder} {shoulder_velocity}");
         }
         other => panic!("expected Diverged, got {other:?} with {:?}", p.outputs()),

@@ -68,9 +68,21 @@ fn mirror_is_the_reflected_world() {
     // The left arm with the cup at x = +0.05, handle on its +x wall, gaze target at x = +0.02
     // moves exactly like the right arm with everything reflected, and reports its fingertip
     // and pan reflected back.
-    let base = ArmConfig { cup_x: 0.05, gaze_start_target: [0.02, 0.20, -0.02], shoulder_start: 2.0, elbow_start: 1.4, ..ArmConfig::default() };
+    let base = ArmConfig {
+        cup_x: 0.05,
+        gaze_start_target: [0.02, 0.20, -0.02],
+        shoulder_start: 2.0,
+        elbow_start: 1.4,
+        ..ArmConfig::default()
+    };
     let left = ArmConfig { mirror: true, ..base.clone() };
-    let reflected = ArmConfig { cup_x: -0.05, handle_angle: PI, gaze_start_target: [-0.02, 0.20, -0.02], eye_position: [-0.0, 0.10, 0.25], ..base.clone() };
+    let reflected = ArmConfig {
+        cup_x: -0.05,
+        handle_angle: PI,
+        gaze_start_target: [-0.02, 0.20, -0.02],
+        eye_position: [-0.0, 0.10, 0.25],
+        ..base.clone()
+    };
     let mut a = ArmPlant::new(&left).unwrap();
     let mut b = ArmPlant::new(&reflected).unwrap();
     let mut c = ArmPlant::new(&base).unwrap();
@@ -93,7 +105,10 @@ fn mirror_is_the_reflected_world() {
         // (in contact with the cup or the handle the fingers bend: up to a finger's length)
         let dev = (fk[0] - oa.fingertip[0]).hypot(fk[1] - oa.fingertip[1]);
         let touching = oa.cup_contact || oa.handle_contact;
-        assert!(dev < if touching { FINGER_LENGTH } else { 0.03 }, "fingertip {dev} m off the kinematics, touching {touching}");
+        assert!(
+            dev < if touching { FINGER_LENGTH } else { 0.03 },
+            "fingertip {dev} m off the kinematics, touching {touching}"
+        );
     }
     assert!(cups > 10, "the sweep should meet the cup ({cups} contact steps)");
     assert!(differs > 50, "mirroring must change the motion through the cup ({differs} steps differ)");
@@ -254,12 +269,9 @@ fn cup_contact_parts_can_ignore_the_arm() {
     // place (y = 0.30) the hand is in almost every contact; with the cup at y = 0.20 the
     // forearm lies on it with the hand beyond.
     let (mut arm_only, mut hand_extra, mut both) = (0, 0, 0);
-    for (cup_y, s0, e0, es, ee) in [
-        (0.30, 1.5, 1.0, 0.5, 1.0),
-        (0.30, 2.0, 1.4, 1.0, 1.4),
-        (0.20, 1.2, 0.3, 2.2, 0.3),
-        (0.20, 2.2, 0.2, 1.0, 0.2),
-    ] {
+    for (cup_y, s0, e0, es, ee) in
+        [(0.30, 1.5, 1.0, 0.5, 1.0), (0.30, 2.0, 1.4, 1.0, 1.4), (0.20, 1.2, 0.3, 2.2, 0.3), (0.20, 2.2, 0.2, 1.0, 0.2)]
+    {
         let all = ArmConfig { cup_y, ..ArmConfig::default() };
         let hand = ArmConfig { cup_contact_parts: 1, ..all.clone() };
         let mut a = at(&all, s0, e0);
@@ -347,4 +359,3 @@ fn new_choices_are_validated() {
         }
     }
 }
-

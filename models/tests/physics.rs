@@ -47,8 +47,8 @@ fn capsule(m: f64, r: f64, l: f64) -> f64 {
 fn forearm_about_elbow() -> (f64, f64, f64) {
     let l2 = 0.13;
     let mut parts = vec![
-        (0.625, l2 / 2.0, 0.0, cyl(0.625, 0.015, l2)),              // forearm cylinder
-        (0.01, l2, 0.0, 0.4 * 0.01 * 0.015 * 0.015),                // wrist sphere
+        (0.625, l2 / 2.0, 0.0, cyl(0.625, 0.015, l2)), // forearm cylinder
+        (0.01, l2, 0.0, 0.4 * 0.01 * 0.015 * 0.015),   // wrist sphere
         (0.05, l2 + 0.05, 0.0, 0.05 * (0.07f64.powi(2) + 0.06f64.powi(2)) / 12.0), // palm box
     ];
     for o in [0.0225, 0.0075, -0.0075, -0.0225] {
@@ -63,13 +63,7 @@ fn forearm_about_elbow() -> (f64, f64, f64) {
 fn step_response(locked: Joint, substeps: u32) -> (f64, f64, f64) {
     // returns (max error vs closed form, max error vs backward Euler, step size)
     let (s0, e0) = (1.2, 0.8);
-    let cfg = ArmConfig {
-        finger_joints: 0,
-        substeps,
-        shoulder_start: s0,
-        elbow_start: e0,
-        ..free_cfg()
-    };
+    let cfg = ArmConfig { finger_joints: 0, substeps, shoulder_start: s0, elbow_start: e0, ..free_cfg() };
     let (i2, m2, c2) = forearm_about_elbow();
     let l1 = 0.15;
     let (inertia, q0, ep) = match locked {
@@ -319,7 +313,11 @@ fn handle_touch_exactly_when_geometry_intersects() {
                 assert_eq!(o.handle_contact, d < 0.0, "step {k}: analytic distance {d}, flag {}", o.handle_contact);
                 agree += 1;
             }
-            assert!((p.hand_handle_distance() - d.max(0.0)).abs() < 1e-4, "parry {} vs analytic {d}", p.hand_handle_distance());
+            assert!(
+                (p.hand_handle_distance() - d.max(0.0)).abs() < 1e-4,
+                "parry {} vs analytic {d}",
+                p.hand_handle_distance()
+            );
             if o.handle_contact {
                 touched += 1;
                 first_touch_cup.get_or_insert(o.cup_contact);
@@ -350,7 +348,10 @@ fn fingertip_deflects_under_fast_move_only_with_compliant_hand() {
                 defl = defl.max(f.abs());
             }
         }
-        eprintln!("finger_joints {joints}: max fingertip deviation from rigid FK {:.2} mm, max finger angle {defl:.4} rad", dev * 1e3);
+        eprintln!(
+            "finger_joints {joints}: max fingertip deviation from rigid FK {:.2} mm, max finger angle {defl:.4} rad",
+            dev * 1e3
+        );
         if joints == 0 {
             assert!(dev < 2e-5, "{dev}");
         } else {

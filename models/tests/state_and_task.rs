@@ -166,8 +166,10 @@ fn step_size_is_split_into_equal_physics_steps() {
             b.step(1.0, 0.5, 0.01).unwrap();
         }
         let (oa, ob) = (a.outputs(), b.outputs());
-        assert_eq!(bits(&[ArmOutputs { handle_contact: false, cup_contact: false, ..oa }]),
-                   bits(&[ArmOutputs { handle_contact: false, cup_contact: false, ..ob }]));
+        assert_eq!(
+            bits(&[ArmOutputs { handle_contact: false, cup_contact: false, ..oa }]),
+            bits(&[ArmOutputs { handle_contact: false, cup_contact: false, ..ob }])
+        );
     }
     // fmpy-style step sizes from subtractions still make one physics step
     let mut c = ArmPlant::new(&cfg).unwrap();
@@ -240,7 +242,12 @@ fn straight_line_from_left_start_to_handle_crosses_the_cup() {
         let (dx, dy) = (h[0] - t[0], h[1] - t[1]);
         let u = (((cfg.cup_x - t[0]) * dx + (cfg.cup_y - t[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
         let d = (t[0] + u * dx - cfg.cup_x).hypot(t[1] + u * dy - cfg.cup_y);
-        assert!(d < cfg.cup_radius, "start ({:.0}, {:.0}) deg: line passes {d} m from the axis", s.to_degrees(), e.to_degrees());
+        assert!(
+            d < cfg.cup_radius,
+            "start ({:.0}, {:.0}) deg: line passes {d} m from the axis",
+            s.to_degrees(),
+            e.to_degrees()
+        );
     }
     assert!(left_starts >= 1, "no evaluation posture has the hand on the left of the cup");
     eprintln!("{left_starts} evaluation postures start on the left of the cup");
@@ -268,7 +275,14 @@ fn gaze_reflex_converges_to_the_cup() {
         &traj[..4].iter().map(|(a, b)| (a.to_degrees(), b.to_degrees())).collect::<Vec<_>>()
     );
     // converged: the centroid of the cup's pixels is at the image centre
-    let mut e = eye::Eye::new(cfg.eye_position, cfg.cup_x, cfg.cup_y, cfg.cup_radius, cfg.table_z, cfg.table_z + cfg.cup_height);
+    let mut e = eye::Eye::new(
+        cfg.eye_position,
+        cfg.cup_x,
+        cfg.cup_y,
+        cfg.cup_radius,
+        cfg.table_z,
+        cfg.table_z + cfg.cup_height,
+    );
     let c = e.cup_centroid(pan, tilt).unwrap();
     assert!((c[0] - 315.0).abs() < 1e-6 && (c[1] - 315.0).abs() < 1e-6, "{c:?}");
     // and the gaze points at the cup (the silhouette centroid is not exactly the centre's image:
@@ -289,7 +303,10 @@ fn gaze_reflex_converges_to_the_cup() {
     }
     eprintln!(
         "default gaze range: pan {:.2}..{:.2} deg, tilt {:.2}..{:.2} deg",
-        r.pan_min.to_degrees(), r.pan_max.to_degrees(), r.tilt_min.to_degrees(), r.tilt_max.to_degrees()
+        r.pan_min.to_degrees(),
+        r.pan_max.to_degrees(),
+        r.tilt_min.to_degrees(),
+        r.tilt_max.to_degrees()
     );
 }
 

@@ -12,14 +12,11 @@ fn floating_point_environment_and_threads() {
         let e = 0.2 + 2.4 * ((k / 50) as f64 * 0.61).fract();
         vec![(vr::EP_SHOULDER, s), (vr::EP_ELBOW, e)]
     };
-    let outs = [
-        vr::SHOULDER,
-        vr::ELBOW,
-        vr::FINGERTIP_X,
-        vr::FINGERTIP_Y,
-        vr::GAZE_PAN,
-        vr::GAZE_TILT,
-        vr::REWARD,
-    ];
-    fmi_export_layer::testing::check_isolation::<ArmPlantAnalyticFmu>(&[(vr::SHOULDER_START, 1.0)], &inputs, 400, &outs);
+    let outs = [vr::SHOULDER, vr::ELBOW, vr::FINGERTIP_X, vr::FINGERTIP_Y, vr::GAZE_PAN, vr::GAZE_TILT, vr::REWARD];
+    fmi_export_layer::testing::check_isolation::<ArmPlantAnalyticFmu>(
+        &[(vr::SHOULDER_START, 1.0)],
+        &inputs,
+        400,
+        &outs,
+    );
 }

@@ -207,9 +207,7 @@ impl Model for ArmPlantFmu {
     }
 
     fn do_step(&mut self, values: &mut Values, _time: f64, h: f64, log: &Logger) -> Result<(), String> {
-        self.plant
-            .step(values.real(vr::EP_SHOULDER), values.real(vr::EP_ELBOW), h)
-            .map_err(|e| e.to_string())?;
+        self.plant.step(values.real(vr::EP_SHOULDER), values.real(vr::EP_ELBOW), h).map_err(|e| e.to_string())?;
         let o = self.plant.outputs();
         write_outputs(values, &o);
         plant_contract::log_touches(log, &o);

@@ -84,9 +84,7 @@ impl ModelInfo {
                 Kind::Integer { start } => ("Integer", "", *start as i64 as u64),
                 Kind::Boolean { start } => ("Boolean", "", *start as u64),
             };
-            h.update(
-                format!("{vr};{};{};{ty};{unit};{start:016x}\n", v.name, v.causality.as_str()).as_bytes(),
-            );
+            h.update(format!("{vr};{};{};{ty};{unit};{start:016x}\n", v.name, v.causality.as_str()).as_bytes());
         }
         let d = h.finalize();
         let hex: String = d.iter().take(16).map(|b| format!("{b:02x}")).collect();

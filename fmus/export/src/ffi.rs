@@ -252,7 +252,12 @@ unsafe fn snapshot_ref<'a, M: Model>(s: *mut c_void) -> Op<&'a mut Snapshot<M>> 
 ///
 /// # Safety
 /// As [`call`]; `state` is NULL or points to NULL or a snapshot of this FMU.
-pub(crate) unsafe fn get_fmu_state<M: Model>(version: FmiVersion, c: *mut c_void, func: &str, state: *mut *mut c_void) -> Status {
+pub(crate) unsafe fn get_fmu_state<M: Model>(
+    version: FmiVersion,
+    c: *mut c_void,
+    func: &str,
+    state: *mut *mut c_void,
+) -> Status {
     call::<M>(version, c, func, |i| {
         i.check_state(func, crate::instance::allowed::FMU_STATE)?;
         if state.is_null() {
@@ -271,7 +276,12 @@ pub(crate) unsafe fn get_fmu_state<M: Model>(version: FmiVersion, c: *mut c_void
 ///
 /// # Safety
 /// As [`get_fmu_state`].
-pub(crate) unsafe fn set_fmu_state<M: Model>(version: FmiVersion, c: *mut c_void, func: &str, state: *mut c_void) -> Status {
+pub(crate) unsafe fn set_fmu_state<M: Model>(
+    version: FmiVersion,
+    c: *mut c_void,
+    func: &str,
+    state: *mut c_void,
+) -> Status {
     call::<M>(version, c, func, |i| {
         i.check_state(func, crate::instance::allowed::FMU_STATE)?;
         let s = snapshot_ref::<M>(state)?;
@@ -284,7 +294,12 @@ pub(crate) unsafe fn set_fmu_state<M: Model>(version: FmiVersion, c: *mut c_void
 ///
 /// # Safety
 /// As [`get_fmu_state`].
-pub(crate) unsafe fn free_fmu_state<M: Model>(version: FmiVersion, c: *mut c_void, func: &str, state: *mut *mut c_void) -> Status {
+pub(crate) unsafe fn free_fmu_state<M: Model>(
+    version: FmiVersion,
+    c: *mut c_void,
+    func: &str,
+    state: *mut *mut c_void,
+) -> Status {
     call::<M>(version, c, func, |i| {
         i.check_state(func, crate::instance::allowed::FMU_STATE)?;
         if state.is_null() {

@@ -257,7 +257,8 @@ pub(crate) mod allowed {
         }
         m
     }
-    pub const SET_DEBUG_LOGGING: u8 = s(&[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error]);
+    pub const SET_DEBUG_LOGGING: u8 =
+        s(&[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error]);
     pub const SETUP_EXPERIMENT: u8 = s(&[Instantiated]);
     pub const ENTER_INIT: u8 = s(&[Instantiated]);
     pub const EXIT_INIT: u8 = s(&[InitializationMode]);
@@ -674,10 +675,7 @@ impl<M: Model> Instance<M> {
         }
         let tol = 1e-9 * self.time.abs().max(1.0);
         if !t.is_finite() || (t - self.time).abs() > tol {
-            return refuse(format!(
-                "currentCommunicationPoint {t} does not match the instance's time {}",
-                self.time
-            ));
+            return refuse(format!("currentCommunicationPoint {t} does not match the instance's time {}", self.time));
         }
         let model = self.model.as_mut().expect("stepComplete implies a model");
         let logger = Logger { sink: &self.sink };

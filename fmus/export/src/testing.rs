@@ -13,7 +13,12 @@ use std::ptr::{null, null_mut};
 /// initialization mode, then `n` steps of 0.01 s, setting `inputs(k)` before step `k`,
 /// and returns the bits of the `outputs` after every step. Panics if any call fails
 /// (these are tests).
-pub fn run<M: Model>(start: &[(u32, f64)], inputs: &dyn Fn(usize) -> Vec<(u32, f64)>, n: usize, outputs: &[u32]) -> Vec<Vec<u64>> {
+pub fn run<M: Model>(
+    start: &[(u32, f64)],
+    inputs: &dyn Fn(usize) -> Vec<(u32, f64)>,
+    n: usize,
+    outputs: &[u32],
+) -> Vec<Vec<u64>> {
     let name = CString::new("test").unwrap();
     let guid = CString::new(M::info().guid()).unwrap();
     let cb = fmi2CallbackFunctions {
@@ -52,12 +57,30 @@ pub fn run<M: Model>(start: &[(u32, f64)], inputs: &dyn Fn(usize) -> Vec<(u32, f
 
 /// [`run`] through the FMI 3.0 functions (`fmi3InstantiateCoSimulation`, ...,
 /// `fmi3DoStep`).
-pub fn run_fmi3<M: Model>(start: &[(u32, f64)], inputs: &dyn Fn(usize) -> Vec<(u32, f64)>, n: usize, outputs: &[u32]) -> Vec<Vec<u64>> {
+pub fn run_fmi3<M: Model>(
+    start: &[(u32, f64)],
+    inputs: &dyn Fn(usize) -> Vec<(u32, f64)>,
+    n: usize,
+    outputs: &[u32],
+) -> Vec<Vec<u64>> {
     let name = CString::new("test").unwrap();
     let token = CString::new(M::info().guid()).unwrap();
     let mut rows = Vec::with_capacity(n);
     unsafe {
-        let c = fmi3::instantiate::<M>(name.as_ptr(), token.as_ptr(), null(), 0, 0, 0, 0, null(), 0, null_mut(), None, None);
+        let c = fmi3::instantiate::<M>(
+            name.as_ptr(),
+            token.as_ptr(),
+            null(),
+            0,
+            0,
+            0,
+            0,
+            null(),
+            0,
+            null_mut(),
+            None,
+            None,
+        );
         assert!(!c.is_null(), "instantiate");
         assert_eq!(fmi3::enter_initialization_mode::<M>(c, 0, 0.0, 0.0, 0, 0.0), fmi3Status::OK);
         for &(vr, x) in start {
@@ -76,7 +99,10 @@ pub fn run_fmi3<M: Model>(start: &[(u32, f64)], inputs: &dyn Fn(usize) -> Vec<(u
             assert_eq!((event, terminate, early), (0, 0, 0), "step {k}: no event, termination or early return");
             t += 0.01;
             assert_eq!(last, t, "lastSuccessfulTime after step {k}");
-            assert_eq!(fmi3::get_float64::<M>(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr(), outputs.len()), fmi3Status::OK);
+            assert_eq!(
+                fmi3::get_float64::<M>(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr(), outputs.len()),
+                fmi3Status::OK
+            );
             rows.push(out.iter().map(|x| x.to_bits()).collect());
         }
         assert_eq!(fmi3::terminate::<M>(c), fmi3Status::OK);
@@ -117,7 +143,12 @@ pub fn fp_control_word() -> u32 {
 /// Checks the properties every FMU of the layer must have: running does not change the
 /// host's floating-point control word; two instances on two threads, one through FMI 2.0
 /// and one through FMI 3.0, give exactly the results of one FMI 2.0 instance run alone.
-pub fn check_isolation<M: Model>(start: &[(u32, f64)], inputs: &(dyn Fn(usize) -> Vec<(u32, f64)> + Sync), n: usize, outputs: &[u32]) {
+pub fn check_isolation<M: Model>(
+    start: &[(u32, f64)],
+    inputs: &(dyn Fn(usize) -> Vec<(u32, f64)> + Sync),
+    n: usize,
+    outputs: &[u32],
+) {
     let before = fp_control_word();
     let alone = run::<M>(start, inputs, n, outputs);
     assert_eq!(fp_control_word(), before, "the FMU changed the floating-point control word");

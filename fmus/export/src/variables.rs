@@ -191,7 +191,12 @@ pub struct Variable {
 
 impl Variable {
     /// A Real parameter (fixed, initial exact).
-    pub fn real_parameter(name: &'static str, start: f64, unit: Option<&'static str>, description: &'static str) -> Self {
+    pub fn real_parameter(
+        name: &'static str,
+        start: f64,
+        unit: Option<&'static str>,
+        description: &'static str,
+    ) -> Self {
         Variable { name, description, causality: Causality::Parameter, kind: Kind::Real { start, unit }, range: None }
     }
     /// A Real input (continuous, with a start value).

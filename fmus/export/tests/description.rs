@@ -81,7 +81,6 @@ fn the_fmi2_description_of_the_toy_model_is_the_hand_written_one() {
     assert_eq!(got, want);
 }
 
-
 /// SI exponents (kg, m, s, rad) of a unit name such as `N.m.s/rad`, derived from the
 /// definitions N = kg.m/s2 and Hz = 1/s: an oracle independent of the layer's table.
 fn dimension(name: &str) -> [i32; 4] {
@@ -141,7 +140,11 @@ fn every_declared_unit_has_the_exponents_of_its_name() {
     for (version, xml) in [(2, info.model_description_xml()), (3, info.model_description_xml_fmi3())] {
         let units = elements(&xml, "Unit");
         let bases = elements(&xml, "BaseUnit");
-        assert_eq!(units.iter().map(|u| u["name"].as_str()).collect::<Vec<_>>(), UNITS.iter().map(|u| u.0).collect::<Vec<_>>(), "FMI {version}");
+        assert_eq!(
+            units.iter().map(|u| u["name"].as_str()).collect::<Vec<_>>(),
+            UNITS.iter().map(|u| u.0).collect::<Vec<_>>(),
+            "FMI {version}"
+        );
         for (u, b) in UNITS.iter().zip(&bases) {
             let want: BTreeMap<String, String> = ["kg", "m", "s", "rad"]
                 .iter()
@@ -188,11 +191,23 @@ fn the_table_checks_name_what_is_wrong() {
         ),
         (vec![Variable::real_parameter("a", 0.0, Some("furlong"), "")], "variable `a` uses undeclared unit `furlong`"),
         (vec![Variable::real_parameter("a", f64::NAN, Some("m"), "")], "variable `a` has a non-finite start value"),
-        (vec![Variable::real_parameter("a", f64::INFINITY, Some("m"), "")], "variable `a` has a non-finite start value"),
-        (vec![Variable::real_parameter("a", 3.0, Some("m"), "").with_range(0.0, 2.0)], "variable `a`: start 3 outside [0, 2]"),
-        (vec![Variable::real_parameter("a", -1.0, Some("m"), "").with_range(0.0, 2.0)], "variable `a`: start -1 outside [0, 2]"),
+        (
+            vec![Variable::real_parameter("a", f64::INFINITY, Some("m"), "")],
+            "variable `a` has a non-finite start value",
+        ),
+        (
+            vec![Variable::real_parameter("a", 3.0, Some("m"), "").with_range(0.0, 2.0)],
+            "variable `a`: start 3 outside [0, 2]",
+        ),
+        (
+            vec![Variable::real_parameter("a", -1.0, Some("m"), "").with_range(0.0, 2.0)],
+            "variable `a`: start -1 outside [0, 2]",
+        ),
         (vec![Variable::real_output("a", Some("m"), "").with_range(2.0, 1.0)], "variable `a`: start 0 outside [2, 1]"),
-        (vec![Variable::real_input("a", 0.5, Some("m"), "").with_range(f64::NAN, 1.0)], "variable `a`: start 0.5 outside [NaN, 1]"),
+        (
+            vec![Variable::real_input("a", 0.5, Some("m"), "").with_range(f64::NAN, 1.0)],
+            "variable `a`: start 0.5 outside [NaN, 1]",
+        ),
     ];
     for (vars, want) in cases {
         assert_eq!(with(vars.clone()).check(), Err(want.to_string()), "{vars:?}");
@@ -276,10 +291,28 @@ fn the_documentation_page_lists_the_table_in_each_version() {
     // of the version.
     assert!(v2.contains("<tr><td>2</td><td>tau</td><td>parameter</td><td>Real</td><td>0.5</td><td>s</td><td>time constant</td></tr>"), "{v2}");
     assert!(v3.contains("<tr><td>2</td><td>tau</td><td>parameter</td><td>Float64</td><td>0.5</td><td>s</td><td>time constant</td></tr>"), "{v3}");
-    assert!(v2.contains("<tr><td>1</td><td>y</td><td>output</td><td>Real</td><td></td><td></td><td>output</td></tr>"), "{v2}");
-    assert!(v2.contains("<tr><td>3</td><td>flag</td><td>output</td><td>Boolean</td><td></td><td></td><td>y &gt; 0.5</td></tr>"), "{v2}");
-    assert!(v2.contains("<tr><td>4</td><td>n</td><td>parameter</td><td>Integer</td><td>3</td><td></td><td>an integer</td></tr>"), "{v2}");
-    assert!(v3.contains("<tr><td>4</td><td>n</td><td>parameter</td><td>Int32</td><td>3</td><td></td><td>an integer</td></tr>"), "{v3}");
+    assert!(
+        v2.contains("<tr><td>1</td><td>y</td><td>output</td><td>Real</td><td></td><td></td><td>output</td></tr>"),
+        "{v2}"
+    );
+    assert!(
+        v2.contains(
+            "<tr><td>3</td><td>flag</td><td>output</td><td>Boolean</td><td></td><td></td><td>y &gt; 0.5</td></tr>"
+        ),
+        "{v2}"
+    );
+    assert!(
+        v2.contains(
+            "<tr><td>4</td><td>n</td><td>parameter</td><td>Integer</td><td>3</td><td></td><td>an integer</td></tr>"
+        ),
+        "{v2}"
+    );
+    assert!(
+        v3.contains(
+            "<tr><td>4</td><td>n</td><td>parameter</td><td>Int32</td><td>3</td><td></td><td>an integer</td></tr>"
+        ),
+        "{v3}"
+    );
     // FMI 3.0 adds `time` after the table; FMI 2.0 has no such variable.
     let time_row = "<tr><td>6</td><td>time</td><td>independent</td><td>Float64</td><td></td><td>s</td><td>Simulation time</td></tr>";
     assert!(v3.contains(time_row), "{v3}");

@@ -44,7 +44,20 @@ fn instantiate_with(name: &str, token: &str, event_mode: u8, n_required: usize) 
     let token = CString::new(token).unwrap();
     let req = [U];
     unsafe {
-        x::fmi3InstantiateCoSimulation(name.as_ptr(), token.as_ptr(), null(), 0, 0, event_mode, 0, req.as_ptr(), n_required, null_mut(), Some(logger), None)
+        x::fmi3InstantiateCoSimulation(
+            name.as_ptr(),
+            token.as_ptr(),
+            null(),
+            0,
+            0,
+            event_mode,
+            0,
+            req.as_ptr(),
+            n_required,
+            null_mut(),
+            Some(logger),
+            None,
+        )
     }
 }
 
@@ -103,17 +116,48 @@ fn instantiation_checks() {
     assert!(logged("requiredIntermediateVariables"));
     unsafe {
         // NULL name and token; a NULL logger is allowed
-        assert!(x::fmi3InstantiateCoSimulation(null(), null(), null(), 0, 0, 0, 0, null(), 0, null_mut(), None, None).is_null());
+        assert!(x::fmi3InstantiateCoSimulation(null(), null(), null(), 0, 0, 0, 0, null(), 0, null_mut(), None, None)
+            .is_null());
         let name = CString::new("quiet").unwrap();
         let tok = CString::new(good.clone()).unwrap();
-        let c = x::fmi3InstantiateCoSimulation(name.as_ptr(), tok.as_ptr(), null(), 0, 0, 0, 1, null(), 0, null_mut(), None, None);
+        let c = x::fmi3InstantiateCoSimulation(
+            name.as_ptr(),
+            tok.as_ptr(),
+            null(),
+            0,
+            0,
+            0,
+            1,
+            null(),
+            0,
+            null_mut(),
+            None,
+            None,
+        );
         assert!(!c.is_null(), "earlyReturnAllowed is accepted (the FMU never returns early); no logger");
-        assert_eq!(x::fmi3DoStep(c, 0.0, 0.01, 0, null_mut(), null_mut(), null_mut(), null_mut()), ERR, "NULL outputs are tolerated");
+        assert_eq!(
+            x::fmi3DoStep(c, 0.0, 0.01, 0, null_mut(), null_mut(), null_mut(), null_mut()),
+            ERR,
+            "NULL outputs are tolerated"
+        );
         x::fmi3FreeInstance(c);
         // the other interface types are refused with a message
-        assert!(x::fmi3InstantiateModelExchange(name.as_ptr(), tok.as_ptr(), null(), 0, 1, null_mut(), Some(logger)).is_null());
+        assert!(x::fmi3InstantiateModelExchange(name.as_ptr(), tok.as_ptr(), null(), 0, 1, null_mut(), Some(logger))
+            .is_null());
         assert!(logged("fmi3InstantiateModelExchange: model exchange is not provided"));
-        assert!(x::fmi3InstantiateScheduledExecution(name.as_ptr(), tok.as_ptr(), null(), 0, 1, null_mut(), Some(logger), None, None, None).is_null());
+        assert!(x::fmi3InstantiateScheduledExecution(
+            name.as_ptr(),
+            tok.as_ptr(),
+            null(),
+            0,
+            1,
+            null_mut(),
+            Some(logger),
+            None,
+            None,
+            None
+        )
+        .is_null());
         assert!(logged("fmi3InstantiateScheduledExecution: scheduled execution is not provided"));
         x::fmi3FreeInstance(null_mut());
     }
@@ -293,24 +337,52 @@ fn functions_that_do_not_apply_are_errors_in_every_state() {
             vec![
                 ("fmi3EnterEventMode", x::fmi3EnterEventMode(c)),
                 ("fmi3EnterStepMode", x::fmi3EnterStepMode(c)),
-                ("fmi3UpdateDiscreteStates", x::fmi3UpdateDiscreteStates(c, bp, bp.add(1), bp.add(2), bp.add(3), bp, f.as_mut_ptr())),
+                (
+                    "fmi3UpdateDiscreteStates",
+                    x::fmi3UpdateDiscreteStates(c, bp, bp.add(1), bp.add(2), bp.add(3), bp, f.as_mut_ptr()),
+                ),
                 ("fmi3EvaluateDiscreteStates", x::fmi3EvaluateDiscreteStates(c)),
                 ("fmi3EnterConfigurationMode", x::fmi3EnterConfigurationMode(c)),
                 ("fmi3ExitConfigurationMode", x::fmi3ExitConfigurationMode(c)),
                 ("fmi3GetClock", x::fmi3GetClock(c, vr.as_ptr(), 1, bp)),
                 ("fmi3SetClock", x::fmi3SetClock(c, vr.as_ptr(), 1, bp)),
-                ("fmi3GetIntervalDecimal", x::fmi3GetIntervalDecimal(c, vr.as_ptr(), 1, f.as_mut_ptr(), q.as_mut_ptr())),
-                ("fmi3GetIntervalFraction", x::fmi3GetIntervalFraction(c, vr.as_ptr(), 1, u.as_mut_ptr(), u.as_mut_ptr(), q.as_mut_ptr())),
+                (
+                    "fmi3GetIntervalDecimal",
+                    x::fmi3GetIntervalDecimal(c, vr.as_ptr(), 1, f.as_mut_ptr(), q.as_mut_ptr()),
+                ),
+                (
+                    "fmi3GetIntervalFraction",
+                    x::fmi3GetIntervalFraction(c, vr.as_ptr(), 1, u.as_mut_ptr(), u.as_mut_ptr(), q.as_mut_ptr()),
+                ),
                 ("fmi3GetShiftDecimal", x::fmi3GetShiftDecimal(c, vr.as_ptr(), 1, f.as_mut_ptr())),
                 ("fmi3GetShiftFraction", x::fmi3GetShiftFraction(c, vr.as_ptr(), 1, u.as_mut_ptr(), u.as_mut_ptr())),
                 ("fmi3SetIntervalDecimal", x::fmi3SetIntervalDecimal(c, vr.as_ptr(), 1, f.as_ptr())),
                 ("fmi3SetIntervalFraction", x::fmi3SetIntervalFraction(c, vr.as_ptr(), 1, u.as_ptr(), u.as_ptr())),
                 ("fmi3SetShiftDecimal", x::fmi3SetShiftDecimal(c, vr.as_ptr(), 1, f.as_ptr())),
                 ("fmi3SetShiftFraction", x::fmi3SetShiftFraction(c, vr.as_ptr(), 1, u.as_ptr(), u.as_ptr())),
-                ("fmi3GetDirectionalDerivative", x::fmi3GetDirectionalDerivative(c, vr.as_ptr(), 1, vr.as_ptr(), 1, f.as_ptr(), 1, f.as_mut_ptr(), 1)),
-                ("fmi3GetAdjointDerivative", x::fmi3GetAdjointDerivative(c, vr.as_ptr(), 1, vr.as_ptr(), 1, f.as_ptr(), 1, f.as_mut_ptr(), 1)),
+                (
+                    "fmi3GetDirectionalDerivative",
+                    x::fmi3GetDirectionalDerivative(
+                        c,
+                        vr.as_ptr(),
+                        1,
+                        vr.as_ptr(),
+                        1,
+                        f.as_ptr(),
+                        1,
+                        f.as_mut_ptr(),
+                        1,
+                    ),
+                ),
+                (
+                    "fmi3GetAdjointDerivative",
+                    x::fmi3GetAdjointDerivative(c, vr.as_ptr(), 1, vr.as_ptr(), 1, f.as_ptr(), 1, f.as_mut_ptr(), 1),
+                ),
                 ("fmi3GetNumberOfVariableDependencies", x::fmi3GetNumberOfVariableDependencies(c, Y, &mut n)),
-                ("fmi3GetVariableDependencies", x::fmi3GetVariableDependencies(c, Y, &mut n, &mut dep, &mut n2, q.as_mut_ptr(), 1)),
+                (
+                    "fmi3GetVariableDependencies",
+                    x::fmi3GetVariableDependencies(c, Y, &mut n, &mut dep, &mut n2, q.as_mut_ptr(), 1),
+                ),
                 ("fmi3EnterContinuousTimeMode", x::fmi3EnterContinuousTimeMode(c)),
                 ("fmi3CompletedIntegratorStep", x::fmi3CompletedIntegratorStep(c, 1, bp, bp.add(1))),
                 ("fmi3SetTime", x::fmi3SetTime(c, 0.0)),
@@ -322,7 +394,10 @@ fn functions_that_do_not_apply_are_errors_in_every_state() {
                 ("fmi3GetNumberOfEventIndicators", x::fmi3GetNumberOfEventIndicators(c, &mut n)),
                 ("fmi3GetNumberOfContinuousStates", x::fmi3GetNumberOfContinuousStates(c, &mut n)),
                 ("fmi3ActivateModelPartition", x::fmi3ActivateModelPartition(c, 0, 0.0)),
-                ("fmi3GetOutputDerivatives(1 value)", x::fmi3GetOutputDerivatives(c, vr.as_ptr(), 1, &1, f.as_mut_ptr(), 1)),
+                (
+                    "fmi3GetOutputDerivatives(1 value)",
+                    x::fmi3GetOutputDerivatives(c, vr.as_ptr(), 1, &1, f.as_mut_ptr(), 1),
+                ),
             ]
         };
         for (func, st) in calls {
@@ -495,7 +570,6 @@ fn a_panic_becomes_fatal_not_a_crash() {
     assert_eq!(unsafe { x::fmi3Reset(i.0) }, ERR);
 }
 
-
 #[test]
 fn model_description_3_0_is_the_table_of_2_0() {
     let info = table();
@@ -539,7 +613,10 @@ fn model_description_3_0_is_the_table_of_2_0() {
     assert_eq!(vrs.len(), vars3.len(), "unique value references");
     let independent: Vec<_> = vars3.iter().filter(|v| v.2["causality"] == "independent").collect();
     assert_eq!(independent.len(), 1);
-    assert_eq!((independent[0].0, independent[0].1, independent[0].2["name"].as_str()), (info.time_vr(), "Float64", "time"));
+    assert_eq!(
+        (independent[0].0, independent[0].1, independent[0].2["name"].as_str()),
+        (info.time_vr(), "Float64", "time")
+    );
     assert!(!independent[0].2.contains_key("start") && !independent[0].2.contains_key("initial"));
     let vars2 = elements(&xml2, "ScalarVariable");
     assert_eq!(vars2.len() + 1, vars3.len());
@@ -552,7 +629,10 @@ fn model_description_3_0_is_the_table_of_2_0() {
     }
     // units, display units and ranges on the variables
     let tau = &vars3.iter().find(|v| v.2["name"] == "tau").unwrap().2;
-    assert_eq!((tau["unit"].as_str(), tau["min"].as_str(), tau["max"].as_str(), tau["start"].as_str()), ("s", "-10.0", "10.0", "0.5"));
+    assert_eq!(
+        (tau["unit"].as_str(), tau["min"].as_str(), tau["max"].as_str(), tau["start"].as_str()),
+        ("s", "-10.0", "10.0", "0.5")
+    );
     assert_eq!(vars3.iter().find(|v| v.2["name"] == "n").unwrap().1, "Int32");
     assert_eq!(vars3.iter().find(|v| v.2["name"] == "flag").unwrap().1, "Boolean");
     assert_eq!(elements(&xml3, "Unit").iter().map(|u| u["name"].clone()).collect::<Vec<_>>(), ["s"]);

@@ -15,16 +15,37 @@ static LOG: Mutex<Vec<(i32, String, String)>> = Mutex::new(Vec::new());
 // Rust cannot define a C-variadic function on stable; a non-variadic function with the
 // fixed arguments is called the same way on the supported ABIs (the message has no
 // format arguments: the layer escapes `%`).
-unsafe extern "C" fn logger(_: *mut std::ffi::c_void, _name: *const c_char, st: fmi2Status, cat: *const c_char, msg: *const c_char) {
-    LOG.lock().unwrap().push((st as i32, CStr::from_ptr(cat).to_string_lossy().into(), CStr::from_ptr(msg).to_string_lossy().into()));
+unsafe extern "C" fn logger(
+    _: *mut std::ffi::c_void,
+    _name: *const c_char,
+    st: fmi2Status,
+    cat: *const c_char,
+    msg: *const c_char,
+) {
+    LOG.lock().unwrap().push((
+        st as i32,
+        CStr::from_ptr(cat).to_string_lossy().into(),
+        CStr::from_ptr(msg).to_string_lossy().into(),
+    ));
 }
 
 fn callbacks() -> fmi2CallbackFunctions {
     type Fixed = unsafe extern "C" fn(*mut std::ffi::c_void, *const c_char, fmi2Status, *const c_char, *const c_char);
     let f: Fixed = logger;
     // SAFETY: see `logger`.
-    let variadic = unsafe { std::mem::transmute::<Fixed, unsafe extern "C" fn(*mut std::ffi::c_void, *const c_char, fmi2Status, *const c_char, *const c_char, ...)>(f) };
-    fmi2CallbackFunctions { logger: Some(variadic), allocate_memory: None, free_memory: None, step_finished: None, component_environment: null_mut() }
+    let variadic = unsafe {
+        std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(*mut std::ffi::c_void, *const c_char, fmi2Status, *const c_char, *const c_char, ...),
+        >(f)
+    };
+    fmi2CallbackFunctions {
+        logger: Some(variadic),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: null_mut(),
+    }
 }
 
 struct Inst(fmi2Component);
@@ -104,7 +125,9 @@ fn wrong_guid_and_model_exchange_are_refused() {
     unsafe {
         assert!(ffi::instantiate::<Lag>(name.as_ptr(), FMI2_COSIMULATION, bad.as_ptr(), null(), &cb, 0, 0).is_null());
         assert!(ffi::instantiate::<Lag>(name.as_ptr(), 0, good.as_ptr(), null(), &cb, 0, 0).is_null());
-        assert!(ffi::instantiate::<Lag>(name.as_ptr(), FMI2_COSIMULATION, good.as_ptr(), null(), null(), 0, 0).is_null());
+        assert!(
+            ffi::instantiate::<Lag>(name.as_ptr(), FMI2_COSIMULATION, good.as_ptr(), null(), null(), 0, 0).is_null()
+        );
         assert!(ffi::instantiate::<Lag>(null(), FMI2_COSIMULATION, good.as_ptr(), null(), &cb, 0, 0).is_null());
     }
     let log = LOG.lock().unwrap();

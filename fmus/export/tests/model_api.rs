@@ -125,7 +125,13 @@ static LOG: Mutex<Vec<(String, i32, String, String)>> = Mutex::new(Vec::new());
 
 // A non-variadic function with the fixed arguments is called the same way on the
 // supported ABIs (the layer's messages carry no format arguments).
-unsafe extern "C" fn logger(_: *mut c_void, name: *const c_char, st: fmi2Status, cat: *const c_char, msg: *const c_char) {
+unsafe extern "C" fn logger(
+    _: *mut c_void,
+    name: *const c_char,
+    st: fmi2Status,
+    cat: *const c_char,
+    msg: *const c_char,
+) {
     let s = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
     LOG.lock().unwrap().push((s(name), st as i32, s(cat), s(msg)));
 }
@@ -147,7 +153,12 @@ fn instantiate(name: &str, with_logger: bool, logging_on: bool) -> Inst {
     type Fixed = unsafe extern "C" fn(*mut c_void, *const c_char, fmi2Status, *const c_char, *const c_char);
     let f: Fixed = logger;
     // SAFETY: see `logger`.
-    let variadic = unsafe { std::mem::transmute::<Fixed, unsafe extern "C" fn(*mut c_void, *const c_char, fmi2Status, *const c_char, *const c_char, ...)>(f) };
+    let variadic = unsafe {
+        std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(*mut c_void, *const c_char, fmi2Status, *const c_char, *const c_char, ...),
+        >(f)
+    };
     let cb = fmi2CallbackFunctions {
         logger: if with_logger { Some(variadic) } else { None },
         allocate_memory: None,
@@ -157,7 +168,9 @@ fn instantiate(name: &str, with_logger: bool, logging_on: bool) -> Inst {
     };
     let n = CString::new(name).unwrap();
     let guid = CString::new(table().guid()).unwrap();
-    let c = unsafe { fmi2Instantiate(n.as_ptr(), FMI2_COSIMULATION, guid.as_ptr(), null(), &cb, 0, logging_on as fmi2Boolean) };
+    let c = unsafe {
+        fmi2Instantiate(n.as_ptr(), FMI2_COSIMULATION, guid.as_ptr(), null(), &cb, 0, logging_on as fmi2Boolean)
+    };
     assert!(!c.is_null());
     Inst(c)
 }
@@ -271,7 +284,8 @@ fn model_events_and_warnings_follow_set_debug_logging() {
     let i = instantiate("chat", true, true);
     setup(&i, 0.0);
     exit(&i);
-    let msgs = |from: usize| logged("chat")[from..].iter().map(|(s, c, m)| (*s, c.clone(), m.clone())).collect::<Vec<_>>();
+    let msgs =
+        |from: usize| logged("chat")[from..].iter().map(|(s, c, m)| (*s, c.clone(), m.clone())).collect::<Vec<_>>();
     assert!(boolean(&i, EVENTS_ON));
     let n0 = logged("chat").len();
     assert_eq!(set_real(&i, U, 2.0), fmi2Status::OK);
@@ -377,7 +391,20 @@ fn a_model_that_ends_the_simulation_fmi3() {
     let token = CString::new(table().guid()).unwrap();
     let name = CString::new("stop3").unwrap();
     unsafe {
-        let c = fmi3::instantiate::<Probe>(name.as_ptr(), token.as_ptr(), null(), 0, 0, 0, 0, null(), 0, null_mut(), None, None);
+        let c = fmi3::instantiate::<Probe>(
+            name.as_ptr(),
+            token.as_ptr(),
+            null(),
+            0,
+            0,
+            0,
+            0,
+            null(),
+            0,
+            null_mut(),
+            None,
+            None,
+        );
         assert!(!c.is_null());
         assert_eq!(fmi3::enter_initialization_mode::<Probe>(c, 0, 0.0, 0.0, 0, 0.0), fmi3Status::OK);
         let n: i32 = 2;
@@ -386,15 +413,13 @@ fn a_model_that_ends_the_simulation_fmi3() {
         let (mut event, mut terminate, mut early, mut last) = (9u8, 9u8, 9u8, f64::NAN);
         let mut flags = Vec::new();
         for k in 0..3 {
-            let st = fmi3::do_step::<Probe>(c, k as f64 * 0.01, 0.01, 1, &mut event, &mut terminate, &mut early, &mut last);
+            let st =
+                fmi3::do_step::<Probe>(c, k as f64 * 0.01, 0.01, 1, &mut event, &mut terminate, &mut early, &mut last);
             flags.push((st, event, terminate, early));
         }
         // FMI 3.0 reports the end through terminateSimulation with OK; the instance stays
         // in Step Mode (the importer decides), and the flag stays set.
-        assert_eq!(
-            flags,
-            vec![(fmi3Status::OK, 0, 0, 0), (fmi3Status::OK, 0, 1, 0), (fmi3Status::OK, 0, 1, 0)]
-        );
+        assert_eq!(flags, vec![(fmi3Status::OK, 0, 0, 0), (fmi3Status::OK, 0, 1, 0), (fmi3Status::OK, 0, 1, 0)]);
         assert_eq!(last, 0.03);
         assert_eq!(fmi3::terminate::<Probe>(c), fmi3Status::OK);
         fmi3::free_instance::<Probe>(c);

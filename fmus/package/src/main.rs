@@ -193,10 +193,7 @@ fn find_workspace(start: &Path) -> Result<PathBuf> {
         }
     }
     if others.is_empty() {
-        bail!(
-            "no Cargo workspace in {} or above: run `cargo fmu` inside the project's checkout",
-            start.display()
-        );
+        bail!("no Cargo workspace in {} or above: run `cargo fmu` inside the project's checkout", start.display());
     }
     bail!(
         "no workspace with the FMU packager (fmus/package) in {} or above (other workspaces: {}): \
@@ -225,10 +222,8 @@ fn main() -> Result<()> {
         Versions::Three => vec![&FMI3],
         Versions::Both => vec![&FMI2, &FMI3],
     };
-    let selected: Vec<_> = FMUS
-        .iter()
-        .filter(|(_, _, id)| args.only.is_empty() || args.only.iter().any(|o| o == id))
-        .collect();
+    let selected: Vec<_> =
+        FMUS.iter().filter(|(_, _, id)| args.only.is_empty() || args.only.iter().any(|o| o == id)).collect();
     if selected.is_empty() {
         let known: Vec<_> = FMUS.iter().map(|f| f.2).collect();
         bail!("no FMU matches --only {:?}; known: {}", args.only, known.join(", "));
@@ -274,11 +269,8 @@ fn describe(lib: &Path, id: &str, flavor: &Flavor) -> Result<(String, String)> {
     }
     // SAFETY: loading our own freshly built library; its initialisers are Rust statics.
     let l = unsafe { libloading::Library::new(lib) }.with_context(|| format!("loading {}", lib.display()))?;
-    let missing: Vec<_> = flavor
-        .functions
-        .iter()
-        .filter(|f| unsafe { l.get::<*const ()>(f.as_bytes()) }.is_err())
-        .collect();
+    let missing: Vec<_> =
+        flavor.functions.iter().filter(|f| unsafe { l.get::<*const ()>(f.as_bytes()) }.is_err()).collect();
     if !missing.is_empty() {
         bail!("{id}: library lacks FMI {} functions {missing:?}", flavor.number);
     }
@@ -289,7 +281,9 @@ fn describe(lib: &Path, id: &str, flavor: &Flavor) -> Result<(String, String)> {
     };
     let xml = text(flavor.xml_symbol)?;
     let html = text(flavor.html_symbol)?;
-    if !xml.contains(&format!("modelIdentifier=\"{id}\"")) || !xml.contains(&format!("fmiVersion=\"{}\"", flavor.number)) {
+    if !xml.contains(&format!("modelIdentifier=\"{id}\""))
+        || !xml.contains(&format!("fmiVersion=\"{}\"", flavor.number))
+    {
         bail!("{} does not describe model {id} as FMI {}", lib.display(), flavor.number);
     }
     Ok((xml, html))

@@ -82,7 +82,10 @@ fn a_copied_checkout_packs_into_its_own_target() {
     for id in IDS {
         let fmu2 = root.join("target/fmu").join(format!("{id}.fmu"));
         let fmu3 = root.join("target/fmu/fmi3").join(format!("{id}.fmu"));
-        assert!(printed.contains(&fmu2.display().to_string()) && printed.contains(&fmu3.display().to_string()), "{printed}");
+        assert!(
+            printed.contains(&fmu2.display().to_string()) && printed.contains(&fmu3.display().to_string()),
+            "{printed}"
+        );
         let md2 = String::from_utf8(entry(&fmu2, "modelDescription.xml").unwrap()).unwrap();
         let md3 = String::from_utf8(entry(&fmu3, "modelDescription.xml").unwrap()).unwrap();
         assert!(md2.contains("fmiVersion=\"2.0\"") && md3.contains("fmiVersion=\"3.0\""));
@@ -94,7 +97,10 @@ fn a_copied_checkout_packs_into_its_own_target() {
         assert!(entry(&fmu3, "documentation/index.html").is_some());
     }
     // the tests' own FMU goes beside the shipped ones, under test/, never among them
-    assert!(root.join("target/fmu/test/Countdown.fmu").is_file() && root.join("target/fmu/test/fmi3/Countdown.fmu").is_file());
+    assert!(
+        root.join("target/fmu/test/Countdown.fmu").is_file()
+            && root.join("target/fmu/test/fmi3/Countdown.fmu").is_file()
+    );
     assert!(!root.join("target/fmu/Countdown.fmu").exists());
 }
 
@@ -161,7 +167,10 @@ fn packing_is_deterministic() {
     for id in IDS {
         for sub in ["", "fmi3/"] {
             let (fa, fb) = (root.join(format!("a/{sub}{id}.fmu")), root.join(format!("b/{sub}{id}.fmu")));
-            assert!(std::fs::read(&fa).unwrap() == std::fs::read(&fb).unwrap(), "{sub}{id}.fmu differs between two runs");
+            assert!(
+                std::fs::read(&fa).unwrap() == std::fs::read(&fb).unwrap(),
+                "{sub}{id}.fmu differs between two runs"
+            );
             let es = entries(&fa);
             // a fixed order, every timestamp the zip epoch, fixed permissions
             let names: Vec<&str> = es.iter().map(|e| e.0.as_str()).collect();

@@ -32,8 +32,13 @@ pub fn info() -> &'static ModelInfo {
             Variable::real_input("u", 1.0, None, "Rate"),
             Variable::real_output("y", None, "Integral of u"),
             Variable::real_output("t", Some("s"), "Time"),
-            Variable::real_parameter("end_time", 0.5, Some("s"), "The simulation ends at the first step reaching this time")
-                .with_range(0.0, 1e6),
+            Variable::real_parameter(
+                "end_time",
+                0.5,
+                Some("s"),
+                "The simulation ends at the first step reaching this time",
+            )
+            .with_range(0.0, 1e6),
         ],
     })
 }
@@ -59,11 +64,7 @@ impl Model for Countdown {
     }
 
     fn initialize(values: &mut Values, _log: &Logger) -> Result<Self, String> {
-        let m = Countdown {
-            y: 0.0,
-            t: 0.0,
-            end: values.real(vr::END_TIME),
-        };
+        let m = Countdown { y: 0.0, t: 0.0, end: values.real(vr::END_TIME) };
         m.write(values);
         Ok(m)
     }

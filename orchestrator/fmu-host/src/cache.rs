@@ -24,9 +24,7 @@ pub struct Cache<T> {
 
 impl<T> Cache<T> {
     pub const fn new() -> Cache<T> {
-        Cache {
-            map: Mutex::new(BTreeMap::new()),
-        }
+        Cache { map: Mutex::new(BTreeMap::new()) }
     }
 
     /// The live value for `path`, or `make()`'s, remembered unless `shareable` says no

@@ -73,9 +73,7 @@ fn zero_like_fmpy(sys: &mut System, t0: f64) -> Result<()> {
             if k.kind == Kind::Input && sys.source_slot(ci, &k.name).is_none() {
                 let v = match k.ty {
                     Some(ConnectorType::Boolean) => Value::Boolean(false),
-                    Some(ConnectorType::Integer) | Some(ConnectorType::Enumeration) => {
-                        Value::Integer(0)
-                    }
+                    Some(ConnectorType::Integer) | Some(ConnectorType::Enumeration) => Value::Integer(0),
                     _ => Value::Real(0.0),
                 };
                 sys.comps[ci].set_value(&k.name, &v, t0)?;
@@ -140,33 +138,19 @@ pub fn run(a: RunArgs) -> Result<Outcome> {
         bail!("--step must be a positive number");
     }
     let ss = a.structure;
-    let t0 = ss
-        .default_experiment
-        .as_ref()
-        .and_then(|d| d.start_time)
-        .unwrap_or(0.0);
+    let t0 = ss.default_experiment.as_ref().and_then(|d| d.start_time).unwrap_or(0.0);
     if a.stop_time.is_nan() || a.stop_time <= t0 {
-        bail!(
-            "--stop-time {} must be after the start time {t0}",
-            a.stop_time
-        );
+        bail!("--stop-time {} must be after the start time {t0}", a.stop_time);
     }
     let recorded = recorded(&ss, &a.sources, a.logging_on)?;
-    let monitor: Vec<(&str, &str)> = recorded
-        .iter()
-        .map(|(c, v)| (c.as_str(), v.as_str()))
-        .collect();
+    let monitor: Vec<(&str, &str)> = recorded.iter().map(|(c, v)| (c.as_str(), v.as_str())).collect();
     let mut sys = System::build(ss, &a.sources, &monitor, a.logging_on)?;
     let cols: Vec<(String, Slot)> = recorded
         .iter()
         .map(|(c, v)| {
             let ci = sys.index(c).expect("a recorded component exists");
             let own = sys.slot(ci, v).expect("a recorded variable has a slot");
-            let slot = if a.fmpy_like {
-                sys.source_slot(ci, v).unwrap_or(own)
-            } else {
-                own
-            };
+            let slot = if a.fmpy_like { sys.source_slot(ci, v).unwrap_or(own) } else { own };
             (format!("{c}.{v}"), slot)
         })
         .collect();
@@ -209,10 +193,7 @@ pub fn run(a: RunArgs) -> Result<Outcome> {
         sys.comps[c].terminate(t0 + k as f64 * a.step)?;
     }
     write_atomic(&a.output, out.as_bytes())?;
-    Ok(Outcome {
-        rows: out.lines().count() - 1,
-        ended,
-    })
+    Ok(Outcome { rows: out.lines().count() - 1, ended })
 }
 
 /// Write a system as an `.ssp`: SystemStructure.ssd with one component-level parameter
@@ -229,10 +210,8 @@ pub fn export_ssp(ss: &SystemStructure, sources: &Sources, out: &Path) -> Result
         if !p.is_file() {
             return Err(LoadError::Missing(p).into());
         }
-        let fname = p
-            .file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| format!("{}.fmu", c.name));
+        let fname =
+            p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| format!("{}.fmu", c.name));
         let entry = format!("resources/{fname}");
         if files.iter().any(|(e, _)| *e == entry) {
             bail!("two components use FMU files named {fname}");

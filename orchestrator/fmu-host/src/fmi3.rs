@@ -54,37 +54,40 @@ pub fn missing(b: &Fmi3Binding, names: &[&'static str]) -> Vec<&'static str> {
     names
         .iter()
         .copied()
-        .filter(|n| {
-            !match *n {
-                "fmi3InstantiateCoSimulation" => b.fmi3InstantiateCoSimulation.is_ok(),
-                "fmi3FreeInstance" => b.fmi3FreeInstance.is_ok(),
-                "fmi3EnterInitializationMode" => b.fmi3EnterInitializationMode.is_ok(),
-                "fmi3ExitInitializationMode" => b.fmi3ExitInitializationMode.is_ok(),
-                "fmi3Terminate" => b.fmi3Terminate.is_ok(),
-                "fmi3Reset" => b.fmi3Reset.is_ok(),
-                "fmi3GetFloat64" => b.fmi3GetFloat64.is_ok(),
-                "fmi3SetFloat64" => b.fmi3SetFloat64.is_ok(),
-                "fmi3GetInt32" => b.fmi3GetInt32.is_ok(),
-                "fmi3SetInt32" => b.fmi3SetInt32.is_ok(),
-                "fmi3GetBoolean" => b.fmi3GetBoolean.is_ok(),
-                "fmi3SetBoolean" => b.fmi3SetBoolean.is_ok(),
-                "fmi3SetString" => b.fmi3SetString.is_ok(),
-                "fmi3DoStep" => b.fmi3DoStep.is_ok(),
-                "fmi3GetFMUState" => b.fmi3GetFMUState.is_ok(),
-                "fmi3SetFMUState" => b.fmi3SetFMUState.is_ok(),
-                "fmi3FreeFMUState" => b.fmi3FreeFMUState.is_ok(),
-                "fmi3SerializedFMUStateSize" => b.fmi3SerializedFMUStateSize.is_ok(),
-                "fmi3SerializeFMUState" => b.fmi3SerializeFMUState.is_ok(),
-                "fmi3DeserializeFMUState" => b.fmi3DeserializeFMUState.is_ok(),
-                _ => false,
-            }
+        .filter(|n| !match *n {
+            "fmi3InstantiateCoSimulation" => b.fmi3InstantiateCoSimulation.is_ok(),
+            "fmi3FreeInstance" => b.fmi3FreeInstance.is_ok(),
+            "fmi3EnterInitializationMode" => b.fmi3EnterInitializationMode.is_ok(),
+            "fmi3ExitInitializationMode" => b.fmi3ExitInitializationMode.is_ok(),
+            "fmi3Terminate" => b.fmi3Terminate.is_ok(),
+            "fmi3Reset" => b.fmi3Reset.is_ok(),
+            "fmi3GetFloat64" => b.fmi3GetFloat64.is_ok(),
+            "fmi3SetFloat64" => b.fmi3SetFloat64.is_ok(),
+            "fmi3GetInt32" => b.fmi3GetInt32.is_ok(),
+            "fmi3SetInt32" => b.fmi3SetInt32.is_ok(),
+            "fmi3GetBoolean" => b.fmi3GetBoolean.is_ok(),
+            "fmi3SetBoolean" => b.fmi3SetBoolean.is_ok(),
+            "fmi3SetString" => b.fmi3SetString.is_ok(),
+            "fmi3DoStep" => b.fmi3DoStep.is_ok(),
+            "fmi3GetFMUState" => b.fmi3GetFMUState.is_ok(),
+            "fmi3SetFMUState" => b.fmi3SetFMUState.is_ok(),
+            "fmi3FreeFMUState" => b.fmi3FreeFMUState.is_ok(),
+            "fmi3SerializedFMUStateSize" => b.fmi3SerializedFMUStateSize.is_ok(),
+            "fmi3SerializeFMUState" => b.fmi3SerializeFMUState.is_ok(),
+            "fmi3DeserializeFMUState" => b.fmi3DeserializeFMUState.is_ok(),
+            _ => false,
         })
         .collect()
 }
 
 /// The log callback: the FMU's messages go to the `log` crate with the instance name as
 /// target (what [`crate::logcap`] keeps for error messages). Never unwinds into the FMU.
-unsafe extern "C" fn log_message(env: *mut c_void, status: fmi3Status, category: *const c_char, message: *const c_char) {
+unsafe extern "C" fn log_message(
+    env: *mut c_void,
+    status: fmi3Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
     let _ = std::panic::catch_unwind(|| {
         let text = |p: *const c_char| {
             if p.is_null() {
@@ -141,7 +144,13 @@ impl Drop for Instance3 {
 impl Instance3 {
     /// `fmi3InstantiateCoSimulation` (no event mode, no early return). `None` if the FMU
     /// returns NULL.
-    pub fn instantiate(binding: Fmi3Binding, name: &str, token: &str, resources: &str, logging_on: bool) -> Option<Instance3> {
+    pub fn instantiate(
+        binding: Fmi3Binding,
+        name: &str,
+        token: &str,
+        resources: &str,
+        logging_on: bool,
+    ) -> Option<Instance3> {
         let env = Box::new(CString::new(name).ok()?);
         let token = CString::new(token).ok()?;
         let resources = CString::new(resources).ok()?;
@@ -166,14 +175,7 @@ impl Instance3 {
         if ptr.is_null() {
             return None;
         }
-        Some(Instance3 {
-            ptr,
-            env,
-            states: Vec::new(),
-            experiment: (None, 0.0, None),
-            bools: Vec::new(),
-            binding,
-        })
+        Some(Instance3 { ptr, env, states: Vec::new(), experiment: (None, 0.0, None), bools: Vec::new(), binding })
     }
 
     pub fn name(&self) -> String {
@@ -221,8 +223,7 @@ impl Instance3 {
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, t);
         // SAFETY: a live instance; the out pointers are valid locals.
         let s = unsafe {
-            self.binding
-                .fmi3DoStep(self.ptr, t, h, false, &mut event, &mut terminate, &mut early, &mut last)
+            self.binding.fmi3DoStep(self.ptr, t, h, false, &mut event, &mut terminate, &mut early, &mut last)
         };
         (s, terminate.then_some(last))
     }
@@ -252,10 +253,7 @@ impl Instance3 {
         self.bools.clear();
         self.bools.extend(v.iter().map(|x| *x != 0));
         // SAFETY: slices of the given lengths.
-        unsafe {
-            self.binding
-                .fmi3SetBoolean(self.ptr, vrs.as_ptr(), vrs.len(), self.bools.as_ptr(), self.bools.len())
-        }
+        unsafe { self.binding.fmi3SetBoolean(self.ptr, vrs.as_ptr(), vrs.len(), self.bools.as_ptr(), self.bools.len()) }
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], v: &mut [i32]) -> fmi3Status {
@@ -263,8 +261,7 @@ impl Instance3 {
         self.bools.resize(v.len(), false);
         // SAFETY: slices of the given lengths.
         let s = unsafe {
-            self.binding
-                .fmi3GetBoolean(self.ptr, vrs.as_ptr(), vrs.len(), self.bools.as_mut_ptr(), self.bools.len())
+            self.binding.fmi3GetBoolean(self.ptr, vrs.as_ptr(), vrs.len(), self.bools.as_mut_ptr(), self.bools.len())
         };
         for (o, b) in v.iter_mut().zip(&self.bools) {
             *o = *b as i32;

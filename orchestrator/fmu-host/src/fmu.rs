@@ -229,7 +229,12 @@ impl Fmu {
 
     /// fmi2SetupExperiment; for FMI 3.0 the experiment is passed at
     /// fmi3EnterInitializationMode.
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<(), FmuCallError> {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), FmuCallError> {
         let s = match &mut self.backend {
             Backend::V2(b) => Common::setup_experiment(&mut b.inst, tolerance, start, stop).into(),
             Backend::V3(b) => {

@@ -16,11 +16,7 @@ pub struct Expect {
 
 /// Shorthand for an [`Expect`].
 pub const fn expect(name: &'static str, causality: Causality, ty: VarType) -> Expect {
-    Expect {
-        name,
-        causality,
-        ty,
-    }
+    Expect { name, causality, ty }
 }
 
 /// Every mismatch between an FMU and the expected variables, one line each: a missing
@@ -29,12 +25,9 @@ pub fn mismatches(f: &Fmu, expected: &[Expect]) -> Vec<String> {
     let mut out = Vec::new();
     for e in expected {
         match f.var(e.name) {
-            None => out.push(format!(
-                "missing variable '{}' ({} {})",
-                e.name,
-                causality_str(&e.causality),
-                e.ty.as_str()
-            )),
+            None => {
+                out.push(format!("missing variable '{}' ({} {})", e.name, causality_str(&e.causality), e.ty.as_str()))
+            }
             Some(v) => {
                 if v.causality != e.causality || v.ty != e.ty {
                     out.push(format!(

@@ -27,10 +27,7 @@ pub enum LoadError {
 }
 
 pub(crate) fn bad(path: &Path, msg: impl Into<String>) -> LoadError {
-    LoadError::Bad {
-        path: path.to_owned(),
-        msg: msg.into(),
-    }
+    LoadError::Bad { path: path.to_owned(), msg: msg.into() }
 }
 
 /// The FMI 2.0 functions the master calls; an FMU lacking one is refused at load
@@ -70,7 +67,6 @@ pub const STATE_SYMBOLS: &[&str] = &[
     "fmi2DeSerializeFMUstate",
 ];
 
-
 impl Fmu {
     /// Import `path` (FMI 2.0 or 3.0 co-simulation) and instantiate it as instance `name`.
     pub fn load(path: &Path, name: &str, logging_on: bool) -> Result<Fmu, LoadError> {
@@ -79,8 +75,8 @@ impl Fmu {
         }
         crate::archive::check_fmu_archive(path).map_err(|e| bad(path, e))?;
         // Version first, for a clear message on FMI 1.0 files.
-        let min = fmi::import::peek_descr_path(path)
-            .map_err(|e| bad(path, format!("not a readable FMU: {}", flat(&e))))?;
+        let min =
+            fmi::import::peek_descr_path(path).map_err(|e| bad(path, format!("not a readable FMU: {}", flat(&e))))?;
         let mut fmu = if min.fmi_version.starts_with("2.") {
             load2(path, name, logging_on)?
         } else if min.fmi_version.starts_with("3.") {
@@ -88,10 +84,7 @@ impl Fmu {
         } else {
             return Err(bad(
                 path,
-                format!(
-                    "FMI version {} is not supported (FMI 2.0 and 3.0 co-simulation FMUs only)",
-                    min.fmi_version
-                ),
+                format!("FMI version {} is not supported (FMI 2.0 and 3.0 co-simulation FMUs only)", min.fmi_version),
             ));
         };
         if let Ok(xml) = std::fs::read_to_string(fmu.unpacked_dir().join("modelDescription.xml")) {
@@ -168,10 +161,8 @@ fn load2(path: &Path, name: &str, logging_on: bool) -> Result<Fmu, LoadError> {
     let cs = md.co_simulation.as_ref().ok_or_else(|| not_cs(path))?;
     let model_identifier = cs.model_identifier.clone();
     let guid = md.guid.clone();
-    let (can_get_set_state, can_serialize_state) = (
-        cs.can_get_and_set_fmu_state.unwrap_or(false),
-        cs.can_serialize_fmu_state.unwrap_or(false),
-    );
+    let (can_get_set_state, can_serialize_state) =
+        (cs.can_get_and_set_fmu_state.unwrap_or(false), cs.can_serialize_fmu_state.unwrap_or(false));
     let can_handle_variable_step = cs.can_handle_variable_communication_step_size.unwrap_or(false);
     let (default_tolerance, default_start_time) = match &md.default_experiment {
         Some(d) => (d.tolerance, d.start_time),
@@ -189,11 +180,7 @@ fn load2(path: &Path, name: &str, logging_on: bool) -> Result<Fmu, LoadError> {
         return Err(bad(path, format!("fmi2GetTypesPlatform returned '{tp}', expected 'default'")));
     }
     Ok(Fmu {
-        backend: Backend::V2(V2 {
-            inst,
-            import,
-            slots: Vec::new(),
-        }),
+        backend: Backend::V2(V2 { inst, import, slots: Vec::new() }),
         name: name.to_owned(),
         path: path.to_owned(),
         file: path.display().to_string(),
@@ -217,12 +204,8 @@ fn read_variables(md: &fmi::schema::fmi2::Fmi2ModelDescription) -> Vec<VarInfo> 
     for v in md.model_variables.variables.iter() {
         let (ty, start) = match &v.elem {
             ScalarVariableElement::Real(r) => (VarType::Real, r.start.map(Value::Real)),
-            ScalarVariableElement::Integer(i) => {
-                (VarType::Integer, i.start.map(|x| Value::Integer(x as i64)))
-            }
-            ScalarVariableElement::Boolean(b) => {
-                (VarType::Boolean, b.start.map(Value::Boolean))
-            }
+            ScalarVariableElement::Integer(i) => (VarType::Integer, i.start.map(|x| Value::Integer(x as i64))),
+            ScalarVariableElement::Boolean(b) => (VarType::Boolean, b.start.map(Value::Boolean)),
             ScalarVariableElement::String => (VarType::String, None),
             ScalarVariableElement::Enumeration => (VarType::Enumeration, None),
         };
@@ -247,17 +230,12 @@ fn read_variables(md: &fmi::schema::fmi2::Fmi2ModelDescription) -> Vec<VarInfo> 
 /// lacks (needed only by masters that save states).
 fn check_binary(path: &Path, import: &Fmi2Import, model_identifier: &str) -> Result<Vec<&'static str>, LoadError> {
     // The shared library and its symbols.
-    let lib_rel = import
-        .shared_lib_path(&model_identifier)
-        .map_err(|e| bad(path, flat(&e)))?;
+    let lib_rel = import.shared_lib_path(&model_identifier).map_err(|e| bad(path, flat(&e)))?;
     let lib_path = import.archive_path().join(&lib_rel);
     if !lib_path.is_file() {
         return Err(bad(
             path,
-            format!(
-                "no binary for this platform: {} is missing from the archive",
-                lib_rel.display()
-            ),
+            format!("no binary for this platform: {} is missing from the archive", lib_rel.display()),
         ));
     }
     // pythonfmu FMUs need libpython loaded globally first (see pyfmu.rs).
@@ -284,18 +262,13 @@ fn check_binary(path: &Path, import: &Fmi2Import, model_identifier: &str) -> Res
         if !missing.is_empty() {
             return Err(bad(
                 path,
-                format!(
-                    "{} does not export the FMI 2.0 function(s) {}",
-                    lib_rel.display(),
-                    missing.join(", ")
-                ),
+                format!("{} does not export the FMI 2.0 function(s) {}", lib_rel.display(), missing.join(", ")),
             ));
         }
     }
 
     Ok(missing_state_symbols)
 }
-
 
 /// An error and its sources on one line.
 pub fn flat(e: &dyn std::error::Error) -> String {
@@ -348,10 +321,14 @@ fn load3(path: &Path, name: &str, logging_on: bool) -> Result<Fmu, LoadError> {
     let cs = md.co_simulation.clone().ok_or_else(|| not_cs(path))?;
     let by_name = index(path, &md.variables)?;
     let plat = platform3().ok_or_else(|| bad(path, "FMI 3.0 binaries are not supported on this platform"))?;
-    let lib_rel = PathBuf::from("binaries").join(plat).join(format!("{}{}", cs.model_identifier, std::env::consts::DLL_SUFFIX));
+    let lib_rel =
+        PathBuf::from("binaries").join(plat).join(format!("{}{}", cs.model_identifier, std::env::consts::DLL_SUFFIX));
     let lib = dir.join(&lib_rel);
     if !lib.is_file() {
-        return Err(bad(path, format!("no binary for this platform: {} is missing from the archive", lib_rel.display())));
+        return Err(bad(
+            path,
+            format!("no binary for this platform: {} is missing from the archive", lib_rel.display()),
+        ));
     }
     crate::pyfmu::prepare(&dir).map_err(|e| bad(path, e))?;
     // SAFETY: loading the FMU's own library, as every importer does.
@@ -359,14 +336,23 @@ fn load3(path: &Path, name: &str, logging_on: bool) -> Result<Fmu, LoadError> {
         .map_err(|e| bad(path, format!("cannot load {}: {e}", lib_rel.display())))?;
     let missing = fmi3::missing(&binding, fmi3::REQUIRED);
     if !missing.is_empty() {
-        return Err(bad(path, format!("{} does not export the FMI 3.0 function(s) {}", lib_rel.display(), missing.join(", "))));
+        return Err(bad(
+            path,
+            format!("{} does not export the FMI 3.0 function(s) {}", lib_rel.display(), missing.join(", ")),
+        ));
     }
     let missing_state_symbols = fmi3::missing(&binding, fmi3::STATE);
     logcap::clear(name);
     let resources = format!("{}{}", dir.join("resources").display(), std::path::MAIN_SEPARATOR);
     let token = md.instantiation_token.clone();
     let inst = Instance3::instantiate(binding, name, &token, &resources, logging_on).ok_or_else(|| {
-        instantiation_failed(path, name, "fmi3InstantiateCoSimulation", &format!("instantiationToken {token}"), "it returned NULL".into())
+        instantiation_failed(
+            path,
+            name,
+            "fmi3InstantiateCoSimulation",
+            &format!("instantiationToken {token}"),
+            "it returned NULL".into(),
+        )
     })?;
     Ok(Fmu {
         backend: Backend::V3(V3 { inst, unpacked }),

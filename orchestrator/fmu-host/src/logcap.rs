@@ -54,10 +54,9 @@ pub fn init(verbosity: u8) {
         2 => "debug",
         _ => "trace",
     };
-    let inner =
-        env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(default))
-            .format_timestamp(None)
-            .build();
+    let inner = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(default))
+        .format_timestamp(None)
+        .build();
     let max = inner.filter();
     if log::set_boxed_logger(Box::new(Capture { inner })).is_ok() {
         log::set_max_level(max);
@@ -82,10 +81,7 @@ pub fn last_line_or_why(instance: &str) -> String {
 
 /// The last message an FMU instance logged, if any.
 pub fn last_line(instance: &str) -> Option<String> {
-    last_map()
-        .lock()
-        .ok()
-        .and_then(|m| m.get(instance).cloned())
+    last_map().lock().ok().and_then(|m| m.get(instance).cloned())
 }
 
 /// Forget the last line of an instance (e.g. after a handled failure).

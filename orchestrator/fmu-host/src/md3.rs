@@ -99,8 +99,8 @@ fn initial(s: Option<&str>) -> Result<Option<Initial>, String> {
 }
 
 const TYPES: [&str; 14] = [
-    "Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64", "Boolean", "String",
-    "Binary", "Clock",
+    "Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64", "Boolean",
+    "String", "Binary", "Clock",
 ];
 
 /// A variable element: its type and attributes, arrays (a `<Dimension>` child) marked.
@@ -115,16 +115,14 @@ fn variable(tag: &str, a: &HashMap<String, String>, array: bool) -> Result<VarIn
         (_, true) => (VarType::Other(tag_name(tag, true)), None),
         ("Float64", _) => (VarType::Real, start.and_then(|s| s.parse().ok()).map(Value::Real)),
         ("Int32", _) => (VarType::Integer, start.and_then(|s| s.parse().ok()).map(Value::Integer)),
-        ("Boolean", _) => (
-            VarType::Boolean,
-            start.map(|s| Value::Boolean(s == "true" || s == "1")),
-        ),
+        ("Boolean", _) => (VarType::Boolean, start.map(|s| Value::Boolean(s == "true" || s == "1"))),
         ("String", _) => (VarType::String, None),
         (t, _) => (VarType::Other(tag_name(t, false)), None),
     };
     Ok(VarInfo {
         causality: causality(a.get("causality").map(String::as_str)).map_err(|e| format!("variable '{name}': {e}"))?,
-        variability: variability(a.get("variability").map(String::as_str), tag).map_err(|e| format!("variable '{name}': {e}"))?,
+        variability: variability(a.get("variability").map(String::as_str), tag)
+            .map_err(|e| format!("variable '{name}': {e}"))?,
         initial: initial(a.get("initial").map(String::as_str)).map_err(|e| format!("variable '{name}': {e}"))?,
         min: num(a, "min"),
         max: num(a, "max"),
@@ -138,8 +136,20 @@ fn variable(tag: &str, a: &HashMap<String, String>, array: bool) -> Result<VarIn
 fn tag_name(t: &str, array: bool) -> &'static str {
     let i = TYPES.iter().position(|x| *x == t).unwrap_or(0);
     const ARRAYS: [&str; 14] = [
-        "Float32 array", "Float64 array", "Int8 array", "UInt8 array", "Int16 array", "UInt16 array", "Int32 array",
-        "UInt32 array", "Int64 array", "UInt64 array", "Boolean array", "String array", "Binary array", "Clock array",
+        "Float32 array",
+        "Float64 array",
+        "Int8 array",
+        "UInt8 array",
+        "Int16 array",
+        "UInt16 array",
+        "Int32 array",
+        "UInt32 array",
+        "Int64 array",
+        "UInt64 array",
+        "Boolean array",
+        "String array",
+        "Binary array",
+        "Clock array",
     ];
     if array {
         ARRAYS[i]
@@ -188,7 +198,10 @@ pub fn parse(xml: &str) -> Result<ModelDescription3, String> {
             }
             "CoSimulation" => {
                 md.co_simulation = Some(CoSimulation3 {
-                    model_identifier: a.get("modelIdentifier").cloned().ok_or("<CoSimulation> without a modelIdentifier")?,
+                    model_identifier: a
+                        .get("modelIdentifier")
+                        .cloned()
+                        .ok_or("<CoSimulation> without a modelIdentifier")?,
                     can_get_and_set_fmu_state: flag(&a, "canGetAndSetFMUState"),
                     can_serialize_fmu_state: flag(&a, "canSerializeFMUState"),
                     can_handle_variable_communication_step_size: flag(&a, "canHandleVariableCommunicationStepSize"),
@@ -264,13 +277,18 @@ mod tests {
             ]
         );
         let x = &md.variables[1];
-        assert_eq!((x.causality.clone(), x.variability, x.min, x.max), (Causality::Output, Variability::Continuous, Some(-1.0), Some(1.0)));
+        assert_eq!(
+            (x.causality.clone(), x.variability, x.min, x.max),
+            (Causality::Output, Variability::Continuous, Some(-1.0), Some(1.0))
+        );
         assert_eq!(md.variables[2].start, Some(Value::Integer(4)));
         assert_eq!(md.variables[2].variability, Variability::Fixed);
         assert_eq!(md.variables[3].start, Some(Value::Boolean(true)));
         assert_eq!(md.variables[3].variability, Variability::Discrete);
         assert_eq!(md.variables[5].causality, Causality::Local);
         assert!(parse(&xml.replace("fmiVersion=\"3.0\"", "fmiVersion=\"2.0\"")).is_err());
-        assert!(parse(&xml.replace("causality=\"output\" unit", "causality=\"outptu\" unit")).unwrap_err().contains("outptu"));
+        assert!(parse(&xml.replace("causality=\"output\" unit", "causality=\"outptu\" unit"))
+            .unwrap_err()
+            .contains("outptu"));
     }
 }

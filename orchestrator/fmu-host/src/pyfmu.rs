@@ -21,10 +21,7 @@ use std::sync::OnceLock;
 
 /// True if the extracted FMU at `archive_dir` was built by pythonfmu.
 pub fn is_pythonfmu(archive_dir: &Path) -> bool {
-    archive_dir
-        .join("resources")
-        .join("slavemodule.txt")
-        .is_file()
+    archive_dir.join("resources").join("slavemodule.txt").is_file()
 }
 
 fn candidates() -> Vec<PathBuf> {

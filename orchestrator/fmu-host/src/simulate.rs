@@ -14,8 +14,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use fmi::schema::fmi2::{Causality, Variability};
 
-use crate::fmu::{Fmu, VarInfo, VarType};
 use crate::files::write_atomic;
+use crate::fmu::{Fmu, VarInfo, VarType};
 use ssp::Value;
 
 pub struct SimulateArgs {
@@ -58,10 +58,7 @@ impl Input {
             .trim(csv::Trim::All)
             .from_path(path)
             .with_context(|| format!("cannot read input file {}", path.display()))?;
-        let headers = rdr
-            .headers()
-            .with_context(|| format!("{}: no header line", path.display()))?
-            .clone();
+        let headers = rdr.headers().with_context(|| format!("{}: no header line", path.display()))?.clone();
         if headers.is_empty() {
             bail!("{}: empty header", path.display());
         }
@@ -70,22 +67,11 @@ impl Input {
         for (i, rec) in rdr.records().enumerate() {
             let rec = rec.with_context(|| format!("{}: line {}", path.display(), i + 2))?;
             if rec.len() != headers.len() {
-                bail!(
-                    "{}: line {} has {} fields, the header {}",
-                    path.display(),
-                    i + 2,
-                    rec.len(),
-                    headers.len()
-                );
+                bail!("{}: line {} has {} fields, the header {}", path.display(), i + 2, rec.len(), headers.len());
             }
             for (k, cell) in rec.iter().enumerate() {
-                let v = parse_cell(cell).ok_or_else(|| {
-                    anyhow!(
-                        "{}: line {}: '{cell}' is not a number",
-                        path.display(),
-                        i + 2
-                    )
-                })?;
+                let v = parse_cell(cell)
+                    .ok_or_else(|| anyhow!("{}: line {}: '{cell}' is not a number", path.display(), i + 2))?;
                 if k == 0 {
                     t.push(v);
                 } else {
@@ -97,19 +83,12 @@ impl Input {
             bail!("{}: no data rows", path.display());
         }
         if t.windows(2).any(|w| w[1] < w[0]) {
-            bail!(
-                "{}: the time column (first) is not monotonically increasing",
-                path.display()
-            );
+            bail!("{}: the time column (first) is not monotonically increasing", path.display());
         }
         let mut cols = Vec::new();
         for (k, name) in headers.iter().enumerate().skip(1) {
             let Some(vi) = fmu.vars.iter().position(|v| v.name == name) else {
-                log::warn!(
-                    "{}: column '{name}' is not a variable of {}; ignored",
-                    path.display(),
-                    fmu.file
-                );
+                log::warn!("{}: column '{name}' is not a variable of {}; ignored", path.display(), fmu.file);
                 continue;
             };
             let v = &fmu.vars[vi];
@@ -125,14 +104,12 @@ impl Input {
             if matches!(v.ty, VarType::String | VarType::Other(_)) {
                 bail!("{}: {} input '{name}' is not supported", path.display(), v.ty.as_str());
             }
-            let continuous = v.ty == VarType::Real
-                && !matches!(v.variability, Variability::Discrete | Variability::Tunable);
+            let continuous =
+                v.ty == VarType::Real && !matches!(v.variability, Variability::Discrete | Variability::Tunable);
             cols.push((vi, continuous, std::mem::take(&mut raw[k - 1])));
         }
         for v in &fmu.vars {
-            if v.causality == Causality::Input
-                && !cols.iter().any(|(i, _, _)| fmu.vars[*i].name == v.name)
-            {
+            if v.causality == Causality::Input && !cols.iter().any(|(i, _, _)| fmu.vars[*i].name == v.name) {
                 log::warn!("missing input for variable \"{}\"", v.name);
             }
         }
@@ -227,18 +204,10 @@ impl Input {
 }
 
 fn parse_start(v: &VarInfo, s: &str) -> Result<Value> {
-    let bad = || {
-        anyhow!(
-            "--start {}={s}: not a valid {} value",
-            v.name,
-            v.ty.as_str()
-        )
-    };
+    let bad = || anyhow!("--start {}={s}: not a valid {} value", v.name, v.ty.as_str());
     Ok(match v.ty {
         VarType::Real => Value::Real(s.trim().parse().map_err(|_| bad())?),
-        VarType::Integer | VarType::Enumeration => {
-            Value::Integer(s.trim().parse().map_err(|_| bad())?)
-        }
+        VarType::Integer | VarType::Enumeration => Value::Integer(s.trim().parse().map_err(|_| bad())?),
         VarType::Boolean => Value::Boolean(match s.trim() {
             "true" | "True" | "1" => true,
             "false" | "False" | "0" => false,
@@ -264,11 +233,7 @@ fn fmt_value(out: &mut String, ty: VarType, x: f64) {
 /// Integer, Boolean: (name, type, value reference).
 fn columns(fmu: &Fmu, record: &[String]) -> Result<Vec<(String, VarType, u32)>> {
     let names: Vec<String> = if record.is_empty() {
-        fmu.vars
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-            .map(|v| v.name.clone())
-            .collect()
+        fmu.vars.iter().filter(|v| v.causality == Causality::Output).map(|v| v.name.clone()).collect()
     } else {
         for n in record {
             match fmu.var(n) {
@@ -305,13 +270,7 @@ impl Sampler {
     fn new(cols: Vec<(String, VarType, u32)>) -> Sampler {
         let of = |t: VarType| -> Vec<u32> { cols.iter().filter(|c| c.1.storage() == t).map(|c| c.2).collect() };
         let vrs = [of(VarType::Real), of(VarType::Integer), of(VarType::Boolean)];
-        Sampler {
-            real: vec![0.0; vrs[0].len()],
-            int: vec![0; vrs[1].len()],
-            boolean: vec![0; vrs[2].len()],
-            vrs,
-            cols,
-        }
+        Sampler { real: vec![0.0; vrs[0].len()], int: vec![0; vrs[1].len()], boolean: vec![0; vrs[2].len()], vrs, cols }
     }
 
     fn header(&self) -> String {
@@ -385,10 +344,7 @@ fn initialize(
         }
     }
     if !unset.is_empty() {
-        bail!(
-            "the start values for the following variables could not be set: {}",
-            unset.join(", ")
-        );
+        bail!("the start values for the following variables could not be set: {}", unset.join(", "));
     }
     if let Some(inp) = input {
         inp.apply(fmu, start_time, false)?;
@@ -422,10 +378,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<Outcome> {
     }
     let mut starts = Vec::new();
     for (n, s) in &a.start_values {
-        let v = fmu
-            .var(n)
-            .ok_or_else(|| anyhow!("--start {n}=...: {} has no variable '{n}'", fmu.file))?
-            .clone();
+        let v = fmu.var(n).ok_or_else(|| anyhow!("--start {n}=...: {} has no variable '{n}'", fmu.file))?.clone();
         let value = parse_start(&v, s)?;
         starts.push((v, value));
     }
@@ -481,8 +434,5 @@ pub fn simulate(a: &SimulateArgs) -> Result<Outcome> {
     }
     fmu.terminate(time)?;
     write_atomic(&a.output, out.as_bytes())?;
-    Ok(Outcome {
-        rows: out.lines().count() - 1,
-        ended_at,
-    })
+    Ok(Outcome { rows: out.lines().count() - 1, ended_at })
 }

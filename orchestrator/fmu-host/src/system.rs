@@ -71,9 +71,7 @@ impl Sources {
         if let Some(p) = self.overrides.get(comp) {
             return Ok(p.clone());
         }
-        let c = ss
-            .component(comp)
-            .ok_or_else(|| anyhow!("{}: no component '{comp}'", ss.path.display()))?;
+        let c = ss.component(comp).ok_or_else(|| anyhow!("{}: no component '{comp}'", ss.path.display()))?;
         let p = ss.source_path(c);
         if p.is_file() {
             return Ok(p);
@@ -137,28 +135,17 @@ impl System {
     }
 
     pub fn index(&self, comp: &str) -> Option<usize> {
-        self.structure
-            .components
-            .iter()
-            .position(|c| c.name == comp)
+        self.structure.components.iter().position(|c| c.name == comp)
     }
 
     /// The store slot of a variable that is read (connected output or monitored).
     pub fn slot(&self, comp: usize, var: &str) -> Option<Slot> {
-        self.plans[comp]
-            .read
-            .iter()
-            .find(|(n, _)| n == var)
-            .map(|(_, s)| *s)
+        self.plans[comp].read.iter().find(|(n, _)| n == var).map(|(_, s)| *s)
     }
 
     /// The store slot feeding a connected input.
     pub fn source_slot(&self, comp: usize, input: &str) -> Option<Slot> {
-        self.plans[comp]
-            .sources
-            .iter()
-            .find(|(n, _)| n == input)
-            .map(|(_, s)| *s)
+        self.plans[comp].sources.iter().find(|(n, _)| n == input).map(|(_, s)| *s)
     }
 
     /// Set every store value to zero.
@@ -198,9 +185,7 @@ impl System {
                 .with_context(|| format!("setting parameter {}.{n}", self.comps[c].name))?;
         }
         for (n, v) in extra {
-            self.comps[c]
-                .set_value(n, v, t)
-                .with_context(|| format!("setting {}.{n}", self.comps[c].name))?;
+            self.comps[c].set_value(n, v, t).with_context(|| format!("setting {}.{n}", self.comps[c].name))?;
         }
         Ok(())
     }
@@ -261,11 +246,7 @@ impl System {
         let f = &mut self.comps[c];
         if !p.out_r_vrs.is_empty() {
             let n = p.out_r_vrs.len();
-            f.get_real(
-                &p.out_r_vrs,
-                &mut self.real[p.out_r_off..p.out_r_off + n],
-                t,
-            )?;
+            f.get_real(&p.out_r_vrs, &mut self.real[p.out_r_off..p.out_r_off + n], t)?;
         }
         if !p.out_i_vrs.is_empty() {
             let n = p.out_i_vrs.len();
@@ -273,11 +254,7 @@ impl System {
         }
         if !p.out_b_vrs.is_empty() {
             let n = p.out_b_vrs.len();
-            f.get_boolean(
-                &p.out_b_vrs,
-                &mut self.boolean[p.out_b_off..p.out_b_off + n],
-                t,
-            )?;
+            f.get_boolean(&p.out_b_vrs, &mut self.boolean[p.out_b_off..p.out_b_off + n], t)?;
         }
         Ok(())
     }

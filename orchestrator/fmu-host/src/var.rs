@@ -78,16 +78,12 @@ impl VarInfo {
     pub fn settable_in_instantiated(&self) -> bool {
         self.causality == Causality::Input
             || (self.variability != Variability::Constant
-                && matches!(
-                    self.effective_initial(),
-                    Some(Initial::Exact | Initial::Approx)
-                ))
+                && matches!(self.effective_initial(), Some(Initial::Exact | Initial::Approx)))
     }
     /// Can be set in initialization mode (fmpy's `settable_in_initialization_mode`).
     pub fn settable_in_initialization_mode(&self) -> bool {
         self.causality == Causality::Input
-            || (self.variability != Variability::Constant
-                && matches!(self.effective_initial(), Some(Initial::Exact)))
+            || (self.variability != Variability::Constant && matches!(self.effective_initial(), Some(Initial::Exact)))
     }
     pub fn describe(&self) -> String {
         format!("{} {}", causality_str(&self.causality), self.ty.as_str())
@@ -98,14 +94,8 @@ impl VarInfo {
     /// Real; a Boolean a Boolean or a number (non-zero is true); a String anything (as
     /// text). The error names the variable, its type and the value.
     pub fn coerce(&self, value: &Value) -> Result<Typed, String> {
-        let mismatch = || {
-            format!(
-                "{} ({}) cannot take the {} value {value}",
-                self.name,
-                self.describe(),
-                value.type_name()
-            )
-        };
+        let mismatch =
+            || format!("{} ({}) cannot take the {} value {value}", self.name, self.describe(), value.type_name());
         Ok(match self.ty {
             VarType::Real => Typed::Real(value.as_f64().ok_or_else(mismatch)?),
             VarType::Integer | VarType::Enumeration => Typed::Integer(match value {

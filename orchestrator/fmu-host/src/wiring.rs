@@ -52,11 +52,7 @@ pub(crate) fn check_structure(structure: &SystemStructure, sources: &Sources) ->
     }
     let dangling = structure.dangling_parameters();
     if !dangling.is_empty() {
-        bail!(
-            "{}: parameter(s) {} name no component of the system",
-            structure.path.display(),
-            dangling.join(", ")
-        );
+        bail!("{}: parameter(s) {} name no component of the system", structure.path.display(), dangling.join(", "));
     }
     Ok(())
 }
@@ -174,14 +170,7 @@ pub(crate) fn connections(structure: &SystemStructure, comps: &[Fmu]) -> Result<
             }
         }
         if fv.ty.storage() != tv.ty.storage() || matches!(fv.ty, VarType::String | VarType::Other(_)) {
-            bail!(
-                "{}: type mismatch ({} {} to {} {})",
-                what(),
-                conn.start,
-                fv.ty.as_str(),
-                conn.end,
-                tv.ty.as_str()
-            );
+            bail!("{}: type mismatch ({} {} to {} {})", what(), conn.start, fv.ty.as_str(), conn.end, tv.ty.as_str());
         }
         conns.push(Conn { from, to });
     }
@@ -203,8 +192,8 @@ pub(crate) fn reads(
         }
     }
     for (cname, vname) in monitor {
-        let ci = index(structure, cname)
-            .ok_or_else(|| anyhow!("{}: no component '{cname}'", structure.path.display()))?;
+        let ci =
+            index(structure, cname).ok_or_else(|| anyhow!("{}: no component '{cname}'", structure.path.display()))?;
         let vi = comps[ci]
             .vars
             .iter()

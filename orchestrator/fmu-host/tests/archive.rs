@@ -91,7 +91,10 @@ fn the_total_size_limit_counts_every_entry() {
     std::env::remove_var("REACH_MAX_FMU_BYTES");
     at.unwrap_or_else(|e| panic!("exactly at the limit: {e}"));
     let e = past.unwrap_err();
-    assert!(e.contains(&format!("unpacks to more than {} bytes", total - 1)) && e.contains("REACH_MAX_FMU_BYTES"), "{e}");
+    assert!(
+        e.contains(&format!("unpacks to more than {} bytes", total - 1)) && e.contains("REACH_MAX_FMU_BYTES"),
+        "{e}"
+    );
     // unset or unreadable: 2 GiB
     assert_eq!(fmu_host::archive::max_unpacked_bytes(), 2 << 30);
     std::env::set_var("REACH_MAX_FMU_BYTES", "lots");

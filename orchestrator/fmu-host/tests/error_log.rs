@@ -27,7 +27,9 @@ fn an_error_quotes_the_fmus_log_once_it_is_captured() {
     // With logging off the layer still reports errors through the callback.
     let e = failed_step("after");
     assert!(
-        e.contains("its last log line: [ERROR] fmi2DoStep: currentCommunicationPoint 5 does not match the instance's time 0"),
+        e.contains(
+            "its last log line: [ERROR] fmi2DoStep: currentCommunicationPoint 5 does not match the instance's time 0"
+        ),
         "{e}"
     );
 }

@@ -5,11 +5,10 @@
 //! `REACH_MEMORY_FMU=<name>`), so no other test or FMU allocates in it, and the three run
 //! in parallel.
 
-
 use std::time::Instant;
 
-use reach_testkit::*;
 use fmu_host::{Fmu, VarType};
+use reach_testkit::*;
 
 const STEPS: u64 = 400_000;
 const SAMPLE_EVERY: u64 = 50_000;
@@ -30,9 +29,7 @@ fn status_kb(field: &str) -> u64 {
 }
 
 fn vr(f: &Fmu, name: &str) -> u32 {
-    f.var(name)
-        .unwrap_or_else(|| panic!("{} has no {name}", f.file))
-        .vr
+    f.var(name).unwrap_or_else(|| panic!("{} has no {name}", f.file)).vr
 }
 
 fn init(f: &mut Fmu, params: &[(&str, f64)]) {
@@ -47,11 +44,7 @@ fn init(f: &mut Fmu, params: &[(&str, f64)]) {
 
 /// Real outputs of an FMU, read after every step.
 fn outputs(f: &Fmu, ty: VarType) -> Vec<u32> {
-    f.vars
-        .iter()
-        .filter(|v| v.causality == fmi::schema::fmi2::Causality::Output && v.ty == ty)
-        .map(|v| v.vr)
-        .collect()
+    f.vars.iter().filter(|v| v.causality == fmi::schema::fmi2::Causality::Output && v.ty == ty).map(|v| v.vr).collect()
 }
 
 struct Samples {
@@ -64,11 +57,7 @@ struct Samples {
 
 impl Samples {
     fn new(name: &'static str) -> Samples {
-        Samples {
-            name,
-            kb: Vec::new(),
-            anon: Vec::new(),
-        }
+        Samples { name, kb: Vec::new(), anon: Vec::new() }
     }
     fn take(&mut self, step: u64) {
         if step % SAMPLE_EVERY == 0 {
@@ -119,8 +108,7 @@ fn plant(name: &'static str) {
         }
         let t = j as f64 * DT;
         let x = k as f64 * 0.013;
-        f.set_real(&ep, &[1.5 + 1.2 * x.sin(), 1.3 + 1.1 * (0.7 * x).cos()], t)
-            .unwrap();
+        f.set_real(&ep, &[1.5 + 1.2 * x.sin(), 1.3 + 1.1 * (0.7 * x).cos()], t).unwrap();
         // These EPs jump up to 1.3 rad from a fresh start posture and drive the arm into
         // the cup; the plant integrates every step (its impact substeps, models/README.md):
         // a diverged step (fmi2Error) is a failure, not something to reset and count.
@@ -148,11 +136,7 @@ fn rss_is_flat_over_400k_steps_of_each_fmu() {
     match std::env::var(CHILD_ENV).as_deref() {
         Ok("ReachLearner") => return learner(),
         Ok(name @ ("ArmPlant" | "ArmPlantAnalytic")) => {
-            return plant(if name == "ArmPlant" {
-                "ArmPlant"
-            } else {
-                "ArmPlantAnalytic"
-            })
+            return plant(if name == "ArmPlant" { "ArmPlant" } else { "ArmPlantAnalytic" })
         }
         Ok(other) => panic!("{CHILD_ENV}={other}: unknown FMU"),
         Err(_) => {}
@@ -185,10 +169,7 @@ fn rss_is_flat_over_400k_steps_of_each_fmu() {
             eprintln!("{l}");
         }
         if !o.status.success() {
-            failed.push(format!(
-                "{n}:\n{}\n{err}",
-                String::from_utf8_lossy(&o.stdout)
-            ));
+            failed.push(format!("{n}:\n{}\n{err}", String::from_utf8_lossy(&o.stdout)));
         }
     }
     assert!(failed.is_empty(), "{}", failed.join("\n"));
@@ -232,8 +213,7 @@ fn learner() {
             t,
         )
         .unwrap();
-        f.set_boolean(&flags, &[(in_trial == 0) as i32, 1], t)
-            .unwrap();
+        f.set_boolean(&flags, &[(in_trial == 0) as i32, 1], t).unwrap();
         f.do_step(t, DT).unwrap();
         f.get_real(&ro, &mut r, t + DT).unwrap();
         assert!(r.iter().all(|x| x.is_finite()));

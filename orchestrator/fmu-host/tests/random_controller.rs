@@ -61,12 +61,17 @@ impl Trial {
         for p in &self.pieces {
             match *p {
                 Piece::Hold { ep, steps } => v.extend(std::iter::repeat_n(ep, steps)),
-                Piece::Edge { which, steps } => v.extend(std::iter::repeat_n((edge(which.0, SHOULDER), edge(which.1, ELBOW)), steps)),
+                Piece::Edge { which, steps } => {
+                    v.extend(std::iter::repeat_n((edge(which.0, SHOULDER), edge(which.1, ELBOW)), steps))
+                }
                 Piece::Sine { amp, period_steps, phase, steps } => {
                     let mid = |(lo, hi): (f64, f64)| 0.5 * (lo + hi);
                     for k in 0..steps {
                         let w = |a: f64, p: f64, f: f64, m: f64| m + a * (2.0 * PI * k as f64 / p + f).sin();
-                        v.push((w(amp.0, period_steps.0, phase.0, mid(SHOULDER)), w(amp.1, period_steps.1, phase.1, mid(ELBOW))));
+                        v.push((
+                            w(amp.0, period_steps.0, phase.0, mid(SHOULDER)),
+                            w(amp.1, period_steps.1, phase.1, mid(ELBOW)),
+                        ));
                     }
                 }
             }
@@ -161,8 +166,16 @@ fn run(plant: &RefCell<Plant>, t: &Trial) -> Result<(), TestCaseError> {
     for (k, ep) in t.eps().into_iter().enumerate() {
         let o = p.step(ep).map_err(|e| TestCaseError::fail(format!("step {k}, EP {ep:?}: {e}")))?;
         let within = |q: f64, (lo, hi): (f64, f64)| q >= lo - ANGLE_MARGIN && q <= hi + ANGLE_MARGIN;
-        prop_assert!(within(o[0], SHOULDER) && within(o[1], ELBOW), "step {k}: angles {:?} beyond the ranges +- {ANGLE_MARGIN}", &o[..2]);
-        prop_assert!(o[2].abs() <= SPEED_BOUND && o[3].abs() <= SPEED_BOUND, "step {k}: speeds {:?} above {SPEED_BOUND} rad/s", &o[2..]);
+        prop_assert!(
+            within(o[0], SHOULDER) && within(o[1], ELBOW),
+            "step {k}: angles {:?} beyond the ranges +- {ANGLE_MARGIN}",
+            &o[..2]
+        );
+        prop_assert!(
+            o[2].abs() <= SPEED_BOUND && o[3].abs() <= SPEED_BOUND,
+            "step {k}: speeds {:?} above {SPEED_BOUND} rad/s",
+            &o[2..]
+        );
     }
     Ok(())
 }

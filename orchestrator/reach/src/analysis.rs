@@ -57,22 +57,14 @@ pub fn lead_time(leader: &[f64], follower: &[f64], dt: f64, max_shift: usize) ->
     let mut best: Option<Lead> = None;
     for tau in -(max_shift as i64)..=(max_shift as i64) {
         // pairs a[t], b[t + tau]
-        let (a0, b0) = if tau >= 0 {
-            (0usize, tau as usize)
-        } else {
-            ((-tau) as usize, 0usize)
-        };
+        let (a0, b0) = if tau >= 0 { (0usize, tau as usize) } else { ((-tau) as usize, 0usize) };
         let len = m - a0.max(b0);
         if len < 3 {
             continue;
         }
         if let Some(r) = pearson(&a[a0..a0 + len], &b[b0..b0 + len]) {
             if best.is_none_or(|x| r > x.correlation) {
-                best = Some(Lead {
-                    shift: tau,
-                    seconds: tau as f64 * dt,
-                    correlation: r,
-                });
+                best = Some(Lead { shift: tau, seconds: tau as f64 * dt, correlation: r });
             }
         }
     }
@@ -148,21 +140,12 @@ pub fn turning_points(x: &[f64], min_swing: f64) -> Vec<TurningPoint> {
 /// the leader. The leader's turning points are taken by decreasing swing; for each, the
 /// follower's first turning point of the same kind at most `max_shift` samples later
 /// (not earlier) is looked for; the first match gives the lead (seconds, >= 0).
-pub fn inversion_lead(
-    leader: &[f64],
-    follower: &[f64],
-    dt: f64,
-    min_swing: f64,
-    max_shift: usize,
-) -> Option<f64> {
+pub fn inversion_lead(leader: &[f64], follower: &[f64], dt: f64, min_swing: f64, max_shift: usize) -> Option<f64> {
     let mut tl = turning_points(leader, min_swing);
     let tf = turning_points(follower, min_swing);
     tl.sort_by(|a, b| b.swing.total_cmp(&a.swing));
     for l in &tl {
-        if let Some(f) = tf
-            .iter()
-            .find(|f| f.kind == l.kind && f.index >= l.index && f.index - l.index <= max_shift)
-        {
+        if let Some(f) = tf.iter().find(|f| f.kind == l.kind && f.index >= l.index && f.index - l.index <= max_shift) {
             return Some((f.index - l.index) as f64 * dt);
         }
     }
@@ -195,20 +178,14 @@ pub fn rms_spread(points: &[(f64, f64)]) -> f64 {
     let n = points.len() as f64;
     let cx = points.iter().map(|p| p.0).sum::<f64>() / n;
     let cy = points.iter().map(|p| p.1).sum::<f64>() / n;
-    (points
-        .iter()
-        .map(|p| (p.0 - cx).powi(2) + (p.1 - cy).powi(2))
-        .sum::<f64>()
-        / n)
-        .sqrt()
+    (points.iter().map(|p| (p.0 - cx).powi(2) + (p.1 - cy).powi(2)).sum::<f64>() / n).sqrt()
 }
 
 /// Student's t quantile t_{0.975, df} (two-sided 95%).
 pub fn t975(df: usize) -> f64 {
     const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
-        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
-        2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+        2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
     ];
     match df {
         0 => f64::NAN,
@@ -234,29 +211,10 @@ pub struct MeanCi {
 pub fn mean_ci(x: &[f64]) -> MeanCi {
     let v: Vec<f64> = x.iter().copied().filter(|v| v.is_finite()).collect();
     let n = v.len();
-    let mean = if n == 0 {
-        f64::NAN
-    } else {
-        v.iter().sum::<f64>() / n as f64
-    };
-    let sd = if n < 2 {
-        f64::NAN
-    } else {
-        (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-    };
-    let hw = if n < 2 {
-        f64::NAN
-    } else {
-        t975(n - 1) * sd / (n as f64).sqrt()
-    };
-    MeanCi {
-        n,
-        mean,
-        sd,
-        half_width: hw,
-        lo: mean - hw,
-        hi: mean + hw,
-    }
+    let mean = if n == 0 { f64::NAN } else { v.iter().sum::<f64>() / n as f64 };
+    let sd = if n < 2 { f64::NAN } else { (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() };
+    let hw = if n < 2 { f64::NAN } else { t975(n - 1) * sd / (n as f64).sqrt() };
+    MeanCi { n, mean, sd, half_width: hw, lo: mean - hw, hi: mean + hw }
 }
 
 /// Planar kinematics of the arm's ring-finger tip: shoulder at the origin,
@@ -290,11 +248,7 @@ impl Kinematics {
         let m = if mirrored { -1.0 } else { 1.0 };
         let b = tip_0_0.1;
         let a = tip_0_90.1;
-        Kinematics {
-            upper_arm_length: m * tip_0_90.0 + b,
-            tip_offset: (a, b),
-            mirrored,
-        }
+        Kinematics { upper_arm_length: m * tip_0_90.0 + b, tip_offset: (a, b), mirrored }
     }
     fn world(&self, p: (f64, f64)) -> (f64, f64) {
         if self.mirrored {
@@ -377,12 +331,9 @@ mod tests {
     #[test]
     fn inversion_lead_of_a_delayed_reversal() {
         // the EP rises, inverts at sample 40 and falls; the joint follows 9 samples later
-        let ep: Vec<f64> = (0..80)
-            .map(|k| if k <= 40 { k as f64 } else { 80.0 - k as f64 })
-            .collect();
-        let joint: Vec<f64> = (0..80)
-            .map(|k| if k <= 49 { 0.8 * k as f64 } else { 0.8 * 49.0 - 0.5 * (k - 49) as f64 })
-            .collect();
+        let ep: Vec<f64> = (0..80).map(|k| if k <= 40 { k as f64 } else { 80.0 - k as f64 }).collect();
+        let joint: Vec<f64> =
+            (0..80).map(|k| if k <= 49 { 0.8 * k as f64 } else { 0.8 * 49.0 - 0.5 * (k - 49) as f64 }).collect();
         let tp = turning_points(&ep, 2.0);
         assert_eq!(tp.len(), 1);
         assert_eq!((tp[0].index, tp[0].kind), (40, 1));
@@ -416,11 +367,7 @@ mod tests {
     #[test]
     fn kinematics_from_two_measured_tips() {
         // An arm with L1 = 0.15 and the tip 0.28 along / 0.01 to the right of the forearm.
-        let truth = Kinematics {
-            upper_arm_length: 0.15,
-            tip_offset: (0.28, -0.01),
-            mirrored: false,
-        };
+        let truth = Kinematics { upper_arm_length: 0.15, tip_offset: (0.28, -0.01), mirrored: false };
         let (t0, t1) = (truth.tip(0.0, 0.0), truth.tip(0.0, std::f64::consts::FRAC_PI_2));
         // by hand: (0.15 + 0.28, -0.01) and (0.15 + 0.01, 0.28)
         assert!((t0.0 - 0.43).abs() < 1e-15 && (t0.1 + 0.01).abs() < 1e-15);
@@ -441,7 +388,9 @@ mod tests {
         let km = Kinematics::from_tips(m0, m1);
         assert!(km.mirrored && (km.upper_arm_length - 0.15).abs() < 1e-15);
         let (s, e) = (1.1, 0.7);
-        assert!((km.tip(s, e).0 + truth.tip(s, e).0).abs() < 1e-12 && (km.tip(s, e).1 - truth.tip(s, e).1).abs() < 1e-12);
+        assert!(
+            (km.tip(s, e).0 + truth.tip(s, e).0).abs() < 1e-12 && (km.tip(s, e).1 - truth.tip(s, e).1).abs() < 1e-12
+        );
         assert!((km.along_forearm(s, e, 0.1).0 + truth.along_forearm(s, e, 0.1).0).abs() < 1e-12);
         // the declared side gives the same model; a wrong declaration is visible at a third
         // posture (the report's check residual)

@@ -9,10 +9,9 @@ use fmu_host::{cosim, simulate, Sources};
 
 use crate::bench;
 use crate::cli::{
-    BenchArgs, Cli, Command, EvaluateArgs, ExportArgs, FmuArgs, ReportArgs, RunArgs, SimulateArgs, SweepArgs, SystemArgs,
-    TrainArgs, WorldArgs,
+    BenchArgs, Cli, Command, EvaluateArgs, ExportArgs, FmuArgs, ReportArgs, RunArgs, SimulateArgs, SweepArgs,
+    SystemArgs, TrainArgs, WorldArgs,
 };
-use crate::sweep::{self, spec::SweepSpec};
 use crate::locate::{self, absolute};
 use crate::protocol::rig;
 use crate::protocol::trainer::evaluate_state;
@@ -20,6 +19,7 @@ use crate::protocol::{RunConfig, Trainer};
 use crate::report;
 use crate::runfolder::Summary;
 use crate::seeds;
+use crate::sweep::{self, spec::SweepSpec};
 
 /// The paper's training cycles.
 pub const PAPER_CYCLES: u64 = 400_000;
@@ -68,10 +68,8 @@ fn world_check(a: WorldArgs, quiet: bool, fmu_log: bool) -> Result<()> {
 
 /// A UTC time stamp `YYYYMMDD-HHMMSS` for default output folders.
 pub fn utc_stamp() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs())
-        .unwrap_or(0) as i64;
+    let secs =
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0) as i64;
     let days = secs.div_euclid(86_400);
     let rem = secs.rem_euclid(86_400);
     // civil from days (H. Hinnant)
@@ -260,10 +258,8 @@ fn bench_run(a: BenchArgs, quiet: bool, fmu_log: bool) -> Result<()> {
     });
     let opts = bench::Options {
         cycles,
-        reference: (!a.no_reference).then(|| bench::ReferenceOptions {
-            cycles: a.reference_cycles,
-            python: a.python.clone(),
-        }),
+        reference: (!a.no_reference)
+            .then(|| bench::ReferenceOptions { cycles: a.reference_cycles, python: a.python.clone() }),
         scaling,
         verbose: !quiet,
     };
@@ -374,8 +370,17 @@ fn sweep_run(a: SweepArgs, quiet: bool) -> Result<()> {
     match sweep::run(spec, &out, a.submit, quiet)? {
         sweep::Outcome::Collected(c) => print_report(&c.markdown, &c.markdown.with_extension("html"), quiet),
         sweep::Outcome::Slurm { script, job } => match job {
-            Some(id) => println!("submitted job {id} ({}); when it is done: reach sweep --collect {}", script.display(), out.display()),
-            None => println!("wrote {}; submit it with `sbatch {}`, then `reach sweep --collect {}`", script.display(), script.display(), out.display()),
+            Some(id) => println!(
+                "submitted job {id} ({}); when it is done: reach sweep --collect {}",
+                script.display(),
+                out.display()
+            ),
+            None => println!(
+                "wrote {}; submit it with `sbatch {}`, then `reach sweep --collect {}`",
+                script.display(),
+                script.display(),
+                out.display()
+            ),
         },
     }
     Ok(())

@@ -24,10 +24,7 @@ pub fn find_upwards(rel: &str) -> Option<PathBuf> {
             starts.push(d.to_owned());
         }
     }
-    starts
-        .iter()
-        .flat_map(|s| s.ancestors().map(|a| a.join(rel)).collect::<Vec<_>>())
-        .find(|p| p.is_file())
+    starts.iter().flat_map(|s| s.ancestors().map(|a| a.join(rel)).collect::<Vec<_>>()).find(|p| p.is_file())
 }
 
 /// `systems/paper/SystemStructure.ssd` of the repository (see [`find_upwards`]).

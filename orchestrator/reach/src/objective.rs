@@ -100,7 +100,14 @@ mod tests {
         // docs/calibration.md section 5, the uncalibrated defaults over 10 seeds:
         // ((4.74-1.79)/1.79)^2 = 2.7161, ((4.41-1.40)/1.40)^2 = 4.6225,
         // ((0.501-0.47)/0.47)^2 = 0.00435, ((37.7/57-0.203125)/0.203125)^2 = 5.0902; mean 3.1083
-        let h = Headline { before_s: 4.74, after_3_s: 4.41, trained_s: 0.501, trained_cup_hits: 37.7, valid_postures: 57.0, ..at_paper() };
+        let h = Headline {
+            before_s: 4.74,
+            after_3_s: 4.41,
+            trained_s: 0.501,
+            trained_cup_hits: 37.7,
+            valid_postures: 57.0,
+            ..at_paper()
+        };
         assert!((h.j() - 3.1083).abs() < 1e-4, "{}", h.j());
         assert_eq!(h.targets_met(), "2 of 5: trained, Fig. 8 leads");
     }
@@ -174,9 +181,17 @@ pub mod v2 {
         };
         let share = |f: &dyn Fn(&[f64]) -> bool| seeds.iter().filter(|s| f(s)).count() as f64 / n.max(1.0);
         let v = |holds: bool, seen: String| Verdict { holds, seen };
-        let c1 = v(mean("c1") == 1.0, format!("forced {:.0}, need a curve {:.0}", mean("forced_starts"), mean("need_curve_starts")));
-        let (hits, valid, forced_hits, curve_hits, curve) =
-            (mean("trained_cup_hits"), mean("valid_postures"), mean("trained_hits_forced"), mean("trained_hits_need_curve"), mean("need_curve_starts"));
+        let c1 = v(
+            mean("c1") == 1.0,
+            format!("forced {:.0}, need a curve {:.0}", mean("forced_starts"), mean("need_curve_starts")),
+        );
+        let (hits, valid, forced_hits, curve_hits, curve) = (
+            mean("trained_cup_hits"),
+            mean("valid_postures"),
+            mean("trained_hits_forced"),
+            mean("trained_hits_need_curve"),
+            mean("need_curve_starts"),
+        );
         let c2 = v(
             hits <= TARGET_HITS_OF_64 / PAPER_TRIALS as f64 * valid && forced_hits <= MAX_FORCED_HITS && curve_hits <= MAX_CURVE_HIT_SHARE * curve,
             format!("hits {hits:.1} of {valid:.0}, at forced starts {forced_hits:.1}, at need-curve starts {curve_hits:.1} of {curve:.0}"),
@@ -184,7 +199,8 @@ pub mod v2 {
         let fig8 = share(&|s| s[col("fig8_leads_in_range")] == 1.0 && s[col("fig8_south")] == 1.0);
         let c3 = v(fig8 >= SEED_SHARE - 1e-9, format!("{:.0} of {} seeds", fig8 * n, seeds.len()));
         let (cells, ratio) = (mean("fig7_cells_a01"), mean("fig7_spread_ratio"));
-        let c4 = v(cells >= COVERAGE * CELLS && ratio < 0.5, format!("{cells:.0} of 441 cells, spread ratio {ratio:.2}"));
+        let c4 =
+            v(cells >= COVERAGE * CELLS && ratio < 0.5, format!("{cells:.0} of 441 cells, spread ratio {ratio:.2}"));
         let below = share(&|s| s[col("after_3_below_before")] == 1.0);
         let c5 = v(below >= SEED_SHARE - 1e-9, format!("{:.0} of {} seeds", below * n, seeds.len()));
         let h = Headline {
@@ -196,10 +212,14 @@ pub mod v2 {
             lead_shoulder_s: f64::NAN,
             lead_elbow_s: f64::NAN,
         };
-        let numbers_met = [within(h.before_s, TARGET_BEFORE_S), within(h.after_3_s, TARGET_AFTER_3_S), within(h.trained_s, TARGET_TRAINED_S)]
-            .iter()
-            .filter(|&&b| b)
-            .count();
+        let numbers_met = [
+            within(h.before_s, TARGET_BEFORE_S),
+            within(h.after_3_s, TARGET_AFTER_3_S),
+            within(h.trained_s, TARGET_TRAINED_S),
+        ]
+        .iter()
+        .filter(|&&b| b)
+        .count();
         Judged { constraints: [c1, c2, c3, c4, c5], numbers_met, j: h.j(), departures }
     }
 
@@ -224,7 +244,9 @@ pub mod v2 {
 
     /// The departures from the printed protocol among a run's bound parameters (run.json's
     /// `parameters`, by component and name).
-    pub fn departures(params: &std::collections::BTreeMap<String, std::collections::BTreeMap<String, serde_json::Value>>) -> Vec<String> {
+    pub fn departures(
+        params: &std::collections::BTreeMap<String, std::collections::BTreeMap<String, serde_json::Value>>,
+    ) -> Vec<String> {
         let get = |c: &str, n: &str| params.get(c).and_then(|p| p.get(n));
         let num = |c: &str, n: &str| get(c, n).and_then(|v| v.as_f64());
         let mut d = Vec::new();
@@ -299,7 +321,17 @@ pub mod v2 {
             // 30 % of 40 need-curve starts is 12: 12 holds, 13 fails
             assert_eq!(fails(vec![with("trained_hits_need_curve", 13.0); 10]), [2]);
             // 20 of 64 allowed; scaled to 55 valid postures 17.19
-            assert_eq!(fails(vec![{ let mut s = with("valid_postures", 55.0); s[measure("trained_cup_hits")] = 17.5; s }; 10]), [2]);
+            assert_eq!(
+                fails(vec![
+                    {
+                        let mut s = with("valid_postures", 55.0);
+                        s[measure("trained_cup_hits")] = 17.5;
+                        s
+                    };
+                    10
+                ]),
+                [2]
+            );
             // C3 and C5 need 8 of 10 seeds
             let mut seeds = vec![paper_seed(); 8];
             seeds.extend(vec![with("fig8_south", 0.0); 2]);
@@ -339,12 +371,16 @@ pub mod v2 {
 
         #[test]
         fn departures_from_the_printed_protocol() {
-            let p: std::collections::BTreeMap<String, std::collections::BTreeMap<String, serde_json::Value>> = serde_json::from_str(
-                r#"{"learner": {"eta": 0.06, "eval_noise_scale": 2.0, "noise_buffer": 0},
+            let p: std::collections::BTreeMap<String, std::collections::BTreeMap<String, serde_json::Value>> =
+                serde_json::from_str(
+                    r#"{"learner": {"eta": 0.06, "eval_noise_scale": 2.0, "noise_buffer": 0},
                     "plant": {"mirror": true, "kp": 800.0, "upper_arm_length": 0.15, "muscle_torque_max": 400.0}}"#,
-            )
-            .unwrap();
-            assert_eq!(departures(&p), ["learner.eval_noise_scale=2", "plant.muscle_torque_max=400", "plant.mirror=true"]);
+                )
+                .unwrap();
+            assert_eq!(
+                departures(&p),
+                ["learner.eval_noise_scale=2", "plant.muscle_torque_max=400", "plant.mirror=true"]
+            );
             assert!(departures(&Default::default()).is_empty());
         }
     }

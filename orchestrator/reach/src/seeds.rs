@@ -48,18 +48,11 @@ pub fn run(base: &RunConfig, n: u64, out: &Path, threads: usize, quiet: bool) ->
     if n == 0 {
         bail!("--seeds must be at least 1");
     }
-    if out.exists()
-        && std::fs::read_dir(out)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(true)
-    {
+    if out.exists() && std::fs::read_dir(out).map(|mut d| d.next().is_some()).unwrap_or(true) {
         bail!("output folder {} exists and is not empty", out.display());
     }
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    let cores = std::thread::available_parallelism()
-        .map(|c| c.get())
-        .unwrap_or(1);
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
+    let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
     let threads = if threads == 0 { cores } else { threads }.min(n as usize).max(1);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -113,23 +106,11 @@ pub fn run(base: &RunConfig, n: u64, out: &Path, threads: usize, quiet: bool) ->
     }
     let elapsed = t0.elapsed().as_secs_f64();
     let ci = report::ci_rows(&per_seed);
-    let s = Seeds {
-        base: base.clone(),
-        seeds,
-        threads,
-        elapsed,
-        per_seed,
-        ci,
-    };
+    let s = Seeds { base: base.clone(), seeds, threads, elapsed, per_seed, ci };
     let (lead_s, lead_e) = write_tables(out, &s)?;
     draw_figure(out, &s)?;
     let (markdown, html) = write_doc(out, &s, &lead_s, &lead_e)?;
-    Ok(SweepOut {
-        markdown,
-        html,
-        per_seed: s.per_seed,
-        ci: s.ci,
-    })
+    Ok(SweepOut { markdown, html, per_seed: s.per_seed, ci: s.ci })
 }
 
 /// sweep.csv (one row per seed and condition), sweep_ci.csv and sweep.json. Returns the
@@ -139,7 +120,8 @@ fn write_tables(out: &Path, s: &Seeds) -> Result<(MeanCi, MeanCi)> {
     let mut csv = String::from("seed,condition,mean_time_s,cup_hits,valid_postures,timeouts,ability,at_cycle,touches_reported,fingertip_touches\n");
     for r in per_seed.iter() {
         for (name, c) in &r.conditions {
-            let (told, tips) = c.touches.as_ref().map(|t| (t.reported.to_string(), t.fingertip.to_string())).unwrap_or_default();
+            let (told, tips) =
+                c.touches.as_ref().map(|t| (t.reported.to_string(), t.fingertip.to_string())).unwrap_or_default();
             let _ = writeln!(
                 csv,
                 "{},{name},{},{},{},{},{},{},{told},{tips}",
@@ -150,11 +132,8 @@ fn write_tables(out: &Path, s: &Seeds) -> Result<(MeanCi, MeanCi)> {
     write_atomic(&out.join("sweep.csv"), csv.as_bytes())?;
     let mut csv = String::from("condition,paper_mean_time_s,seeds,mean_time_s,sd_s,ci95_lo_s,ci95_hi_s,cup_hits_mean,cup_hits_ci95_lo,cup_hits_ci95_hi\n");
     for ((name, t, h), (_, paper)) in ci.iter().zip(PAPER_TIMES) {
-        let _ = writeln!(
-            csv,
-            "{name},{paper},{},{},{},{},{},{},{},{}",
-            t.n, t.mean, t.sd, t.lo, t.hi, h.mean, h.lo, h.hi
-        );
+        let _ =
+            writeln!(csv, "{name},{paper},{},{},{},{},{},{},{},{}", t.n, t.mean, t.sd, t.lo, t.hi, h.mean, h.lo, h.hi);
     }
     write_atomic(&out.join("sweep_ci.csv"), csv.as_bytes())?;
     let leads = |f: &dyn Fn(&ReportNumbers) -> Option<f64>| -> MeanCi {
@@ -217,7 +196,8 @@ fn draw_figure(out: &Path, s: &Seeds) -> Result<()> {
 
 /// report.md / report.html of the seeds.
 fn write_doc(out: &Path, s: &Seeds, lead_s: &MeanCi, lead_e: &MeanCi) -> Result<(PathBuf, PathBuf)> {
-    let (n, per_seed, ci, seeds, base, threads, elapsed) = (s.seeds.len(), &s.per_seed, &s.ci, &s.seeds, &s.base, s.threads, s.elapsed);
+    let (n, per_seed, ci, seeds, base, threads, elapsed) =
+        (s.seeds.len(), &s.per_seed, &s.ci, &s.seeds, &s.base, s.threads, s.elapsed);
     let mut d = Doc::default();
     d.h(1, &format!("Seed sweep: {n} seeds"));
     d.p(&format!(
@@ -247,10 +227,7 @@ fn write_doc(out: &Path, s: &Seeds, lead_s: &MeanCi, lead_e: &MeanCi) -> Result<
             format!("{}", t.n),
         ]);
     }
-    d.table(
-        &["condition", "paper", "mean time [95% CI]", "sd (s)", "cup hits [95% CI]", "seeds"],
-        rows,
-    );
+    d.table(&["condition", "paper", "mean time [95% CI]", "sd (s)", "cup hits [95% CI]", "seeds"], rows);
     d.table(
         &["Fig. 8 inversion lead", "paper", "mean [95% CI]"],
         vec![
@@ -262,17 +239,9 @@ fn write_doc(out: &Path, s: &Seeds, lead_s: &MeanCi, lead_e: &MeanCi) -> Result<
     d.h(2, "Per seed");
     let mut rows = Vec::new();
     for r in per_seed.iter() {
-        let t = |c: &str| {
-            r.conditions
-                .get(c)
-                .map(|x| format!("{:.2} s", x.mean_time_s))
-                .unwrap_or_else(|| "-".into())
-        };
-        let hits = r
-            .conditions
-            .get("trained")
-            .map(|c| format!("{} / {}", c.cup_hits, c.valid_postures))
-            .unwrap_or_default();
+        let t = |c: &str| r.conditions.get(c).map(|x| format!("{:.2} s", x.mean_time_s)).unwrap_or_else(|| "-".into());
+        let hits =
+            r.conditions.get("trained").map(|c| format!("{} / {}", c.cup_hits, c.valid_postures)).unwrap_or_default();
         let tips = match r.conditions.get("trained").and_then(|c| c.touches.as_ref()) {
             Some(t) => format!("{} / {}", t.fingertip, t.reported),
             None => "not reported".into(),
@@ -289,7 +258,16 @@ fn write_doc(out: &Path, s: &Seeds, lead_s: &MeanCi, lead_e: &MeanCi) -> Result<
         ]);
     }
     d.table(
-        &["seed", "before", "after 3 contacts", "trained", "trained cup hits", "lead shoulder", "lead elbow", "trained fingertip touches (Fig. 6)"],
+        &[
+            "seed",
+            "before",
+            "after 3 contacts",
+            "trained",
+            "trained cup hits",
+            "lead shoulder",
+            "lead elbow",
+            "trained fingertip touches (Fig. 6)",
+        ],
         rows,
     );
     let md = out.join("report.md");

@@ -142,8 +142,10 @@ impl Map {
     /// The cells joined to a handle posture through cup-free cells.
     fn reachable(&self) -> Vec<bool> {
         let mut seen: Vec<bool> = (0..self.cup.len()).map(|k| self.goal(k)).collect();
-        let mut queue: VecDeque<(usize, usize)> =
-            (0..self.n[0]).flat_map(|i| (0..self.n[1]).map(move |j| (i, j))).filter(|&(i, j)| seen[self.idx(i, j)]).collect();
+        let mut queue: VecDeque<(usize, usize)> = (0..self.n[0])
+            .flat_map(|i| (0..self.n[1]).map(move |j| (i, j)))
+            .filter(|&(i, j)| seen[self.idx(i, j)])
+            .collect();
         while let Some((i, j)) = queue.pop_front() {
             let mut next = Vec::with_capacity(4);
             if i > 0 {
@@ -204,8 +206,10 @@ pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
     let map = Map::measure(rig, resolution_deg)?;
     let geometry = cosims::geometry(rig)?;
     let reachable = map.reachable();
-    let goals: Vec<(usize, usize)> =
-        (0..map.n[0]).flat_map(|i| (0..map.n[1]).map(move |j| (i, j))).filter(|&(i, j)| map.goal(map.idx(i, j))).collect();
+    let goals: Vec<(usize, usize)> = (0..map.n[0])
+        .flat_map(|i| (0..map.n[1]).map(move |j| (i, j)))
+        .filter(|&(i, j)| map.goal(map.idx(i, j)))
+        .collect();
     let mut starts = Vec::with_capacity(64);
     for (s, e) in rig.ranges.evaluation(GRID, rig.eval_grid) {
         let valid = rig.start_plant(s, e)?;
@@ -323,8 +327,10 @@ impl WorldFile {
                 cells,
                 lines: Vec::new(),
                 points: vec![
-                    Points::new(mark(&|s| s.valid && !s.needs_curve), DARK, 4, Marker::Circle).label("start, a straight line reaches the handle"),
-                    Points::new(mark(&|s| s.needs_curve && !s.forced), DARK, 5, Marker::Dot).label("start that needs a curve"),
+                    Points::new(mark(&|s| s.valid && !s.needs_curve), DARK, 4, Marker::Circle)
+                        .label("start, a straight line reaches the handle"),
+                    Points::new(mark(&|s| s.needs_curve && !s.forced), DARK, 5, Marker::Dot)
+                        .label("start that needs a curve"),
                     Points::new(mark(&|s| s.forced), RED, 6, Marker::Cross).label("forced start (no cup-free path)"),
                 ],
                 note: Some("blue: on the cup; green: on the handle; grey: cup-free but cut off from the handle".into()),

@@ -9,7 +9,6 @@
 
 mod common;
 
-
 use common::*;
 use serde_json::Value;
 
@@ -36,8 +35,7 @@ fn bench(args: &[&str], python: Option<&str>) -> (Value, String) {
     assert!(!err.contains("panicked"), "{err}");
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     if args.contains(&"--json") {
-        let v: Value = serde_json::from_str(out.trim())
-            .unwrap_or_else(|e| panic!("not one JSON object ({e}):\n{out}"));
+        let v: Value = serde_json::from_str(out.trim()).unwrap_or_else(|e| panic!("not one JSON object ({e}):\n{out}"));
         (v, err)
     } else {
         (Value::String(out), err)
@@ -45,8 +43,7 @@ fn bench(args: &[&str], python: Option<&str>) -> (Value, String) {
 }
 
 fn num(v: &Value, k: &str) -> f64 {
-    v[k].as_f64()
-        .unwrap_or_else(|| panic!("{k} is not a number: {}", v[k]))
+    v[k].as_f64().unwrap_or_else(|| panic!("{k} is not a number: {}", v[k]))
 }
 
 fn positive(v: &Value, k: &str) -> f64 {
@@ -95,15 +92,9 @@ fn check_common(v: &Value, cycles: u64) {
     assert_eq!(v["reach_version"], env!("CARGO_PKG_VERSION"));
     assert_eq!(v["cycles"].as_u64(), Some(cycles));
     assert!(v["trials"].as_u64().unwrap() >= 1);
-    for k in [
-        "cycles_per_s",
-        "loop_us",
-        "plant_us",
-        "learner_us",
-        "learner_dense_us",
-        "plant_reset_init_us",
-        "peak_rss_mb",
-    ] {
+    for k in
+        ["cycles_per_s", "loop_us", "plant_us", "learner_us", "learner_dense_us", "plant_reset_init_us", "peak_rss_mb"]
+    {
         positive(v, k);
     }
     assert!(num(v, "master_overhead_us").is_finite());
@@ -122,10 +113,7 @@ fn check_common(v: &Value, cycles: u64) {
     assert_eq!(num(v, "learner_step_us"), num(v, "learner_us"));
     let per_s = num(v, "cycles_per_s");
     let loop_us = num(v, "loop_us");
-    assert!(
-        (per_s * loop_us / 1e6 - 1.0).abs() < 1e-9,
-        "{per_s} cycles/s vs {loop_us} us"
-    );
+    assert!((per_s * loop_us / 1e6 - 1.0).abs() < 1e-9, "{per_s} cycles/s vs {loop_us} us");
     let rss = num(v, "peak_rss_mb");
     assert!(rss > 1.0 && rss < 1000.0, "peak_rss_mb = {rss}");
     assert!(v["machine"]["cores"].as_u64().unwrap() >= 1);
@@ -140,10 +128,7 @@ fn check_common(v: &Value, cycles: u64) {
 #[test]
 fn bench_json_has_every_field_and_the_reference() {
     let py = python();
-    let (v, err) = bench(
-        &["--cycles", "2000", "--json", "--reference-cycles", "200"],
-        py.as_deref(),
-    );
+    let (v, err) = bench(&["--cycles", "2000", "--json", "--reference-cycles", "200"], py.as_deref());
     check_common(&v, 2000);
     assert_eq!(v["reference_cycles"].as_u64(), Some(200));
     assert!(v["scaling"].is_null());
@@ -152,11 +137,7 @@ fn bench_json_has_every_field_and_the_reference() {
         let s = positive(&v, "speedup");
         let want = r / num(&v, "loop_us");
         assert!((s - want).abs() <= 1e-12 * want, "speedup {s} != {want}");
-        assert!(
-            v["reference_missing"].is_null(),
-            "{}",
-            v["reference_missing"]
-        );
+        assert!(v["reference_missing"].is_null(), "{}", v["reference_missing"]);
         assert_eq!(v["reference"]["cycles"].as_u64(), Some(200));
         assert_eq!(num(&v["reference"], "reference_us"), r);
         assert!(v["reference"]["fmpy"].is_string());
@@ -171,58 +152,28 @@ fn bench_json_has_every_field_and_the_reference() {
 #[test]
 fn bench_without_python_reports_why_and_prints_null() {
     let missing = "no-such-python-for-reach-bench";
-    let (v, err) = bench(
-        &[
-            "--cycles",
-            "300",
-            "--json",
-            "--reference-cycles",
-            "10",
-            "--python",
-            missing,
-        ],
-        None,
-    );
+    let (v, err) = bench(&["--cycles", "300", "--json", "--reference-cycles", "10", "--python", missing], None);
     check_common(&v, 300);
     assert!(v["reference_us"].is_null());
     assert!(v["speedup"].is_null());
     assert!(v["reference"].is_null());
     let why = v["reference_missing"].as_str().unwrap();
     assert!(why.contains(missing), "{why}");
-    assert!(
-        err.contains("reference loop not measured") && err.contains(missing),
-        "{err}"
-    );
+    assert!(err.contains("reference loop not measured") && err.contains(missing), "{err}");
     // the table says so too
     let (t, _) = bench(&["--cycles", "300", "--python", missing], None);
     let t = t.as_str().unwrap();
     assert!(t.starts_with("| measure | value |\n| --- | --- |\n"), "{t}");
-    assert!(
-        t.contains("| NumPy+fmpy reference loop, per cycle | not measured: "),
-        "{t}"
-    );
+    assert!(t.contains("| NumPy+fmpy reference loop, per cycle | not measured: "), "{t}");
     assert!(t.contains("| speedup over the reference | - |"), "{t}");
 }
 
 #[test]
 fn bench_scaling_reports_every_thread_count() {
-    let (v, _) = bench(
-        &[
-            "--cycles",
-            "300",
-            "--json",
-            "--no-reference",
-            "--seeds",
-            "2",
-        ],
-        None,
-    );
+    let (v, _) = bench(&["--cycles", "300", "--json", "--no-reference", "--seeds", "2"], None);
     check_common(&v, 300);
     assert!(v["reference_us"].is_null() && v["speedup"].is_null());
-    assert!(v["reference_missing"]
-        .as_str()
-        .unwrap()
-        .contains("--no-reference"));
+    assert!(v["reference_missing"].as_str().unwrap().contains("--no-reference"));
     assert_eq!(v["reference_cycles"].as_u64(), Some(0));
     let rows = v["scaling"].as_array().expect("scaling rows");
     let cores = v["machine"]["cores"].as_u64().unwrap();
@@ -232,13 +183,7 @@ fn bench_scaling_reports_every_thread_count() {
     for r in rows {
         assert_eq!(r["seeds"].as_u64(), Some(2));
         assert_eq!(r["cycles_per_seed"].as_u64(), Some(300));
-        for k in [
-            "wall_s",
-            "seeds_per_s",
-            "cycles_per_s",
-            "speedup",
-            "efficiency",
-        ] {
+        for k in ["wall_s", "seeds_per_s", "cycles_per_s", "speedup", "efficiency"] {
             positive(r, k);
         }
         let (w, s) = (num(r, "wall_s"), num(r, "seeds_per_s"));

@@ -18,10 +18,7 @@ struct Trial {
 fn trials(dir: &Path) -> Vec<Trial> {
     let text = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
     let mut lines = text.lines();
-    assert_eq!(
-        lines.next().unwrap(),
-        "trial,start_shoulder,start_elbow,cycles,reached,cup_hit"
-    );
+    assert_eq!(lines.next().unwrap(), "trial,start_shoulder,start_elbow,cycles,reached,cup_hit");
     lines
         .enumerate()
         .map(|(i, l)| {
@@ -30,14 +27,8 @@ fn trials(dir: &Path) -> Vec<Trial> {
             assert_eq!(f[0].parse::<usize>().unwrap(), i + 1);
             let s: f64 = f[1].parse().unwrap();
             let e: f64 = f[2].parse().unwrap();
-            assert!(
-                (0.0..=180.0).contains(&s) && (0.0..=160.0).contains(&e),
-                "{l}"
-            );
-            Trial {
-                cycles: f[3].parse().unwrap(),
-                reached: f[4] == "1",
-            }
+            assert!((0.0..=180.0).contains(&s) && (0.0..=160.0).contains(&e), "{l}");
+            Trial { cycles: f[3].parse().unwrap(), reached: f[4] == "1" }
         })
         .collect()
 }
@@ -67,27 +58,16 @@ fn check_invariants(dir: &Path) {
     // trace: one line per cycle; ability schedule; rewards only on handle contact, and
     // only on a trial's last cycle
     let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
-        .collect();
+    let rows: Vec<Vec<f64>> =
+        text.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect()).collect();
     assert_eq!(rows.len() as u64, N);
     let mut per_trial = vec![0u32; t.len() + 1];
     for (i, r) in rows.iter().enumerate() {
         let cycle = r[0] as u64;
         assert_eq!(cycle, i as u64 + 1);
         let ability = 0.1 + 0.8 * (cycle - 1) as f64 / N as f64;
-        assert!(
-            (r[2] - ability).abs() < 1e-12,
-            "ability {} at cycle {cycle}",
-            r[2]
-        );
-        assert_eq!(
-            r[3] == 1.0,
-            r[4] == 1.0,
-            "reward vs handle_contact at cycle {cycle}"
-        );
+        assert!((r[2] - ability).abs() < 1e-12, "ability {} at cycle {cycle}", r[2]);
+        assert_eq!(r[3] == 1.0, r[4] == 1.0, "reward vs handle_contact at cycle {cycle}");
         assert!(r[3] == 0.0 || r[3] == 1.0);
         per_trial[r[1] as usize] += 1;
     }
@@ -122,16 +102,9 @@ fn check_invariants(dir: &Path) {
             assert!((x["start_elbow"].as_f64().unwrap() - e).abs() < 1e-9);
             assert!(x["cycles"].as_u64().unwrap() <= 600);
         }
-        let valid: Vec<&serde_json::Value> = tr
-            .iter()
-            .filter(|x| x["valid"].as_bool().unwrap())
-            .collect();
+        let valid: Vec<&serde_json::Value> = tr.iter().filter(|x| x["valid"].as_bool().unwrap()).collect();
         assert_eq!(c["valid_postures"].as_u64().unwrap() as usize, valid.len());
-        let mean = valid
-            .iter()
-            .map(|x| x["cycles"].as_f64().unwrap() * 0.01)
-            .sum::<f64>()
-            / valid.len() as f64;
+        let mean = valid.iter().map(|x| x["cycles"].as_f64().unwrap() * 0.01).sum::<f64>() / valid.len() as f64;
         assert!((c["mean_time_s"].as_f64().unwrap() - mean).abs() < 1e-9);
         for x in &valid {
             let cy = x["cycles"].as_u64().unwrap();
@@ -158,12 +131,7 @@ fn check_invariants(dir: &Path) {
 fn same_file(a: &Path, b: &Path, name: &str) {
     let x = std::fs::read(a.join(name)).unwrap();
     let y = std::fs::read(b.join(name)).unwrap();
-    assert!(
-        x == y,
-        "{name} differs between {} and {}",
-        a.display(),
-        b.display()
-    );
+    assert!(x == y, "{name} differs between {} and {}", a.display(), b.display());
 }
 
 #[test]
@@ -178,13 +146,7 @@ fn training_invariants_determinism_and_resume() {
 
     // same seed, same results
     train(&a2, "7", &[]);
-    for f in [
-        "trials.csv",
-        "eval.json",
-        "trace.csv",
-        "eval_before.csv",
-        "eval_trained.csv",
-    ] {
+    for f in ["trials.csv", "eval.json", "trace.csv", "eval_before.csv", "eval_trained.csv"] {
         same_file(&a, &a2, f);
     }
 
@@ -214,10 +176,7 @@ fn training_invariants_determinism_and_resume() {
     let ck = b.join("checkpoint.bin");
     let t0 = Instant::now();
     loop {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "run finished before it could be killed"
-        );
+        assert!(child.try_wait().unwrap().is_none(), "run finished before it could be killed");
         if ck.is_file() {
             if let Ok((h, _)) = reach::protocol::checkpoint::decode_checkpoint(&ck) {
                 if h["progress"]["cycles_done"].as_u64().unwrap_or(0) >= 6000 {
@@ -225,10 +184,7 @@ fn training_invariants_determinism_and_resume() {
                 }
             }
         }
-        assert!(
-            t0.elapsed() < Duration::from_secs(300),
-            "no checkpoint after 300 s"
-        );
+        assert!(t0.elapsed() < Duration::from_secs(300), "no checkpoint after 300 s");
         std::thread::sleep(Duration::from_millis(20));
     }
     std::thread::sleep(Duration::from_millis(150)); // past the checkpoint, mid-trial
@@ -239,13 +195,7 @@ fn training_invariants_determinism_and_resume() {
 
     let o = run(&["train", "--quiet", "--resume", b.to_str().unwrap()]);
     assert!(o.status.success(), "resume failed:\n{}", stderr(&o));
-    for f in [
-        "trials.csv",
-        "eval.json",
-        "trace.csv",
-        "eval_before.csv",
-        "eval_trained.csv",
-    ] {
+    for f in ["trials.csv", "eval.json", "trace.csv", "eval_before.csv", "eval_trained.csv"] {
         same_file(&a, &b, f);
     }
     if a.join("eval_after_3_contacts.csv").is_file() {
@@ -306,8 +256,5 @@ fn fixed_postures_and_evaluate() {
     assert!(o.status.success(), "{}", stderr(&o));
     let mine = json(&ev.join("eval.json"));
     let theirs = json(&out.join("eval.json"));
-    assert_eq!(
-        mine["conditions"]["trained"],
-        theirs["conditions"]["trained"]
-    );
+    assert_eq!(mine["conditions"]["trained"], theirs["conditions"]["trained"]);
 }

@@ -56,21 +56,10 @@ fn wrong_guid() {
     let (d, p) = bad_plant("WrongGuid.fmu", |t| {
         let i = t.find("guid=\"").unwrap() + 6;
         let j = i + t[i..].find('"').unwrap();
-        format!(
-            "{}{{00000000-0000-0000-0000-000000000000}}{}",
-            &t[..i],
-            &t[j..]
-        )
+        format!("{}{{00000000-0000-0000-0000-000000000000}}{}", &t[..i], &t[j..])
     });
     let o = train_with_plant(&p, &d.path().join("o"));
-    assert_fails(
-        &o,
-        &[
-            "WrongGuid.fmu",
-            "fmi2Instantiate failed",
-            "00000000-0000-0000-0000-000000000000",
-        ],
-    );
+    assert_fails(&o, &["WrongGuid.fmu", "fmi2Instantiate failed", "00000000-0000-0000-0000-000000000000"]);
 }
 
 #[test]
@@ -103,13 +92,7 @@ fn wrong_type_is_named() {
         format!("{}<Integer start=\"40\"{}", &t[..j], &t[k..])
     });
     let o = train_with_plant(&p, &d.path().join("o"));
-    assert_fails(
-        &o,
-        &[
-            "WrongType.fmu",
-            "'kd' is parameter Integer, expected parameter Real",
-        ],
-    );
+    assert_fails(&o, &["WrongType.fmu", "'kd' is parameter Integer, expected parameter Real"]);
 }
 
 #[test]
@@ -117,11 +100,7 @@ fn not_co_simulation() {
     let (d, p) = bad_plant("ModelExchange.fmu", |t| {
         let i = t.find("<CoSimulation ").unwrap();
         let j = i + t[i..].find("/>").unwrap() + 2;
-        format!(
-            "{}<ModelExchange modelIdentifier=\"ArmPlant\"/>{}",
-            &t[..i],
-            &t[j..]
-        )
+        format!("{}<ModelExchange modelIdentifier=\"ArmPlant\"/>{}", &t[..i], &t[j..])
     });
     let o = train_with_plant(&p, &d.path().join("o"));
     assert_fails(&o, &["ModelExchange.fmu", "not a co-simulation FMU"]);
@@ -129,9 +108,7 @@ fn not_co_simulation() {
 
 #[test]
 fn fmi1_is_refused() {
-    let (d, p) = bad_plant("Fmi1.fmu", |t| {
-        t.replacen("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"", 1)
-    });
+    let (d, p) = bad_plant("Fmi1.fmu", |t| t.replacen("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"", 1));
     let o = train_with_plant(&p, &d.path().join("o"));
     assert_fails(&o, &["Fmi1.fmu", "FMI version 1.0 is not supported (FMI 2.0 and 3.0"]);
 }
@@ -141,10 +118,7 @@ fn learner_without_states_is_refused() {
     let d = tempfile::tempdir().unwrap();
     let l = d.path().join("NoState.fmu");
     doctor_fmu(&fmu("ReachLearner"), &l, |t| {
-        t.replace(
-            "canGetAndSetFMUstate=\"true\"",
-            "canGetAndSetFMUstate=\"false\"",
-        )
+        t.replace("canGetAndSetFMUstate=\"true\"", "canGetAndSetFMUstate=\"false\"")
     });
     let o = run(&[
         "train",
@@ -165,14 +139,8 @@ fn system_copy(dir: &Path, f: impl Fn(&str) -> String) -> PathBuf {
     let root = repo_root().join("systems/paper");
     let ssd = std::fs::read_to_string(root.join("SystemStructure.ssd")).unwrap();
     let ssd = ssd
-        .replace(
-            "../../target/fmu/ArmPlant.fmu",
-            fmu("ArmPlant").to_str().unwrap(),
-        )
-        .replace(
-            "../../target/fmu/ReachLearner.fmu",
-            fmu("ReachLearner").to_str().unwrap(),
-        );
+        .replace("../../target/fmu/ArmPlant.fmu", fmu("ArmPlant").to_str().unwrap())
+        .replace("../../target/fmu/ReachLearner.fmu", fmu("ReachLearner").to_str().unwrap());
     for f in ["plant.ssv", "learner.ssv"] {
         std::fs::copy(root.join(f), dir.join(f)).unwrap();
     }
@@ -204,27 +172,14 @@ fn connection_to_a_missing_variable_names_both_ends() {
         "--out",
         d.path().join("o").to_str().unwrap(),
     ]);
-    assert_fails(
-        &o,
-        &[
-            "learner.ep_elbow -> plant.ep_nope",
-            "has no variable 'ep_nope'",
-            "SystemStructure.ssd",
-        ],
-    );
+    assert_fails(&o, &["learner.ep_elbow -> plant.ep_nope", "has no variable 'ep_nope'", "SystemStructure.ssd"]);
 }
 
 #[test]
 fn malformed_system_file() {
     let d = tempfile::tempdir().unwrap();
     let ssd = system_copy(d.path(), |s| s.replacen("</ssd:Elements>", "", 1));
-    let o = run(&[
-        "train",
-        "--system",
-        ssd.to_str().unwrap(),
-        "--out",
-        d.path().join("o").to_str().unwrap(),
-    ]);
+    let o = run(&["train", "--system", ssd.to_str().unwrap(), "--out", d.path().join("o").to_str().unwrap()]);
     assert_fails(&o, &["SystemStructure.ssd", "malformed XML"]);
 }
 
@@ -255,20 +210,14 @@ fn fmu_error_during_setup_quotes_its_log() {
             d.path().join(out).to_str().unwrap(),
         ])
     };
-    assert_fails(
-        &train("o1"),
-        &["of instance 'plant'", "returned fmi2Error", "its last log line", "finger_joints"],
-    );
+    assert_fails(&train("o1"), &["of instance 'plant'", "returned fmi2Error", "its last log line", "finger_joints"]);
     // A value outside the variable's declared range is refused by reach before any FMI
     // call, naming the file, the parameter and the range.
     std::fs::write(&ssv, t).unwrap();
     let lssv = d.path().join("learner.ssv");
     let l = std::fs::read_to_string(&lssv).unwrap();
-    std::fs::write(
-        &lssv,
-        l.replace("name=\"eta\"><ssv:Real value=\"0.06\"", "name=\"eta\"><ssv:Real value=\"100.0\""),
-    )
-    .unwrap();
+    std::fs::write(&lssv, l.replace("name=\"eta\"><ssv:Real value=\"0.06\"", "name=\"eta\"><ssv:Real value=\"100.0\""))
+        .unwrap();
     assert_fails(
         &train("o2"),
         &["SystemStructure.ssd", "parameter learner.eta = 100 is outside its declared range [0, 10]"],
@@ -279,11 +228,7 @@ fn fmu_error_during_setup_quotes_its_log() {
 fn fmu_error_during_a_step_names_time_and_instance() {
     let d = tempfile::tempdir().unwrap();
     let inp = d.path().join("in.csv");
-    std::fs::write(
-        &inp,
-        "time,ep_shoulder,ep_elbow\n0,1.0,1.0\n0.5,1.0,1.0\n0.51,nan,1.0\n1,1.0,1.0\n",
-    )
-    .unwrap();
+    std::fs::write(&inp, "time,ep_shoulder,ep_elbow\n0,1.0,1.0\n0.5,1.0,1.0\n0.51,nan,1.0\n1,1.0,1.0\n").unwrap();
     let o = run(&[
         "simulate",
         fmu("ArmPlant").to_str().unwrap(),
@@ -296,13 +241,7 @@ fn fmu_error_during_a_step_names_time_and_instance() {
     ]);
     assert_fails(
         &o,
-        &[
-            "fmi2SetReal of instance 'fmu'",
-            "ArmPlant.fmu",
-            "returned fmi2Error",
-            "at t = 0.5",
-            "its last log line",
-        ],
+        &["fmi2SetReal of instance 'fmu'", "ArmPlant.fmu", "returned fmi2Error", "at t = 0.5", "its last log line"],
     );
 }
 
@@ -312,7 +251,8 @@ fn bad_start_values_and_files() {
     let learner = fmu("ReachLearner");
     let out = d.path().join("o.csv");
     let simulate = |extra: &[&str]| {
-        let mut args = vec!["simulate", learner.to_str().unwrap(), "--output", out.to_str().unwrap(), "--stop-time", "1"];
+        let mut args =
+            vec!["simulate", learner.to_str().unwrap(), "--output", out.to_str().unwrap(), "--stop-time", "1"];
         args.extend_from_slice(extra);
         run(&args)
     };
@@ -324,13 +264,7 @@ fn bad_start_values_and_files() {
     let o = run(&["train", "--resume", d.path().to_str().unwrap()]);
     assert_fails(&o, &["no checkpoint.bin"]);
     std::fs::write(d.path().join("x"), "").unwrap();
-    let o = run(&[
-        "train",
-        "--cycles",
-        "10",
-        "--out",
-        d.path().to_str().unwrap(),
-    ]);
+    let o = run(&["train", "--cycles", "10", "--out", d.path().to_str().unwrap()]);
     assert_fails(&o, &["exists and is not empty", "--resume"]);
     let post = d.path().join("p.csv");
     std::fs::write(&post, "a,b\n1,2\n").unwrap();
@@ -413,7 +347,8 @@ fn a_plant_without_the_reports_parameters_trains_with_a_warning_and_a_reduced_re
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("figures draw no cup or handle"), "{md}");
-    let g: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("geometry.json")).unwrap()).unwrap();
+    let g: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("geometry.json")).unwrap()).unwrap();
     assert!(g["geometry"].is_null() && g["forearm_length"].is_null(), "{g}");
     // The kinematics measured through the outputs match the plant's own parameters
     // (0.15 m upper arm by default), to the f32 precision of its positions.

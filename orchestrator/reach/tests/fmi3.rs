@@ -100,7 +100,11 @@ fn a_component_that_ends_the_simulation_ends_reach_run() {
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
-        assert!(stderr(&o).contains("component 'count' ended the simulation in the step from t = 0.3 s"), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("component 'count' ended the simulation in the step from t = 0.3 s"),
+            "{}",
+            stderr(&o)
+        );
         let text = std::fs::read_to_string(&out).unwrap();
         let last = text.lines().last().unwrap();
         // rows at 0, 0.01, ..., 0.3 (the step that ended it is not recorded); y = t

@@ -34,10 +34,7 @@ assert worst == 0.0, worst
 "#;
 
 fn compare(py: &str, a: &Path, b: &Path) {
-    let o = Command::new(py)
-        .args(["-c", COMPARE, a.to_str().unwrap(), b.to_str().unwrap()])
-        .output()
-        .unwrap();
+    let o = Command::new(py).args(["-c", COMPARE, a.to_str().unwrap(), b.to_str().unwrap()]).output().unwrap();
     assert!(
         o.status.success(),
         "{} vs {}:\n{}{}",
@@ -56,11 +53,7 @@ fn simulate_matches_fmpy() {
     let mut text = String::from("time,ep_shoulder,ep_elbow\n");
     for k in 0..=200 {
         let t = k as f64 * 0.01;
-        text.push_str(&format!(
-            "{t},{},{}\n",
-            1.2 + 0.5 * (2.0 * t).sin(),
-            0.8 + 0.4 * (3.0 * t).cos()
-        ));
+        text.push_str(&format!("{t},{},{}\n", 1.2 + 0.5 * (2.0 * t).sin(), 0.8 + 0.4 * (3.0 * t).cos()));
     }
     std::fs::write(&inp, text).unwrap();
     let plant = fmu("ArmPlant");
@@ -99,11 +92,7 @@ fn simulate_matches_fmpy() {
         ])
         .output()
         .unwrap();
-    assert!(
-        o.status.success(),
-        "fmpy: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "fmpy: {}", String::from_utf8_lossy(&o.stderr));
     compare(&py, &theirs, &ours);
 }
 
@@ -133,15 +122,7 @@ fn run_matches_fmpy_ssp_runner() {
     assert!(o.status.success(), "{}", stderr(&o));
     let ours = d.path().join("reach.csv");
     let theirs = d.path().join("fmpy.csv");
-    let o = run(&[
-        "run",
-        ssp.to_str().unwrap(),
-        "--stop-time",
-        "1",
-        "--fmpy-like",
-        "--output",
-        ours.to_str().unwrap(),
-    ]);
+    let o = run(&["run", ssp.to_str().unwrap(), "--stop-time", "1", "--fmpy-like", "--output", ours.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let script = r#"
 import sys
@@ -157,19 +138,9 @@ with open(sys.argv[3], 'w') as f:
         f.write(','.join(repr(float(x)) for x in row) + '\n')
 "#;
     let o = Command::new(&py)
-        .args([
-            "-c",
-            script,
-            ssp.to_str().unwrap(),
-            ssv.to_str().unwrap(),
-            theirs.to_str().unwrap(),
-        ])
+        .args(["-c", script, ssp.to_str().unwrap(), ssv.to_str().unwrap(), theirs.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(
-        o.status.success(),
-        "fmpy: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "fmpy: {}", String::from_utf8_lossy(&o.stderr));
     compare(&py, &theirs, &ours);
 }

@@ -76,11 +76,15 @@ fn zip_slip_absolute_and_symlink_entries() {
     let (md, so) = plant_parts();
     let d = tempfile::tempdir().unwrap();
     let canary = d.path().join("evil.txt");
-    let slip = make_zip(d.path(), "Slip", &[
-        ("modelDescription.xml", md.clone(), 0o644),
-        ("binaries/linux64/ArmPlant.so", so.clone(), 0o755),
-        ("../../../../../../../../evil-slip.txt", b"pwned".to_vec(), 0o644),
-    ]);
+    let slip = make_zip(
+        d.path(),
+        "Slip",
+        &[
+            ("modelDescription.xml", md.clone(), 0o644),
+            ("binaries/linux64/ArmPlant.so", so.clone(), 0o755),
+            ("../../../../../../../../evil-slip.txt", b"pwned".to_vec(), 0o644),
+        ],
+    );
     // reach unpacks below TMPDIR: twelve levels below d, so an entry that climbs eight
     // folders from wherever it is unpacked would still land inside d, where it is looked for.
     let deep = (0..12).fold(d.path().join("tmp"), |p, k| p.join(format!("l{k}")));
@@ -90,15 +94,17 @@ fn zip_slip_absolute_and_symlink_entries() {
     // nothing at all was unpacked: TMPDIR holds only what the refused run left (no FMU folder)
     let left: Vec<_> = std::fs::read_dir(&deep).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert!(left.iter().all(|n| n == "run"), "left in TMPDIR: {left:?}");
-    let abs = make_zip(d.path(), "Absolute", &[
-        ("modelDescription.xml", md.clone(), 0o644),
-        (canary.to_str().unwrap(), b"pwned".to_vec(), 0o644),
-    ]);
+    let abs = make_zip(
+        d.path(),
+        "Absolute",
+        &[("modelDescription.xml", md.clone(), 0o644), (canary.to_str().unwrap(), b"pwned".to_vec(), 0o644)],
+    );
     refuse(&abs, "absolute path");
-    let link = make_zip(d.path(), "Link", &[
-        ("modelDescription.xml", md.clone(), 0o644),
-        ("resources/passwd", b"/etc/passwd".to_vec(), 0o120777),
-    ]);
+    let link = make_zip(
+        d.path(),
+        "Link",
+        &[("modelDescription.xml", md.clone(), 0o644), ("resources/passwd", b"/etc/passwd".to_vec(), 0o120777)],
+    );
     refuse(&link, "symbolic link");
     assert!(!canary.exists(), "a hostile entry was written");
 }
@@ -109,10 +115,11 @@ fn zip_bomb_is_refused_before_extraction() {
     let d = tempfile::tempdir().unwrap();
     // 64 MiB of zeros deflate to ~64 KiB: ratio ~1030:1, just past the limit of 1000:1
     // (the limit's two sides and the total-size limit: fmu-host/tests/archive.rs)
-    let bomb = make_zip(d.path(), "Bomb", &[
-        ("modelDescription.xml", md, 0o644),
-        ("resources/zeros.bin", vec![0u8; 64 << 20], 0o644),
-    ]);
+    let bomb = make_zip(
+        d.path(),
+        "Bomb",
+        &[("modelDescription.xml", md, 0o644), ("resources/zeros.bin", vec![0u8; 64 << 20], 0o644)],
+    );
     refuse(&bomb, "zip bomb");
 }
 
@@ -138,10 +145,14 @@ fn missing_binary_and_binary_without_fmi_symbols() {
     let d = tempfile::tempdir().unwrap();
     let nobin = make_zip(d.path(), "NoBinary", &[("modelDescription.xml", md.clone(), 0o644)]);
     refuse(&nobin, "missing");
-    let junk = make_zip(d.path(), "JunkBinary", &[
-        ("modelDescription.xml", md.clone(), 0o644),
-        ("binaries/linux64/ArmPlant.so", b"\x7fELF not really".to_vec(), 0o755),
-    ]);
+    let junk = make_zip(
+        d.path(),
+        "JunkBinary",
+        &[
+            ("modelDescription.xml", md.clone(), 0o644),
+            ("binaries/linux64/ArmPlant.so", b"\x7fELF not really".to_vec(), 0o755),
+        ],
+    );
     refuse(&junk, "ArmPlant.so");
     let no_md = make_zip(d.path(), "NoDescription", &[("binaries/linux64/ArmPlant.so", b"x".to_vec(), 0o755)]);
     refuse(&no_md, "modelDescription.xml");
@@ -156,9 +167,10 @@ fn truncated_fmu_and_duplicate_value_references() {
     refuse(&cut, "zip");
     let (md, so) = plant_parts();
     let md = String::from_utf8(md).unwrap().replace("valueReference=\"3\"", "valueReference=\"2\"");
-    let dup = make_zip(d.path(), "DuplicateVr", &[
-        ("modelDescription.xml", md.into_bytes(), 0o644),
-        ("binaries/linux64/ArmPlant.so", so, 0o755),
-    ]);
+    let dup = make_zip(
+        d.path(),
+        "DuplicateVr",
+        &[("modelDescription.xml", md.into_bytes(), 0o644), ("binaries/linux64/ArmPlant.so", so, 0o755)],
+    );
     refuse(&dup, "value reference");
 }

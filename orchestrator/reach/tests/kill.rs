@@ -36,23 +36,11 @@ const RESULTS: &[&str] = &[
 ];
 
 fn kill_train_args(out: &Path) -> Vec<String> {
-    train_args(
-        out,
-        &["--no-report", "--cycles", "20000", "--seed", SEED, "--checkpoint-every", "2000", "--trace"],
-    )
+    train_args(out, &["--no-report", "--cycles", "20000", "--seed", SEED, "--checkpoint-every", "2000", "--trace"])
 }
 
 fn resume_args(dir: &Path) -> Vec<String> {
-    [
-        "train",
-        "--quiet",
-        "--no-report",
-        "--resume",
-        dir.to_str().unwrap(),
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect()
+    ["train", "--quiet", "--no-report", "--resume", dir.to_str().unwrap()].iter().map(|s| s.to_string()).collect()
 }
 
 /// The uninterrupted run, shared by the tests of this file.
@@ -62,11 +50,7 @@ fn reference() -> &'static Path {
         let d = tempfile::tempdir().unwrap();
         let out = d.path().join("reference");
         let t0 = Instant::now();
-        let o = reach()
-            .args(kill_train_args(&out))
-            .env_remove(TEST_CHECKPOINT_DELAY_ENV)
-            .output()
-            .unwrap();
+        let o = reach().args(kill_train_args(&out)).env_remove(TEST_CHECKPOINT_DELAY_ENV).output().unwrap();
         assert!(o.status.success(), "reference run failed:\n{}", stderr(&o));
         eprintln!("reference run: {:.1} s", t0.elapsed().as_secs_f64());
         (d, out)
@@ -95,10 +79,7 @@ fn assert_same_results(reference: &Path, dir: &Path) {
         let y = std::fs::read(&b).unwrap_or_else(|e| panic!("{}: {e}", b.display()));
         assert!(x == y, "{name} differs from the uninterrupted run");
     }
-    assert_eq!(
-        summary_without_timings(reference),
-        summary_without_timings(dir)
-    );
+    assert_eq!(summary_without_timings(reference), summary_without_timings(dir));
 }
 
 /// SplitMix64: the kill delays from a fixed seed.
@@ -182,11 +163,7 @@ fn sigkill_at_random_moments_then_resume_gives_identical_results() {
     for round in 0..ROUNDS {
         let hook = round == 2;
         let mut cmd = reach();
-        cmd.args(if round == 0 {
-            kill_train_args(&dir)
-        } else {
-            resume_args(&dir)
-        });
+        cmd.args(if round == 0 { kill_train_args(&dir) } else { resume_args(&dir) });
         cmd.stdout(Stdio::null()).stderr(Stdio::piped());
         if hook {
             cmd.env(TEST_CHECKPOINT_DELAY_ENV, "150");
@@ -199,24 +176,16 @@ fn sigkill_at_random_moments_then_resume_gives_identical_results() {
         let mut child = cmd.spawn().unwrap();
         let alive = match round {
             // Before its first checkpoint a run cannot be resumed: start counting there.
-            0 => {
-                wait_for(&mut child, t0, progress(0)) && sleep_alive(&mut child, rng.ms(100, 1500))
-            }
+            0 => wait_for(&mut child, t0, progress(0)) && sleep_alive(&mut child, rng.ms(100, 1500)),
             1 | 3 => {
                 let min = if round == 1 { 3000 } else { 9000 } + rng.next() % 4000;
                 wait_for(&mut child, t0, progress(min)) && sleep_alive(&mut child, rng.ms(0, 150))
             }
             // The temp file appears at the start of the write; the write then lasts
             // 4 x 150 ms (chunks) + 150 ms (before the rename).
-            2 => {
-                wait_for(&mut child, t0, || dir.join(TMP).is_file())
-                    && sleep_alive(&mut child, rng.ms(0, 700))
-            }
+            2 => wait_for(&mut child, t0, || dir.join(TMP).is_file()) && sleep_alive(&mut child, rng.ms(0, 700)),
             4 => sleep_alive(&mut child, rng.ms(200, 1500)),
-            _ => {
-                wait_for(&mut child, t0, progress(18_000))
-                    && sleep_alive(&mut child, rng.ms(100, 1500))
-            }
+            _ => wait_for(&mut child, t0, progress(18_000)) && sleep_alive(&mut child, rng.ms(100, 1500)),
         };
         if !alive {
             let o = child.wait_with_output().unwrap();
@@ -231,10 +200,7 @@ fn sigkill_at_random_moments_then_resume_gives_identical_results() {
         let e = stderr(&o);
         assert!(!e.contains("panicked"), "round {round}:\n{e}");
         if hook {
-            assert!(
-                dir.join(TMP).is_file(),
-                "the kill missed the checkpoint write"
-            );
+            assert!(dir.join(TMP).is_file(), "the kill missed the checkpoint write");
             during_write = true;
         }
         // At every instant there is a good checkpoint, and the previous one is good too.
@@ -244,23 +210,11 @@ fn sigkill_at_random_moments_then_resume_gives_identical_results() {
         }
         log.push(format!(
             "round {round}: started at cycle {at}, killed{}; checkpoint now at cycle {now}{}",
-            if hook {
-                " inside a checkpoint write"
-            } else {
-                ""
-            },
-            if dir.join("eval.json").exists() {
-                ", eval.json written"
-            } else {
-                ""
-            }
+            if hook { " inside a checkpoint write" } else { "" },
+            if dir.join("eval.json").exists() { ", eval.json written" } else { "" }
         ));
     }
-    let o = reach()
-        .args(resume_args(&dir))
-        .env_remove(TEST_CHECKPOINT_DELAY_ENV)
-        .output()
-        .unwrap();
+    let o = reach().args(resume_args(&dir)).env_remove(TEST_CHECKPOINT_DELAY_ENV).output().unwrap();
     assert!(o.status.success(), "final resume failed:\n{}", stderr(&o));
     eprintln!("{}", log.join("\n"));
     assert!(during_write, "{}", log.join("\n"));
@@ -284,21 +238,14 @@ fn resume_damaged(name: &str, damage: impl FnOnce(&Path)) -> (PathBuf, std::proc
     let dir = root.path().join(name);
     copy_run(reference(), &dir);
     damage(&dir);
-    let o = reach()
-        .args(resume_args(&dir))
-        .env_remove(TEST_CHECKPOINT_DELAY_ENV)
-        .output()
-        .unwrap();
+    let o = reach().args(resume_args(&dir)).env_remove(TEST_CHECKPOINT_DELAY_ENV).output().unwrap();
     (dir, o)
 }
 
 #[test]
 fn damaged_checkpoint_falls_back_to_the_previous_one() {
     let r = reference();
-    let (cur_c, prev_c) = (
-        cycles_of(&r.join(CHECKPOINT)),
-        cycles_of(&r.join(CHECKPOINT_PREV)),
-    );
+    let (cur_c, prev_c) = (cycles_of(&r.join(CHECKPOINT)), cycles_of(&r.join(CHECKPOINT_PREV)));
     assert!(prev_c < cur_c, "{prev_c} {cur_c}");
     let check = |dir: &Path, o: &std::process::Output, fault: &str| {
         let e = stderr(o);
@@ -315,12 +262,7 @@ fn damaged_checkpoint_falls_back_to_the_previous_one() {
     let (dir, o) = resume_damaged("truncated", |d| {
         let p = d.join(CHECKPOINT);
         let n = std::fs::metadata(&p).unwrap().len();
-        std::fs::OpenOptions::new()
-            .write(true)
-            .open(&p)
-            .unwrap()
-            .set_len(n / 2)
-            .unwrap();
+        std::fs::OpenOptions::new().write(true).open(&p).unwrap().set_len(n / 2).unwrap();
     });
     check(&dir, &o, "checkpoint.bin is truncated");
 
@@ -354,11 +296,7 @@ fn damaged_checkpoint_falls_back_to_the_previous_one() {
     });
     assert_fails(
         &o,
-        &[
-            "no usable checkpoint",
-            "checkpoint.bin is truncated",
-            "checkpoint.prev.bin is corrupt (checksum mismatch",
-        ],
+        &["no usable checkpoint", "checkpoint.bin is truncated", "checkpoint.prev.bin is corrupt (checksum mismatch"],
     );
 }
 

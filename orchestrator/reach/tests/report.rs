@@ -11,16 +11,10 @@ use common::*;
 fn csv_rows(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     let mut lines = text.lines();
-    let head: Vec<String> = lines
-        .next()
-        .unwrap_or_else(|| panic!("{} is empty", p.display()))
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let rows: Vec<Vec<String>> = lines
-        .filter(|l| !l.is_empty())
-        .map(|l| l.split(',').map(str::to_owned).collect())
-        .collect();
+    let head: Vec<String> =
+        lines.next().unwrap_or_else(|| panic!("{} is empty", p.display())).split(',').map(str::to_owned).collect();
+    let rows: Vec<Vec<String>> =
+        lines.filter(|l| !l.is_empty()).map(|l| l.split(',').map(str::to_owned).collect()).collect();
     for r in &rows {
         assert_eq!(r.len(), head.len(), "{}: ragged row {r:?}", p.display());
     }
@@ -28,15 +22,12 @@ fn csv_rows(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 }
 
 fn col(head: &[String], name: &str) -> usize {
-    head.iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {head:?}"))
+    head.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name} in {head:?}"))
 }
 
 fn json(p: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
-
 
 #[test]
 fn short_run_writes_every_figure_its_data_and_the_report() {
@@ -50,9 +41,7 @@ fn short_run_writes_every_figure_its_data_and_the_report() {
     for stem in ["fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "learning_curve", "workspace"] {
         for ext in ["png", "svg"] {
             let p = out.join(format!("{stem}.{ext}"));
-            let len = std::fs::metadata(&p)
-                .unwrap_or_else(|_| panic!("{} missing", p.display()))
-                .len();
+            let len = std::fs::metadata(&p).unwrap_or_else(|_| panic!("{} missing", p.display())).len();
             assert!(len > 1000, "{} is only {len} bytes", p.display());
         }
         let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
@@ -117,10 +106,9 @@ fn short_run_writes_every_figure_its_data_and_the_report() {
     let (h, rows) = csv_rows(&out.join("fig7.csv"));
     let mut by_a: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
     for r in &rows {
-        by_a.entry(r[col(&h, "ability")].clone()).or_default().push((
-            r[col(&h, "fingertip_x")].parse().unwrap(),
-            r[col(&h, "fingertip_y")].parse().unwrap(),
-        ));
+        by_a.entry(r[col(&h, "ability")].clone())
+            .or_default()
+            .push((r[col(&h, "fingertip_x")].parse().unwrap(), r[col(&h, "fingertip_y")].parse().unwrap()));
     }
     assert_eq!(by_a.keys().cloned().collect::<Vec<_>>(), ["0.1", "0.3", "0.6", "0.9"]);
     for v in by_a.values() {
@@ -147,10 +135,7 @@ fn short_run_writes_every_figure_its_data_and_the_report() {
     assert!(lead["method"].as_str().unwrap().contains("cross-correlation"));
     assert!(lead.get("inversion_lead_shoulder_s").is_some() && lead.get("inversion_lead_elbow_s").is_some());
     let get = |c: &str| -> Vec<f64> {
-        rows.iter()
-            .filter_map(|r| r[col(&h, c)].parse::<f64>().ok())
-            .map(f64::to_radians)
-            .collect()
+        rows.iter().filter_map(|r| r[col(&h, c)].parse::<f64>().ok()).map(f64::to_radians).collect()
     };
     let (ep, j) = (get("ep_desired_shoulder_deg"), get("shoulder_deg"));
     let n = ep.len();
@@ -252,9 +237,15 @@ fn ep_field_and_value_map_read_through_fmi_equal_what_inspect_computes_from_the_
         .output()
         .unwrap();
     assert!(cargo.status.success(), "{}", stderr(&cargo));
-    let target = std::env::var_os("CARGO_TARGET_DIR").map(std::path::PathBuf::from).unwrap_or_else(|| repo_root().join("target"));
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| repo_root().join("target"));
     let inspect = target.join("release").join("examples").join("inspect");
-    for (moment, file) in [("before", "learner_before.bin"), ("after_3_contacts", "learner_after_3_contacts.bin"), ("trained", "learner_state.bin")] {
+    for (moment, file) in [
+        ("before", "learner_before.bin"),
+        ("after_3_contacts", "learner_after_3_contacts.bin"),
+        ("trained", "learner_state.bin"),
+    ] {
         let ours: Vec<&Vec<String>> = rows.iter().filter(|r| r[col(&h, "moment")] == moment).collect();
         let values: Vec<&Vec<String>> = vrows.iter().filter(|r| r[col(&hv, "moment")] == moment).collect();
         if !out.join(file).is_file() {
@@ -280,7 +271,8 @@ fn ep_field_and_value_map_read_through_fmi_equal_what_inspect_computes_from_the_
             for (a, b) in [("shoulder_deg", "shoulder_deg"), ("elbow_deg", "elbow_deg")] {
                 assert!((num(&h, r, a) - num(&ih, i, b)).abs() < 1e-5, "{moment}: postures differ {r:?} {i:?}");
             }
-            for (a, b) in [("ep_desired_shoulder_deg", "ep_d_shoulder_deg"), ("ep_desired_elbow_deg", "ep_d_elbow_deg")] {
+            for (a, b) in [("ep_desired_shoulder_deg", "ep_d_shoulder_deg"), ("ep_desired_elbow_deg", "ep_d_elbow_deg")]
+            {
                 worst.0 = worst.0.max((num(&h, r, a) - num(&ih, i, b)).abs());
             }
             worst.1 = worst.1.max((num(&hv, v, "value") - num(&ih, i, "value")).abs());
@@ -394,16 +386,19 @@ fn mirrored_arm_and_turned_handle_are_drawn_where_the_plant_puts_them() {
     let (h, rows) = csv_rows(&out.join("workspace.csv"));
     let handle = rows.iter().find(|r| r[col(&h, "kind")] == "handle").unwrap();
     let (hx, hy) = (num(&h, handle, "x"), num(&h, handle, "y"));
-    assert!((hx - 0.04 * angle.cos()).abs() < 1e-9 && (hy - (0.30 + 0.04 * angle.sin())).abs() < 1e-9, "handle at ({hx}, {hy})");
+    assert!(
+        (hx - 0.04 * angle.cos()).abs() < 1e-9 && (hy - (0.30 + 0.04 * angle.sin())).abs() < 1e-9,
+        "handle at ({hx}, {hy})"
+    );
     // the arm at 90/90 deg: a left arm's forearm points to +x (a right arm's to -x)
-    let arm: Vec<(f64, f64)> = rows
-        .iter()
-        .filter(|r| r[col(&h, "kind")] == "arm")
-        .map(|r| (num(&h, r, "x"), num(&h, r, "y")))
-        .collect();
+    let arm: Vec<(f64, f64)> =
+        rows.iter().filter(|r| r[col(&h, "kind")] == "arm").map(|r| (num(&h, r, "x"), num(&h, r, "y"))).collect();
     assert!(arm.last().unwrap().0 > 0.05, "{arm:?}");
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains(&format!("at {:.1} deg about the cup axis", angle.to_degrees())), "report.md does not name the handle angle");
+    assert!(
+        md.contains(&format!("at {:.1} deg about the cup axis", angle.to_degrees())),
+        "report.md does not name the handle angle"
+    );
 }
 
 #[test]

@@ -9,18 +9,8 @@ use common::*;
 fn first_row(csv: &std::path::Path) -> (Vec<String>, Vec<f64>) {
     let text = std::fs::read_to_string(csv).unwrap();
     let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(|s| s.trim_matches('"').to_owned())
-        .collect();
-    let values = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(|s| s.parse().unwrap())
-        .collect();
+    let header = lines.next().unwrap().split(',').map(|s| s.trim_matches('"').to_owned()).collect();
+    let values = lines.next().unwrap().split(',').map(|s| s.parse().unwrap()).collect();
     (header, values)
 }
 
@@ -28,15 +18,8 @@ fn shoulder_at_start(extra: &[&str]) -> f64 {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("o.csv");
     let system = repo_root().join("systems/paper/SystemStructure.ssd");
-    let mut args = vec![
-        "run",
-        system.to_str().unwrap(),
-        "--stop-time",
-        "0.05",
-        "--output",
-        out.to_str().unwrap(),
-        "--plant",
-    ];
+    let mut args =
+        vec!["run", system.to_str().unwrap(), "--stop-time", "0.05", "--output", out.to_str().unwrap(), "--plant"];
     let plant = fmu("ArmPlant");
     let learner = fmu("ReachLearner");
     args.push(plant.to_str().unwrap());
@@ -46,10 +29,7 @@ fn shoulder_at_start(extra: &[&str]) -> f64 {
     let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let (h, v) = first_row(&out);
-    let i = h
-        .iter()
-        .position(|n| n == "plant.shoulder")
-        .expect("plant.shoulder column");
+    let i = h.iter().position(|n| n == "plant.shoulder").expect("plant.shoulder column");
     v[i]
 }
 
@@ -59,17 +39,9 @@ fn set_overrides_a_plant_parameter_in_reach_run() {
     // The plant starts at shoulder_start: 0.5 rad given, f32 physics.
     let set = shoulder_at_start(&["--set", "plant.shoulder_start=0.5"]);
     assert!((set - 0.5).abs() < 1e-6, "{set}");
-    assert!(
-        (default - 0.5).abs() > 0.1,
-        "the default start {default} should differ"
-    );
+    assert!((default - 0.5).abs() > 0.1, "the default start {default} should differ");
     // Two overrides of one parameter: the last wins.
-    let last = shoulder_at_start(&[
-        "--set",
-        "plant.shoulder_start=0.5",
-        "--set",
-        "plant.shoulder_start=0.7",
-    ]);
+    let last = shoulder_at_start(&["--set", "plant.shoulder_start=0.5", "--set", "plant.shoulder_start=0.7"]);
     assert!((last - 0.7).abs() < 1e-6, "{last}");
 }
 
@@ -83,26 +55,13 @@ fn set_errors_name_what_was_wrong() {
         a.extend_from_slice(&["--set", s]);
         run(&a)
     };
-    assert_fails(
-        &with("plant.no_such_variable=1"),
-        &["plant.no_such_variable", "no variable 'no_such_variable'"],
-    );
-    assert_fails(
-        &with("cupboard.kp=1"),
-        &["no component 'cupboard'", "learner, plant"],
-    );
+    assert_fails(&with("plant.no_such_variable=1"), &["plant.no_such_variable", "no variable 'no_such_variable'"]);
+    assert_fails(&with("cupboard.kp=1"), &["no component 'cupboard'", "learner, plant"]);
     // A malformed argument is a usage error (clap: exit code 2), caught before any FMU loads.
     let o = with("kp=1");
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("--set kp=1") && stderr(&o).contains("COMPONENT.NAME=VALUE"),
-        "{}",
-        stderr(&o)
-    );
-    assert_fails(
-        &with("learner.eta=fast"),
-        &["learner.eta", "String value fast"],
-    );
+    assert!(stderr(&o).contains("--set kp=1") && stderr(&o).contains("COMPONENT.NAME=VALUE"), "{}", stderr(&o));
+    assert_fails(&with("learner.eta=fast"), &["learner.eta", "String value fast"]);
     // Commands that would ignore it do not have it: a usage error (exit code 2).
     let o = run(&["report", "/nonexistent", "--set", "learner.eta=0.1"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -114,18 +73,10 @@ fn train_records_overrides_and_resume_keeps_them() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("run");
     train_ok(&out, &["--no-report", "--cycles", "600", "--set", "learner.eta=0.03"]);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     assert_eq!(v["config"]["set"], serde_json::json!(["learner.eta=0.03"]));
     // --resume takes its settings from the run; a new --set is refused, not ignored.
-    let o = run(&[
-        "train",
-        "--quiet",
-        "--resume",
-        out.to_str().unwrap(),
-        "--set",
-        "learner.eta=0.1",
-    ]);
+    let o = run(&["train", "--quiet", "--resume", out.to_str().unwrap(), "--set", "learner.eta=0.1"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(e.contains("--resume") && e.contains("cannot be used with") && e.contains("--set"), "{e}");

@@ -23,15 +23,16 @@ impl Cluster {
         let script = repo_root().join("tests/slurm/cluster.sh");
         let o = Command::new(&script).arg("start").arg(dir).output().expect("cannot run cluster.sh");
         match o.status.code() {
-            Some(0) => Some(Cluster {
-                dir: dir.to_owned(),
-                script,
-            }),
+            Some(0) => Some(Cluster { dir: dir.to_owned(), script }),
             Some(77) | Some(78) => {
                 missing_tool("a Slurm cluster", String::from_utf8_lossy(&o.stderr).trim());
                 None
             }
-            _ => panic!("cluster.sh start failed:\n{}\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr)),
+            _ => panic!(
+                "cluster.sh start failed:\n{}\n{}",
+                String::from_utf8_lossy(&o.stdout),
+                String::from_utf8_lossy(&o.stderr)
+            ),
         }
     }
 
@@ -64,9 +65,10 @@ fn slurm_backend_gives_the_local_backends_table() {
     let d = tempfile::tempdir().unwrap();
     let Some(cluster) = Cluster::start(&d.path().join("cluster")) else { return };
     let common_args = |out: &Path| -> Vec<String> {
-        let mut a: Vec<String> = ["sweep", "--quiet", "--grid", "plant.kp=700,800", "--seeds", "2", "--cycles", "2000", "--plant"]
-            .map(String::from)
-            .to_vec();
+        let mut a: Vec<String> =
+            ["sweep", "--quiet", "--grid", "plant.kp=700,800", "--seeds", "2", "--cycles", "2000", "--plant"]
+                .map(String::from)
+                .to_vec();
         a.push(fmu("ArmPlant").display().to_string());
         a.push("--learner".into());
         a.push(fmu("ReachLearner").display().to_string());
@@ -98,11 +100,7 @@ fn slurm_backend_gives_the_local_backends_table() {
         assert!(stderr(&early).contains("did not run") && stderr(&early).contains("task-"), "{}", stderr(&early));
     }
     loop {
-        let q = Command::new("squeue")
-            .args(["-h", "-o", "%i"])
-            .env("SLURM_CONF", cluster.conf())
-            .output()
-            .unwrap();
+        let q = Command::new("squeue").args(["-h", "-o", "%i"]).env("SLURM_CONF", cluster.conf()).output().unwrap();
         if String::from_utf8_lossy(&q.stdout).trim().is_empty() {
             break;
         }

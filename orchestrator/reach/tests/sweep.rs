@@ -55,7 +55,10 @@ fn local_sweep_writes_its_folder_and_equals_train() {
     assert_eq!(t.len(), 5, "{t:?}");
     assert_eq!(&t[0][..2], ["plant.kp", "seed"]);
     let rows: Vec<(String, String)> = t[1..].iter().map(|r| (r[0].clone(), r[1].clone())).collect();
-    assert_eq!(rows, [("700", "1"), ("700", "2"), ("800", "1"), ("800", "2")].map(|(a, b)| (a.to_owned(), b.to_owned())));
+    assert_eq!(
+        rows,
+        [("700", "1"), ("700", "2"), ("800", "1"), ("800", "2")].map(|(a, b)| (a.to_owned(), b.to_owned()))
+    );
     assert!(t[1..].iter().all(|r| r[col(&t, "status")] == "ok"), "{t:?}");
     // Each run equals `reach train` with the same settings and seed.
     let tr = d.path().join("train");
@@ -81,10 +84,10 @@ fn local_sweep_writes_its_folder_and_equals_train() {
     assert!(t0.elapsed() < Duration::from_secs(5), "a finished sweep ran again");
     let mut other = GRID.to_vec();
     other[1] = "plant.kp=700,900";
-    assert_fails(&reach().args(sweep_args(&out, &other)).output().unwrap(), &[
-        "holds another sweep",
-        "grid: plant.kp=700,900 here, plant.kp=700,800 in the folder",
-    ]);
+    assert_fails(
+        &reach().args(sweep_args(&out, &other)).output().unwrap(),
+        &["holds another sweep", "grid: plant.kp=700,900 here, plant.kp=700,800 in the folder"],
+    );
 }
 
 #[test]
@@ -126,7 +129,10 @@ fn bad_sweeps_are_refused_before_any_run() {
         (vec!["--grid", "plant.kpp=1,2", "--seeds", "1"], vec!["--grid plant.kpp", "has no variable 'kpp'"]),
         (vec!["--grid", "cupboard.kp=1", "--seeds", "1"], vec!["no component 'cupboard'"]),
         (vec!["--grid", "learner.eta=fast", "--seeds", "1"], vec!["learner.eta", "String value fast"]),
-        (vec!["--grid", "learner.eta=20", "--seeds", "1"], vec!["learner.eta = 20 is outside its declared range [0, 10]"]),
+        (
+            vec!["--grid", "learner.eta=20", "--seeds", "1"],
+            vec!["learner.eta = 20 is outside its declared range [0, 10]"],
+        ),
         (vec!["--grid", "plant.shoulder=1", "--seeds", "1"], vec!["plant.shoulder is output Real, not a parameter"]),
         (vec!["--grid", "plant.kp=1,1", "--seeds", "1"], vec!["the value 1 is repeated"]),
         (vec!["--grid", "plant.kp=1", "--grid", "plant.kp=2", "--seeds", "1"], vec!["two grids"]),

@@ -49,9 +49,10 @@ fn the_stated_system_with_the_calibrated_sets_runs_like_the_default() {
     let run_system = |name: &str, sets: &[String], out: &str| {
         let out = d.path().join(out);
         let ssd = repo_root().join("systems").join(name).join("SystemStructure.ssd");
-        let mut args: Vec<String> = ["run", ssd.to_str().unwrap(), "--stop-time", "1.0", "--output", out.to_str().unwrap()]
-            .map(String::from)
-            .to_vec();
+        let mut args: Vec<String> =
+            ["run", ssd.to_str().unwrap(), "--stop-time", "1.0", "--output", out.to_str().unwrap()]
+                .map(String::from)
+                .to_vec();
         for s in sets {
             args.extend(["--set".to_string(), s.clone()]);
         }

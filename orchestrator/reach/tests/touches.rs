@@ -49,7 +49,9 @@ fn the_plant_reports_the_part_touches_replay_finds() {
         .output()
         .unwrap();
     assert!(cargo.status.success(), "{}", stderr(&cargo));
-    let target = std::env::var_os("CARGO_TARGET_DIR").map(std::path::PathBuf::from).unwrap_or_else(|| repo_root().join("target"));
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| repo_root().join("target"));
     let touches = target.join("release").join("examples").join("touches");
     let eval = json(&out.join("eval.json"));
     let (mut parts, mut compared, mut single) = (BTreeSet::new(), 0, 0);
@@ -72,7 +74,11 @@ fn the_plant_reports_the_part_touches_replay_finds() {
             // the geometry after the step sees the touch of the step's last substep; on a
             // single-substep step that is the first touch
             if r[4] == "1" {
-                assert_eq!((part, tip), (r[2].as_str(), r[3] == "1"), "{condition} trial {k}: FMI against the geometry");
+                assert_eq!(
+                    (part, tip),
+                    (r[2].as_str(), r[3] == "1"),
+                    "{condition} trial {k}: FMI against the geometry"
+                );
                 single += 1;
             }
             parts.insert(part.to_owned());

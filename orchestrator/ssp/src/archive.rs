@@ -18,15 +18,11 @@ pub struct OpenedSystem {
 
 /// True if `path` names an `.ssp` archive (by its extension).
 pub fn is_archive(path: &Path) -> bool {
-    path.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
 }
 
 fn io(path: &Path, source: std::io::Error) -> SspError {
-    SspError::Io {
-        path: path.to_owned(),
-        source,
-    }
+    SspError::Io { path: path.to_owned(), source }
 }
 
 /// Read an `.ssd`, or unpack an `.ssp` and read its `SystemStructure.ssd`. Entries that
@@ -34,42 +30,26 @@ fn io(path: &Path, source: std::io::Error) -> SspError {
 /// crate's extraction.
 pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
     if !is_archive(path) {
-        return Ok(OpenedSystem {
-            structure: SystemStructure::read(path)?,
-            _dir: None,
-        });
+        return Ok(OpenedSystem { structure: SystemStructure::read(path)?, _dir: None });
     }
     let f = File::open(path).map_err(|e| io(path, e))?;
-    let mut zip = zip::ZipArchive::new(f)
-        .map_err(|e| invalid(path, format!("not a zip archive (.ssp): {e}")))?;
-    let dir = tempfile::Builder::new()
-        .prefix("reach-ssp")
-        .tempdir()
-        .map_err(|e| io(path, e))?;
-    zip.extract(dir.path())
-        .map_err(|e| invalid(path, format!("cannot unpack: {e}")))?;
+    let mut zip = zip::ZipArchive::new(f).map_err(|e| invalid(path, format!("not a zip archive (.ssp): {e}")))?;
+    let dir = tempfile::Builder::new().prefix("reach-ssp").tempdir().map_err(|e| io(path, e))?;
+    zip.extract(dir.path()).map_err(|e| invalid(path, format!("cannot unpack: {e}")))?;
     let ssd = dir.path().join("SystemStructure.ssd");
     if !ssd.is_file() {
         return Err(invalid(path, "no SystemStructure.ssd at the archive's root"));
     }
     let mut structure = SystemStructure::read(&ssd).map_err(|e| invalid(path, e.to_string()))?;
     structure.path = ssd;
-    Ok(OpenedSystem {
-        structure,
-        _dir: Some(dir),
-    })
+    Ok(OpenedSystem { structure, _dir: Some(dir) })
 }
 
 /// Write an `.ssp`: `ssd` as `SystemStructure.ssd`, then `(entry, bytes)` text files
 /// (deflated) and `(entry, file)` FMUs (stored: they are zips already), with fixed
 /// timestamps so that the same inputs give the same bytes. Written to a temporary file
 /// beside `out`, then renamed into place.
-pub fn write(
-    out: &Path,
-    ssd: &str,
-    texts: &[(String, String)],
-    files: &[(String, PathBuf)],
-) -> Result<(), SspError> {
+pub fn write(out: &Path, ssd: &str, texts: &[(String, String)], files: &[(String, PathBuf)]) -> Result<(), SspError> {
     let tmp = out.with_extension("ssp.tmp");
     let zip_err = |e: zip::result::ZipError| invalid(out, format!("cannot write the archive: {e}"));
     {

@@ -12,18 +12,11 @@ pub enum SspError {
         source: std::io::Error,
     },
     #[error("{path}: malformed XML near byte {pos}: {msg}")]
-    Xml {
-        path: PathBuf,
-        pos: u64,
-        msg: String,
-    },
+    Xml { path: PathBuf, pos: u64, msg: String },
     #[error("{path}: {msg}")]
     Invalid { path: PathBuf, msg: String },
 }
 
 pub(crate) fn invalid(path: &Path, msg: impl Into<String>) -> SspError {
-    SspError::Invalid {
-        path: path.to_owned(),
-        msg: msg.into(),
-    }
+    SspError::Invalid { path: path.to_owned(), msg: msg.into() }
 }

@@ -28,8 +28,8 @@ mod xml;
 pub use archive::OpenedSystem;
 pub use error::SspError;
 pub use model::{
-    resolve_uri, Component, Connection, Connector, ConnectorType, DefaultExperiment, Endpoint, Kind,
-    Parameter, ParameterBinding, SystemStructure,
+    resolve_uri, Component, Connection, Connector, ConnectorType, DefaultExperiment, Endpoint, Kind, Parameter,
+    ParameterBinding, SystemStructure,
 };
 pub use read::{parse_ssv, read_ssv};
 pub use value::{parse_set, Value};

@@ -142,7 +142,6 @@ pub struct SystemStructure {
     pub default_experiment: Option<DefaultExperiment>,
 }
 
-
 /// Resolve a relative URI (or `file:` URI) against a folder.
 pub fn resolve_uri(base: &Path, uri: &str) -> PathBuf {
     let s = uri.strip_prefix("file://").unwrap_or(uri);
@@ -156,7 +155,6 @@ pub fn resolve_uri(base: &Path, uri: &str) -> PathBuf {
 }
 
 impl SystemStructure {
-
     pub fn component(&self, name: &str) -> Option<&Component> {
         self.components.iter().find(|c| c.name == name)
     }
@@ -183,10 +181,7 @@ impl SystemStructure {
             if let Some(p) = map.iter_mut().find(|p| p.name == name) {
                 p.value = value.clone();
             } else {
-                map.push(Parameter {
-                    name: name.to_owned(),
-                    value: value.clone(),
-                });
+                map.push(Parameter { name: name.to_owned(), value: value.clone() });
             }
         };
         if let Some(c) = self.component(component) {
@@ -223,26 +218,21 @@ impl SystemStructure {
     /// system-level binding appended after every other, so it takes precedence over the
     /// component's and the system's own bindings. The component must exist; whether its
     /// FMU has the variable is checked when the system is built.
-    pub fn set_parameter(
-        &mut self,
-        component: &str,
-        name: &str,
-        value: Value,
-    ) -> Result<(), SspError> {
+    pub fn set_parameter(&mut self, component: &str, name: &str, value: Value) -> Result<(), SspError> {
         if self.component(component).is_none() {
             let names: Vec<&str> = self.components.iter().map(|c| c.name.as_str()).collect();
             return Err(invalid(
                 &self.path,
-                format!("--set {component}.{name}: the system has no component '{component}' (it has: {})", names.join(", ")),
+                format!(
+                    "--set {component}.{name}: the system has no component '{component}' (it has: {})",
+                    names.join(", ")
+                ),
             ));
         }
         self.system_bindings.push(ParameterBinding {
             source: None,
             prefix: String::new(),
-            parameters: vec![Parameter {
-                name: format!("{component}.{name}"),
-                value,
-            }],
+            parameters: vec![Parameter { name: format!("{component}.{name}"), value }],
         });
         Ok(())
     }
@@ -253,10 +243,7 @@ impl SystemStructure {
         for b in &self.system_bindings {
             for p in &b.parameters {
                 let n = p.name.strip_prefix(b.prefix.as_str()).unwrap_or(&p.name);
-                let known = self
-                    .components
-                    .iter()
-                    .any(|c| n.starts_with(&format!("{}.", c.name)));
+                let known = self.components.iter().any(|c| n.starts_with(&format!("{}.", c.name)));
                 if !known {
                     out.push(p.name.clone());
                 }
@@ -288,10 +275,7 @@ impl SystemStructure {
         let mut out = Vec::new();
         for c in &self.components {
             for p in self.parameters_for(&c.name) {
-                out.push(Parameter {
-                    name: format!("{}.{}", c.name, p.name),
-                    value: p.value,
-                });
+                out.push(Parameter { name: format!("{}.{}", c.name, p.name), value: p.value });
             }
         }
         out
@@ -321,30 +305,14 @@ mod tests {
     #[test]
     fn set_values_are_typed_by_their_spelling() {
         let p = |s: &str| parse_set(s).unwrap();
-        assert_eq!(
-            p("learner.eta=0.05"),
-            ("learner".into(), "eta".into(), Value::Real(0.05))
-        );
-        assert_eq!(
-            p("plant.finger_joints=4"),
-            ("plant".into(), "finger_joints".into(), Value::Integer(4))
-        );
+        assert_eq!(p("learner.eta=0.05"), ("learner".into(), "eta".into(), Value::Real(0.05)));
+        assert_eq!(p("plant.finger_joints=4"), ("plant".into(), "finger_joints".into(), Value::Integer(4)));
         assert_eq!(
             p(" learner.dense_updates = true"),
-            (
-                "learner".into(),
-                "dense_updates".into(),
-                Value::Boolean(true)
-            )
+            ("learner".into(), "dense_updates".into(), Value::Boolean(true))
         );
-        assert_eq!(
-            p("plant.kp=-1e3"),
-            ("plant".into(), "kp".into(), Value::Real(-1000.0))
-        );
-        assert_eq!(
-            p("a.b=hello world"),
-            ("a".into(), "b".into(), Value::String("hello world".into()))
-        );
+        assert_eq!(p("plant.kp=-1e3"), ("plant".into(), "kp".into(), Value::Real(-1000.0)));
+        assert_eq!(p("a.b=hello world"), ("a".into(), "b".into(), Value::String("hello world".into())));
         // The variable name keeps its own dots (only the first separates the component).
         assert_eq!(p("a.b.c=1").1, "b.c");
         for (bad, why) in [
@@ -365,15 +333,11 @@ mod tests {
     fn set_parameter_overrides_the_systems_binding() {
         let mut ss = SystemStructure::parse(Path::new("t.ssd"), SSD).unwrap();
         let get = |ss: &SystemStructure, n: &str| {
-            ss.parameters_for("plant")
-                .into_iter()
-                .find(|p| p.name == n)
-                .map(|p| p.value)
+            ss.parameters_for("plant").into_iter().find(|p| p.name == n).map(|p| p.value)
         };
         assert_eq!(get(&ss, "kp"), Some(Value::Real(800.0)));
         ss.set_parameter("plant", "kp", Value::Real(100.0)).unwrap();
-        ss.set_parameter("plant", "finger_joints", Value::Integer(0))
-            .unwrap();
+        ss.set_parameter("plant", "finger_joints", Value::Integer(0)).unwrap();
         assert_eq!(get(&ss, "kp"), Some(Value::Real(100.0)));
         assert_eq!(get(&ss, "kd"), Some(Value::Real(40.0)));
         assert_eq!(get(&ss, "finger_joints"), Some(Value::Integer(0)));
@@ -381,13 +345,7 @@ mod tests {
         ss.set_parameter("plant", "kp", Value::Real(5.0)).unwrap();
         assert_eq!(get(&ss, "kp"), Some(Value::Real(5.0)));
         assert!(ss.dangling_parameters().is_empty());
-        let e = ss
-            .set_parameter("learner", "eta", Value::Real(0.1))
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("no component 'learner'") && e.contains("it has: plant"),
-            "{e}"
-        );
+        let e = ss.set_parameter("learner", "eta", Value::Real(0.1)).unwrap_err().to_string();
+        assert!(e.contains("no component 'learner'") && e.contains("it has: plant"), "{e}");
     }
 }

@@ -4,23 +4,18 @@ use std::path::Path;
 
 use crate::error::{invalid, SspError};
 use crate::model::{
-    resolve_uri, Component, Connection, Connector, ConnectorType, DefaultExperiment, Endpoint, Kind,
-    Parameter, ParameterBinding, SystemStructure,
+    resolve_uri, Component, Connection, Connector, ConnectorType, DefaultExperiment, Endpoint, Kind, Parameter,
+    ParameterBinding, SystemStructure,
 };
 use crate::value::Value;
 use crate::xml::{parse_tree, Node};
 
 fn read_text(path: &Path) -> Result<String, SspError> {
-    std::fs::read_to_string(path).map_err(|source| SspError::Io {
-        path: path.to_owned(),
-        source,
-    })
+    std::fs::read_to_string(path).map_err(|source| SspError::Io { path: path.to_owned(), source })
 }
 
 fn parse_f64(path: &Path, what: &str, s: &str) -> Result<f64, SspError> {
-    s.trim()
-        .parse::<f64>()
-        .map_err(|_| invalid(path, format!("{what}: '{s}' is not a number")))
+    s.trim().parse::<f64>().map_err(|_| invalid(path, format!("{what}: '{s}' is not a number")))
 }
 
 fn parse_bool(path: &Path, what: &str, s: &str) -> Result<bool, SspError> {
@@ -34,40 +29,25 @@ fn parse_bool(path: &Path, what: &str, s: &str) -> Result<bool, SspError> {
 /// Parse the `ssv:Parameters` content of a `ParameterSet` node.
 fn parse_parameter_set(path: &Path, set: &Node) -> Result<Vec<Parameter>, SspError> {
     if set.name != "ParameterSet" {
-        return Err(invalid(
-            path,
-            format!("expected <ssv:ParameterSet>, found <{}>", set.name),
-        ));
+        return Err(invalid(path, format!("expected <ssv:ParameterSet>, found <{}>", set.name)));
     }
     let mut out = Vec::new();
     let Some(params) = set.child("Parameters") else {
         return Ok(out);
     };
     for p in params.children_named("Parameter") {
-        let name = p
-            .attr("name")
-            .ok_or_else(|| invalid(path, "<ssv:Parameter> without a name"))?
-            .to_owned();
+        let name = p.attr("name").ok_or_else(|| invalid(path, "<ssv:Parameter> without a name"))?.to_owned();
         let what = format!("parameter '{name}'");
         let v = p
             .children
             .iter()
-            .find(|c| {
-                matches!(
-                    c.name.as_str(),
-                    "Real" | "Integer" | "Boolean" | "String" | "Enumeration"
-                )
-            })
+            .find(|c| matches!(c.name.as_str(), "Real" | "Integer" | "Boolean" | "String" | "Enumeration"))
             .ok_or_else(|| invalid(path, format!("{what} has no value element")))?;
-        let raw = v
-            .attr("value")
-            .ok_or_else(|| invalid(path, format!("{what}: <ssv:{}> without value", v.name)))?;
+        let raw = v.attr("value").ok_or_else(|| invalid(path, format!("{what}: <ssv:{}> without value", v.name)))?;
         let value = match v.name.as_str() {
             "Real" => Value::Real(parse_f64(path, &what, raw)?),
             "Integer" | "Enumeration" => Value::Integer(
-                raw.trim()
-                    .parse::<i64>()
-                    .map_err(|_| invalid(path, format!("{what}: '{raw}' is not an integer")))?,
+                raw.trim().parse::<i64>().map_err(|_| invalid(path, format!("{what}: '{raw}' is not an integer")))?,
             ),
             "Boolean" => Value::Boolean(parse_bool(path, &what, raw)?),
             _ => Value::String(raw.to_owned()),
@@ -93,15 +73,10 @@ fn parse_connectors(path: &Path, node: Option<&Node>) -> Result<Vec<Connector>, 
     let mut out = Vec::new();
     let Some(node) = node else { return Ok(out) };
     for c in node.children_named("Connector") {
-        let name = c
-            .attr("name")
-            .ok_or_else(|| invalid(path, "<ssd:Connector> without a name"))?
-            .to_owned();
-        let kind_s = c
-            .attr("kind")
-            .ok_or_else(|| invalid(path, format!("connector '{name}' has no kind")))?;
-        let kind = Kind::parse(kind_s)
-            .ok_or_else(|| invalid(path, format!("connector '{name}': unknown kind '{kind_s}'")))?;
+        let name = c.attr("name").ok_or_else(|| invalid(path, "<ssd:Connector> without a name"))?.to_owned();
+        let kind_s = c.attr("kind").ok_or_else(|| invalid(path, format!("connector '{name}' has no kind")))?;
+        let kind =
+            Kind::parse(kind_s).ok_or_else(|| invalid(path, format!("connector '{name}': unknown kind '{kind_s}'")))?;
         let mut ty = None;
         let mut unit = None;
         for t in &c.children {
@@ -117,30 +92,18 @@ fn parse_connectors(path: &Path, node: Option<&Node>) -> Result<Vec<Connector>, 
             ty = Some(tt);
             unit = t.attr("unit").map(|s| s.to_owned());
         }
-        out.push(Connector {
-            name,
-            kind,
-            ty,
-            unit,
-        });
+        out.push(Connector { name, kind, ty, unit });
     }
     Ok(out)
 }
 
-fn parse_bindings(
-    path: &Path,
-    base: &Path,
-    node: Option<&Node>,
-) -> Result<Vec<ParameterBinding>, SspError> {
+fn parse_bindings(path: &Path, base: &Path, node: Option<&Node>) -> Result<Vec<ParameterBinding>, SspError> {
     let mut out = Vec::new();
     let Some(node) = node else { return Ok(out) };
     for b in node.children_named("ParameterBinding") {
         if let Some(t) = b.attr("type") {
             if t != "application/x-ssp-parameter-set" {
-                return Err(invalid(
-                    path,
-                    format!("ParameterBinding of unsupported type '{t}'"),
-                ));
+                return Err(invalid(path, format!("ParameterBinding of unsupported type '{t}'")));
             }
         }
         let prefix = b.attr("prefix").unwrap_or("").to_owned();
@@ -155,26 +118,16 @@ fn parse_bindings(
                 None => Vec::new(),
             },
             (Some(_), Some(_)) => {
-                return Err(invalid(
-                    path,
-                    "ParameterBinding has both a source and inline ParameterValues",
-                ))
+                return Err(invalid(path, "ParameterBinding has both a source and inline ParameterValues"))
             }
             (None, None) => {
-                return Err(invalid(
-                    path,
-                    "ParameterBinding has neither a source nor inline ParameterValues",
-                ))
+                return Err(invalid(path, "ParameterBinding has neither a source nor inline ParameterValues"))
             }
         };
         if b.child("ParameterMapping").is_some() {
             return Err(invalid(path, "ParameterMapping is not supported"));
         }
-        out.push(ParameterBinding {
-            source,
-            prefix,
-            parameters,
-        });
+        out.push(ParameterBinding { source, prefix, parameters });
     }
     Ok(out)
 }
@@ -201,18 +154,11 @@ impl SystemStructure {
         }
         match root.attr("version") {
             Some(v) if v.starts_with("1.") => {}
-            Some(v) => {
-                return Err(invalid(
-                    path,
-                    format!("unsupported SSP version '{v}' (need 1.0)"),
-                ))
-            }
+            Some(v) => return Err(invalid(path, format!("unsupported SSP version '{v}' (need 1.0)"))),
             None => return Err(invalid(path, "missing version attribute")),
         }
         let name = root.attr("name").unwrap_or("").to_owned();
-        let system = root
-            .child("System")
-            .ok_or_else(|| invalid(path, "no <ssd:System> element"))?;
+        let system = root.child("System").ok_or_else(|| invalid(path, "no <ssd:System> element"))?;
         let system_name = system.attr("name").unwrap_or("").to_owned();
         let system_connectors = parse_connectors(path, system.child("Connectors"))?;
         let system_bindings = parse_bindings(path, &base, system.child("ParameterBindings"))?;
@@ -221,43 +167,25 @@ impl SystemStructure {
             for e in &elements.children {
                 match e.name.as_str() {
                     "Component" => {
-                        let cname = e
-                            .attr("name")
-                            .ok_or_else(|| invalid(path, "<ssd:Component> without a name"))?
-                            .to_owned();
+                        let cname =
+                            e.attr("name").ok_or_else(|| invalid(path, "<ssd:Component> without a name"))?.to_owned();
                         let source = e
                             .attr("source")
-                            .ok_or_else(|| {
-                                invalid(path, format!("component '{cname}' has no source"))
-                            })?
+                            .ok_or_else(|| invalid(path, format!("component '{cname}' has no source")))?
                             .to_owned();
-                        let component_type = e
-                            .attr("type")
-                            .unwrap_or("application/x-fmu-sharedlibrary")
-                            .to_owned();
+                        let component_type = e.attr("type").unwrap_or("application/x-fmu-sharedlibrary").to_owned();
                         if component_type != "application/x-fmu-sharedlibrary" {
                             return Err(invalid(
                                 path,
-                                format!(
-                                    "component '{cname}': type '{component_type}' is not supported (only FMUs)"
-                                ),
+                                format!("component '{cname}': type '{component_type}' is not supported (only FMUs)"),
                             ));
                         }
                         if components.iter().any(|c: &Component| c.name == cname) {
-                            return Err(invalid(
-                                path,
-                                format!("two components are named '{cname}'"),
-                            ));
+                            return Err(invalid(path, format!("two components are named '{cname}'")));
                         }
                         let connectors = parse_connectors(path, e.child("Connectors"))?;
                         let bindings = parse_bindings(path, &base, e.child("ParameterBindings"))?;
-                        components.push(Component {
-                            name: cname,
-                            source,
-                            component_type,
-                            connectors,
-                            bindings,
-                        });
+                        components.push(Component { name: cname, source, component_type, connectors, bindings });
                     }
                     "System" => {
                         return Err(invalid(path, "nested systems are not supported"));
@@ -281,10 +209,8 @@ impl SystemStructure {
                     element: c.attr("startElement").map(|s| s.to_owned()),
                     connector: get("startConnector")?,
                 };
-                let end = Endpoint {
-                    element: c.attr("endElement").map(|s| s.to_owned()),
-                    connector: get("endConnector")?,
-                };
+                let end =
+                    Endpoint { element: c.attr("endElement").map(|s| s.to_owned()), connector: get("endConnector")? };
                 if c.child("LinearTransformation").is_some()
                     || c.child("BooleanMappingTransformation").is_some()
                     || c.child("IntegerMappingTransformation").is_some()
@@ -304,10 +230,7 @@ impl SystemStructure {
                     .attr("startTime")
                     .map(|s| parse_f64(path, "DefaultExperiment startTime", s))
                     .transpose()?,
-                stop_time: d
-                    .attr("stopTime")
-                    .map(|s| parse_f64(path, "DefaultExperiment stopTime", s))
-                    .transpose()?,
+                stop_time: d.attr("stopTime").map(|s| parse_f64(path, "DefaultExperiment stopTime", s)).transpose()?,
             }),
             None => None,
         };
@@ -340,9 +263,7 @@ impl SystemStructure {
                                 ),
                             ));
                         };
-                        if !c.connectors.is_empty()
-                            && !c.connectors.iter().any(|k| k.name == end.connector)
-                        {
+                        if !c.connectors.is_empty() && !c.connectors.iter().any(|k| k.name == end.connector) {
                             return Err(invalid(
                                 &self.path,
                                 format!(
@@ -353,11 +274,7 @@ impl SystemStructure {
                         }
                     }
                     None => {
-                        if !self
-                            .system_connectors
-                            .iter()
-                            .any(|k| k.name == end.connector)
-                        {
+                        if !self.system_connectors.iter().any(|k| k.name == end.connector) {
                             return Err(invalid(
                                 &self.path,
                                 format!(
@@ -376,10 +293,7 @@ impl SystemStructure {
                 if a.end == b.end {
                     return Err(invalid(
                         &self.path,
-                        format!(
-                            "input {} is driven by two connections ({} and {})",
-                            a.end, a.start, b.start
-                        ),
+                        format!("input {} is driven by two connections ({} and {})", a.end, a.start, b.start),
                     ));
                 }
             }

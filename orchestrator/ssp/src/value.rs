@@ -38,20 +38,14 @@ impl std::fmt::Display for Value {
     }
 }
 
-
 /// A `--set COMPONENT.NAME=VALUE` argument: (component, variable, value). The value is
 /// typed by its spelling: `true`/`false` Boolean, an integer literal Integer, any other
 /// number Real, anything else String; the FMU's variable type then decides (an Integer
 /// or integral Real sets an Integer variable, an Integer sets a Real, 0/1 a Boolean).
 pub fn parse_set(arg: &str) -> Result<(String, String, Value), String> {
-    let bad = |why: &str| {
-        format!("--set {arg}: {why} (expected COMPONENT.NAME=VALUE, e.g. learner.eta=0.05)")
-    };
+    let bad = |why: &str| format!("--set {arg}: {why} (expected COMPONENT.NAME=VALUE, e.g. learner.eta=0.05)");
     let (lhs, rhs) = arg.split_once('=').ok_or_else(|| bad("no '='"))?;
-    let (component, name) = lhs
-        .trim()
-        .split_once('.')
-        .ok_or_else(|| bad("no '.' between component and variable"))?;
+    let (component, name) = lhs.trim().split_once('.').ok_or_else(|| bad("no '.' between component and variable"))?;
     if component.is_empty() || name.is_empty() {
         return Err(bad("empty component or variable name"));
     }

@@ -31,12 +31,8 @@ fn write_connectors(s: &mut String, indent: &str, conns: &[Connector]) {
                 );
             }
             None => {
-                let _ = writeln!(
-                    s,
-                    "{indent}  <ssd:Connector name=\"{}\" kind=\"{}\"/>",
-                    esc(&c.name),
-                    c.kind.as_str()
-                );
+                let _ =
+                    writeln!(s, "{indent}  <ssd:Connector name=\"{}\" kind=\"{}\"/>", esc(&c.name), c.kind.as_str());
             }
         }
     }
@@ -49,27 +45,15 @@ fn write_bindings(s: &mut String, indent: &str, bindings: &[ParameterBinding]) {
     }
     let _ = writeln!(s, "{indent}<ssd:ParameterBindings>");
     for b in bindings {
-        let prefix = if b.prefix.is_empty() {
-            String::new()
-        } else {
-            format!(" prefix=\"{}\"", esc(&b.prefix))
-        };
+        let prefix = if b.prefix.is_empty() { String::new() } else { format!(" prefix=\"{}\"", esc(&b.prefix)) };
         match &b.source {
             Some(src) => {
-                let _ = writeln!(
-                    s,
-                    "{indent}  <ssd:ParameterBinding source=\"{}\"{prefix}/>",
-                    esc(src)
-                );
+                let _ = writeln!(s, "{indent}  <ssd:ParameterBinding source=\"{}\"{prefix}/>", esc(src));
             }
             None => {
                 let _ = writeln!(s, "{indent}  <ssd:ParameterBinding{prefix}>");
                 let _ = writeln!(s, "{indent}    <ssd:ParameterValues>");
-                s.push_str(&ssv_body(
-                    &format!("{indent}      "),
-                    "inline",
-                    &b.parameters,
-                ));
+                s.push_str(&ssv_body(&format!("{indent}      "), "inline", &b.parameters));
                 let _ = writeln!(s, "{indent}    </ssd:ParameterValues>");
                 let _ = writeln!(s, "{indent}  </ssd:ParameterBinding>");
             }
@@ -106,10 +90,7 @@ fn ssv_body(indent: &str, name: &str, params: &[Parameter]) -> String {
 
 /// A complete .ssv document.
 pub fn ssv_xml(name: &str, params: &[Parameter]) -> String {
-    format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{}",
-        ssv_body("", name, params)
-    )
+    format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{}", ssv_body("", name, params))
 }
 
 /// How [`SystemStructure::to_xml`] writes the parameter bindings.

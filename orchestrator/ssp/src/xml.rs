@@ -11,19 +11,11 @@ use crate::error::{invalid, SspError};
 fn attrs(path: &Path, e: &BytesStart) -> Result<BTreeMap<String, String>, SspError> {
     let mut map = BTreeMap::new();
     for a in e.attributes() {
-        let a = a.map_err(|err| SspError::Xml {
-            path: path.to_owned(),
-            pos: 0,
-            msg: err.to_string(),
-        })?;
+        let a = a.map_err(|err| SspError::Xml { path: path.to_owned(), pos: 0, msg: err.to_string() })?;
         let key = String::from_utf8_lossy(a.key.local_name().as_ref()).into_owned();
         let val = a
             .unescape_value()
-            .map_err(|err| SspError::Xml {
-                path: path.to_owned(),
-                pos: 0,
-                msg: err.to_string(),
-            })?
+            .map_err(|err| SspError::Xml { path: path.to_owned(), pos: 0, msg: err.to_string() })?
             .into_owned();
         map.insert(key, val);
     }
@@ -66,27 +58,15 @@ pub(crate) fn parse_tree(path: &Path, text: &str) -> Result<Node, SspError> {
     let mut root: Option<Node> = None;
     loop {
         let pos = reader.buffer_position();
-        let ev = reader.read_event().map_err(|e| SspError::Xml {
-            path: path.to_owned(),
-            pos,
-            msg: e.to_string(),
-        })?;
+        let ev = reader.read_event().map_err(|e| SspError::Xml { path: path.to_owned(), pos, msg: e.to_string() })?;
         match ev {
             Event::Start(e) => {
                 let name = String::from_utf8_lossy(e.local_name().as_ref()).into_owned();
-                stack.push(Node {
-                    name,
-                    attrs: attrs(path, &e)?,
-                    children: Vec::new(),
-                });
+                stack.push(Node { name, attrs: attrs(path, &e)?, children: Vec::new() });
             }
             Event::Empty(e) => {
                 let name = String::from_utf8_lossy(e.local_name().as_ref()).into_owned();
-                let node = Node {
-                    name,
-                    attrs: attrs(path, &e)?,
-                    children: Vec::new(),
-                };
+                let node = Node { name, attrs: attrs(path, &e)?, children: Vec::new() };
                 attach(path, &mut stack, &mut root, node)?;
             }
             Event::End(_) => {
@@ -105,10 +85,7 @@ pub(crate) fn parse_tree(path: &Path, text: &str) -> Result<Node, SspError> {
         return Err(SspError::Xml {
             path: path.to_owned(),
             pos: text.len() as u64,
-            msg: format!(
-                "unexpected end of file inside <{}>",
-                stack.last().unwrap().name
-            ),
+            msg: format!("unexpected end of file inside <{}>", stack.last().unwrap().name),
         });
     }
     root.ok_or_else(|| invalid(path, "empty document"))

@@ -36,7 +36,9 @@ const SSV: &str = r#"<?xml version="1.0"?>
 
 #[test]
 fn an_archive_is_named_by_its_extension_in_any_case() {
-    for (p, want) in [("x.ssp", true), ("dir/X.SSP", true), ("a.Ssp", true), ("x.ssd", false), ("ssp", false), ("x.ssp.tmp", false)] {
+    for (p, want) in
+        [("x.ssp", true), ("dir/X.SSP", true), ("a.Ssp", true), ("x.ssd", false), ("ssp", false), ("x.ssp.tmp", false)]
+    {
         assert_eq!(is_archive(Path::new(p)), want, "{p}");
     }
 }
@@ -56,7 +58,8 @@ fn written_archives_are_deterministic_and_leave_no_temporary_file() {
     std::thread::sleep(std::time::Duration::from_millis(1100)); // another second of the clock
     let b = std::fs::read(write_example(d.path(), "two.ssp")).unwrap();
     assert_eq!(a, b);
-    let names: Vec<String> = std::fs::read_dir(d.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> =
+        std::fs::read_dir(d.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
     // the entries: the ssd at the root, the text deflated, the FMU stored as it is
     let mut z = zip::ZipArchive::new(std::fs::File::open(d.path().join("one.ssp")).unwrap()).unwrap();

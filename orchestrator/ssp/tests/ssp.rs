@@ -41,14 +41,8 @@ fn default_system_parses() {
     assert_eq!(names, ["learner", "plant"]);
     let plant = ss.component("plant").unwrap();
     assert!(plant.source.ends_with("target/fmu/ArmPlant.fmu"));
-    assert!(ss
-        .source_path(plant)
-        .ends_with("systems/paper/../../target/fmu/ArmPlant.fmu"));
-    let hc = plant
-        .connectors
-        .iter()
-        .find(|c| c.name == "handle_contact")
-        .unwrap();
+    assert!(ss.source_path(plant).ends_with("systems/paper/../../target/fmu/ArmPlant.fmu"));
+    let hc = plant.connectors.iter().find(|c| c.name == "handle_contact").unwrap();
     assert_eq!(hc.kind, Kind::Output);
     assert_eq!(hc.ty, Some(ConnectorType::Boolean));
     // name-to-name connections both ways
@@ -58,23 +52,10 @@ fn default_system_parses() {
     }
     // parameters from the .ssv
     let pp = ss.parameters_for("plant");
-    assert_eq!(
-        pp.iter().find(|p| p.name == "kp").unwrap().value,
-        Value::Real(800.0)
-    );
-    assert_eq!(
-        pp.iter().find(|p| p.name == "kd").unwrap().value,
-        Value::Real(40.0)
-    );
+    assert_eq!(pp.iter().find(|p| p.name == "kp").unwrap().value, Value::Real(800.0));
+    assert_eq!(pp.iter().find(|p| p.name == "kd").unwrap().value, Value::Real(40.0));
     let lp = ss.parameters_for("learner");
-    let get = |n: &str| {
-        lp.iter()
-            .find(|p| p.name == n)
-            .unwrap()
-            .value
-            .as_f64()
-            .unwrap()
-    };
+    let get = |n: &str| lp.iter().find(|p| p.name == n).unwrap().value.as_f64().unwrap();
     assert_eq!(get("eta"), 0.06);
     assert_eq!(get("gamma"), 0.99);
     assert_eq!(get("lambda"), 0.94);
@@ -142,30 +123,12 @@ fn inline_bindings_ssv_and_precedence() {
     let ss = SystemStructure::read(&p).unwrap();
     let a = ss.parameters_for("a");
     // the system's .ssv (higher level) overrides the component's inline value
-    assert_eq!(
-        a.iter().find(|p| p.name == "k").unwrap().value,
-        Value::Real(2.5)
-    );
-    assert_eq!(
-        a.iter().find(|p| p.name == "n").unwrap().value,
-        Value::Integer(7)
-    );
-    assert_eq!(
-        a.iter().find(|p| p.name == "m").unwrap().value,
-        Value::String("x & y".into())
-    );
+    assert_eq!(a.iter().find(|p| p.name == "k").unwrap().value, Value::Real(2.5));
+    assert_eq!(a.iter().find(|p| p.name == "n").unwrap().value, Value::Integer(7));
+    assert_eq!(a.iter().find(|p| p.name == "m").unwrap().value, Value::String("x & y".into()));
     let b = ss.parameters_for("b");
-    assert_eq!(
-        b,
-        vec![ssp::Parameter {
-            name: "flag".into(),
-            value: Value::Boolean(true)
-        }]
-    );
-    assert_eq!(
-        ss.source_path(ss.component("b").unwrap()),
-        d.path().join("sub/b.fmu")
-    );
+    assert_eq!(b, vec![ssp::Parameter { name: "flag".into(), value: Value::Boolean(true) }]);
+    assert_eq!(ss.source_path(ss.component("b").unwrap()), d.path().join("sub/b.fmu"));
     assert_eq!(ss.default_experiment.as_ref().unwrap().stop_time, Some(2.0));
 
     // Round trip through the writer (inline bindings kept).
@@ -212,10 +175,7 @@ fn errors_name_the_file_and_the_problem() {
     let file = d.path().join("SystemStructure.ssd");
     let fname = file.display().to_string();
 
-    let e = err_of(
-        d.path(),
-        "<ssd:System name=\"s\"><ssd:Elements></ssd:System>",
-    );
+    let e = err_of(d.path(), "<ssd:System name=\"s\"><ssd:Elements></ssd:System>");
     assert!(e.contains(&fname) && e.contains("malformed XML"), "{e}");
 
     let e = err_of(
@@ -226,10 +186,7 @@ fn errors_name_the_file_and_the_problem() {
         <ssd:Connection startElement="a" startConnector="y" endElement="zz" endConnector="u"/>
         </ssd:Connections></ssd:System></ssd:SystemStructureDescription>"#,
     );
-    assert!(
-        e.contains("a.y -> zz.u") && e.contains("'zz' is not a component"),
-        "{e}"
-    );
+    assert!(e.contains("a.y -> zz.u") && e.contains("'zz' is not a component"), "{e}");
 
     let e = err_of(
         d.path(),
@@ -241,10 +198,7 @@ fn errors_name_the_file_and_the_problem() {
         <ssd:Connection startElement="a" startConnector="nope" endElement="b" endConnector="u"/>
         </ssd:Connections></ssd:System></ssd:SystemStructureDescription>"#,
     );
-    assert!(
-        e.contains("a.nope -> b.u") && e.contains("declares no connector 'nope'"),
-        "{e}"
-    );
+    assert!(e.contains("a.nope -> b.u") && e.contains("declares no connector 'nope'"), "{e}");
 
     let e = err_of(
         d.path(),
@@ -278,24 +232,15 @@ fn errors_name_the_file_and_the_problem() {
         <ssv:Parameter name="a.k"><ssv:Real value="fast"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet>"#,
     );
     let e = ssp::read_ssv(&ssv).unwrap_err().to_string();
-    assert!(
-        e.contains("bad.ssv") && e.contains("'fast' is not a number"),
-        "{e}"
-    );
+    assert!(e.contains("bad.ssv") && e.contains("'fast' is not a number"), "{e}");
 
     // wrong root
-    let p = write(
-        d.path(),
-        "other.xml",
-        "<fmiModelDescription fmiVersion=\"2.0\"/>",
-    );
+    let p = write(d.path(), "other.xml", "<fmiModelDescription fmiVersion=\"2.0\"/>");
     let e = SystemStructure::read(&p).unwrap_err().to_string();
     assert!(e.contains("not an SSP system structure"), "{e}");
 
     // missing file
-    let e = SystemStructure::read(&d.path().join("nothing.ssd"))
-        .unwrap_err()
-        .to_string();
+    let e = SystemStructure::read(&d.path().join("nothing.ssd")).unwrap_err().to_string();
     assert!(e.contains("nothing.ssd"), "{e}");
 
     // two drivers for one input
@@ -449,15 +394,22 @@ fn connector_types_units_and_system_connectors() {
 #[test]
 fn unsupported_ssp_features_are_refused_by_name() {
     let d = tempfile::tempdir().unwrap();
-    let read = |text: String| SystemStructure::read(&write(d.path(), "SystemStructure.ssd", &text)).map(|_| ()).map_err(|e| e.to_string());
+    let read = |text: String| {
+        SystemStructure::read(&write(d.path(), "SystemStructure.ssd", &text)).map(|_| ()).map_err(|e| e.to_string())
+    };
     // the parameter-set binding type is the one SSP 1.0 defines; another is refused
-    let binding = |t: &str| format!(r#"<ssd:ParameterBindings><ssd:ParameterBinding type="{t}"><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p"><ssv:Parameters/></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>"#);
+    let binding = |t: &str| {
+        format!(
+            r#"<ssd:ParameterBindings><ssd:ParameterBinding type="{t}"><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p"><ssv:Parameters/></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>"#
+        )
+    };
     read(system_with("", &binding("application/x-ssp-parameter-set"), "")).unwrap();
     let e = read(system_with("", &binding("text/plain"), "")).unwrap_err();
     assert!(e.contains("ParameterBinding of unsupported type 'text/plain'"), "{e}");
     // SSP versions: 1.x is read, 2.0 refused
     read(system_with("", "", "").replace(r#"version="1.0" name="t""#, r#"version="1.0.1" name="t""#)).unwrap();
-    let e = read(system_with("", "", "").replace(r#"version="1.0" name="t""#, r#"version="2.0" name="t""#)).unwrap_err();
+    let e =
+        read(system_with("", "", "").replace(r#"version="1.0" name="t""#, r#"version="2.0" name="t""#)).unwrap_err();
     assert!(e.contains("unsupported SSP version '2.0'"), "{e}");
     // nested systems and signal dictionaries
     let nested = r#"<ssd:Elements><ssd:System name="inner"/></ssd:Elements>"#;
@@ -467,8 +419,15 @@ fn unsupported_ssp_features_are_refused_by_name() {
     let text = system_with("", "", "").replace("<ssd:Elements>", dict);
     assert!(read(text).unwrap_err().contains("signal dictionaries are not supported"));
     // every transformation of a connection
-    for t in ["LinearTransformation", "BooleanMappingTransformation", "IntegerMappingTransformation", "EnumerationMappingTransformation"] {
-        let conn = format!(r#"<ssd:Connection startElement="a" startConnector="b" endElement="a" endConnector="x"><ssc:{t}/></ssd:Connection>"#);
+    for t in [
+        "LinearTransformation",
+        "BooleanMappingTransformation",
+        "IntegerMappingTransformation",
+        "EnumerationMappingTransformation",
+    ] {
+        let conn = format!(
+            r#"<ssd:Connection startElement="a" startConnector="b" endElement="a" endConnector="x"><ssc:{t}/></ssd:Connection>"#
+        );
         let e = read(system_with("", "", &conn)).unwrap_err();
         assert!(e.contains("transformations are not supported"), "{t}: {e}");
     }
@@ -477,10 +436,26 @@ fn unsupported_ssp_features_are_refused_by_name() {
 #[test]
 fn values_name_their_type_convert_and_print() {
     assert_eq!(
-        [Value::Real(1.5), Value::Integer(3), Value::Boolean(false), Value::String("s".into())].map(|v| (v.type_name(), v.as_f64(), v.to_string())),
-        [("Real", Some(1.5), "1.5".to_string()), ("Integer", Some(3.0), "3".into()), ("Boolean", None, "false".into()), ("String", None, "s".into())]
+        [Value::Real(1.5), Value::Integer(3), Value::Boolean(false), Value::String("s".into())].map(|v| (
+            v.type_name(),
+            v.as_f64(),
+            v.to_string()
+        )),
+        [
+            ("Real", Some(1.5), "1.5".to_string()),
+            ("Integer", Some(3.0), "3".into()),
+            ("Boolean", None, "false".into()),
+            ("String", None, "s".into())
+        ]
     );
-    for (arg, want) in [("a.b=false", Value::Boolean(false)), ("a.b=False", Value::Boolean(false)), ("a.b=True", Value::Boolean(true)), ("a.b=-2", Value::Integer(-2)), ("a.b=0.25", Value::Real(0.25)), ("a.b=x y", Value::String("x y".into()))] {
+    for (arg, want) in [
+        ("a.b=false", Value::Boolean(false)),
+        ("a.b=False", Value::Boolean(false)),
+        ("a.b=True", Value::Boolean(true)),
+        ("a.b=-2", Value::Integer(-2)),
+        ("a.b=0.25", Value::Real(0.25)),
+        ("a.b=x y", Value::String("x y".into())),
+    ] {
         assert_eq!(ssp::parse_set(arg).unwrap().2, want, "{arg}");
     }
 }

@@ -24,14 +24,8 @@ pub fn repo_root() -> PathBuf {
 
 /// `$CARGO_TARGET_DIR/fmu` (default `target/fmu` of the repository).
 pub fn fmu_dir() -> PathBuf {
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo_root().join("target"));
-    let target = if target.is_absolute() {
-        target
-    } else {
-        repo_root().join(target)
-    };
+    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| repo_root().join("target"));
+    let target = if target.is_absolute() { target } else { repo_root().join(target) };
     target.join("fmu")
 }
 
@@ -41,11 +35,8 @@ pub fn fmu(name: &str) -> PathBuf {
     let mut built = BUILD.lock().unwrap_or_else(|e| e.into_inner());
     if !p.is_file() && !*built {
         eprintln!("*** {} is missing: running `cargo fmu` ***", p.display());
-        let out = Command::new(env!("CARGO"))
-            .arg("fmu")
-            .current_dir(repo_root())
-            .output()
-            .expect("cannot run cargo fmu");
+        let out =
+            Command::new(env!("CARGO")).arg("fmu").current_dir(repo_root()).output().expect("cannot run cargo fmu");
         *built = true;
         assert!(
             out.status.success(),
@@ -54,11 +45,7 @@ pub fn fmu(name: &str) -> PathBuf {
             String::from_utf8_lossy(&out.stderr)
         );
     }
-    assert!(
-        p.is_file(),
-        "{} not found even after `cargo fmu`",
-        p.display()
-    );
+    assert!(p.is_file(), "{} not found even after `cargo fmu`", p.display());
     p
 }
 
@@ -70,10 +57,7 @@ pub fn stderr(o: &Output) -> String {
 /// A failure: non-zero exit, a message containing every `needle`, and no panic.
 pub fn assert_fails(o: &Output, needles: &[&str]) {
     let e = stderr(o);
-    assert!(
-        !o.status.success(),
-        "expected failure, got success; stderr:\n{e}"
-    );
+    assert!(!o.status.success(), "expected failure, got success; stderr:\n{e}");
     assert_eq!(o.status.code(), Some(1), "exit code; stderr:\n{e}");
     assert!(!e.contains("panicked"), "panic:\n{e}");
     assert!(!e.contains("RUST_BACKTRACE"), "panic:\n{e}");
@@ -97,11 +81,7 @@ pub fn python_with_fmpy(note: &str) -> Option<String> {
             "python3".into()
         }
     });
-    let ok = Command::new(&py)
-        .args(["-c", "import fmpy, numpy"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
+    let ok = Command::new(&py).args(["-c", "import fmpy, numpy"]).output().map(|o| o.status.success()).unwrap_or(false);
     if ok {
         Some(py)
     } else if explicit.is_some() {

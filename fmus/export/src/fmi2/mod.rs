@@ -16,13 +16,40 @@ const V: FmiVersion = FmiVersion::V2;
 
 /// The 34 function names an FMI 2.0 co-simulation FMU must export (what fmpy loads).
 pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
-    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
-    "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger",
-    "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus",
-    "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
 ];
 
 /// `fmi2GetTypesPlatform`.
@@ -35,7 +62,11 @@ pub fn version() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-unsafe fn call<M: Model>(c: fmi2Component, func: &str, f: impl FnOnce(&mut Instance<M>) -> crate::instance::Op<Status>) -> fmi2Status {
+unsafe fn call<M: Model>(
+    c: fmi2Component,
+    func: &str,
+    f: impl FnOnce(&mut Instance<M>) -> crate::instance::Op<Status>,
+) -> fmi2Status {
     ffi::call::<M>(V, c, func, f).into()
 }
 
@@ -87,7 +118,12 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    cats: *const fmi2String,
+) -> fmi2Status {
     call::<M>(c, "fmi2SetDebugLogging", |i| {
         let Some(cats) = slice(cats, n) else { return refuse("categories is NULL") };
         let mut names = Vec::with_capacity(n);
@@ -152,7 +188,12 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2Real) -> fmi2Status {
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    out: *mut fmi2Real,
+) -> fmi2Status {
     ffi::get::<M, _>(V, c, "fmi2GetReal", BaseType::Real, vr, n, out, n, |x| x).into()
 }
 
@@ -160,7 +201,12 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn get_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    out: *mut fmi2Integer,
+) -> fmi2Status {
     ffi::get::<M, _>(V, c, "fmi2GetInteger", BaseType::Integer, vr, n, out, n, |x| x as fmi2Integer).into()
 }
 
@@ -168,7 +214,12 @@ pub unsafe fn get_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueRefere
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn get_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    out: *mut fmi2Boolean,
+) -> fmi2Status {
     ffi::get::<M, _>(V, c, "fmi2GetBoolean", BaseType::Boolean, vr, n, out, n, |x| (x != 0.0) as fmi2Boolean).into()
 }
 
@@ -176,7 +227,12 @@ pub unsafe fn get_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueRefere
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    out: *mut fmi2String,
+) -> fmi2Status {
     ffi::get::<M, _>(V, c, "fmi2GetString", BaseType::String, vr, n, out, n, |_| std::ptr::null()).into()
 }
 
@@ -184,7 +240,12 @@ pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status {
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Real,
+) -> fmi2Status {
     ffi::set::<M, _>(V, c, "fmi2SetReal", BaseType::Real, vr, n, v, n, |x| x).into()
 }
 
@@ -192,7 +253,12 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status {
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Integer,
+) -> fmi2Status {
     ffi::set::<M, _>(V, c, "fmi2SetInteger", BaseType::Integer, vr, n, v, n, f64::from).into()
 }
 
@@ -200,7 +266,12 @@ pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueRefere
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status {
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Boolean,
+) -> fmi2Status {
     ffi::set::<M, _>(V, c, "fmi2SetBoolean", BaseType::Boolean, vr, n, v, n, |x| if x != 0 { 1.0 } else { 0.0 }).into()
 }
 
@@ -208,7 +279,12 @@ pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueRefere
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2String,
+) -> fmi2Status {
     ffi::set::<M, _>(V, c, "fmi2SetString", BaseType::String, vr, n, v, n, |_| 0.0).into()
 }
 
@@ -240,7 +316,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     ffi::serialized_fmu_state_size::<M>(V, c, "fmi2SerializedFMUstateSize", state, size).into()
 }
 
@@ -248,16 +328,34 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2F
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
-    ffi::serialize_fmu_state::<M>(V, c, "fmi2SerializeFMUstate", "fmi2SerializedFMUstateSize", state, bytes as *mut u8, size)
-        .into()
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    ffi::serialize_fmu_state::<M>(
+        V,
+        c,
+        "fmi2SerializeFMUstate",
+        "fmi2SerializedFMUstateSize",
+        state,
+        bytes as *mut u8,
+        size,
+    )
+    .into()
 }
 
 /// `fmi2DeSerializeFMUstate`.
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     ffi::deserialize_fmu_state::<M>(V, c, "fmi2DeSerializeFMUstate", bytes as *const u8, size, state).into()
 }
 
@@ -279,7 +377,11 @@ pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Stat
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component, n: usize) -> fmi2Status {
     call::<M>(c, "fmi2SetRealInputDerivatives", |i| {
         i.check_state("fmi2SetRealInputDerivatives", crate::instance::allowed::SET_INPUT_DERIVATIVES)?;
-        if n == 0 { Ok(Status::OK) } else { refuse("input derivatives are not supported (canInterpolateInputs=\"false\")") }
+        if n == 0 {
+            Ok(Status::OK)
+        } else {
+            refuse("input derivatives are not supported (canInterpolateInputs=\"false\")")
+        }
     })
 }
 
@@ -316,7 +418,12 @@ pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn get_status<M: Model>(c: fmi2Component, func: &str, kind: fmi2StatusKind, mut write: impl FnMut(&Instance<M>) -> bool) -> fmi2Status {
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    func: &str,
+    kind: fmi2StatusKind,
+    mut write: impl FnMut(&Instance<M>) -> bool,
+) -> fmi2Status {
     call::<M>(c, func, |i| {
         i.check_state(func, crate::instance::allowed::GET_STATUS)?;
         let _ = kind;
@@ -360,86 +467,283 @@ macro_rules! export_fmi2 {
             pub extern "C" fn reach_fmu_documentation() -> *const c_char {
                 static HTML: std::sync::OnceLock<std::ffi::CString> = std::sync::OnceLock::new();
                 HTML.get_or_init(|| {
-                    std::ffi::CString::new(<M as $crate::Model>::info().documentation_html($crate::FmiVersion::V2)).unwrap_or_default()
+                    std::ffi::CString::new(<M as $crate::Model>::info().documentation_html($crate::FmiVersion::V2))
+                        .unwrap_or_default()
                 })
                 .as_ptr()
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char { ffi::types_platform() }
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+                ffi::types_platform()
+            }
             #[no_mangle]
-            pub extern "C" fn fmi2GetVersion() -> *const c_char { ffi::version() }
+            pub extern "C" fn fmi2GetVersion() -> *const c_char {
+                ffi::version()
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status { ffi::set_debug_logging::<M>(c, on, n, cats) }
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: fmi2Component,
+                on: fmi2Boolean,
+                n: usize,
+                cats: *const fmi2String,
+            ) -> fmi2Status {
+                ffi::set_debug_logging::<M>(c, on, n, cats)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, res: fmi2String, f: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging: fmi2Boolean) -> fmi2Component { ffi::instantiate::<M>(name, ty, guid, res, f, visible, logging) }
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: fmi2String,
+                ty: fmi2Type,
+                guid: fmi2String,
+                res: fmi2String,
+                f: *const fmi2CallbackFunctions,
+                visible: fmi2Boolean,
+                logging: fmi2Boolean,
+            ) -> fmi2Component {
+                ffi::instantiate::<M>(name, ty, guid, res, f, visible, logging)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) { ffi::free_instance::<M>(c) }
+            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+                ffi::free_instance::<M>(c)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: fmi2Component, td: fmi2Boolean, tol: fmi2Real, t0: fmi2Real, sd: fmi2Boolean, t1: fmi2Real) -> fmi2Status { ffi::setup_experiment::<M>(c, td, tol, t0, sd, t1) }
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: fmi2Component,
+                td: fmi2Boolean,
+                tol: fmi2Real,
+                t0: fmi2Real,
+                sd: fmi2Boolean,
+                t1: fmi2Real,
+            ) -> fmi2Status {
+                ffi::setup_experiment::<M>(c, td, tol, t0, sd, t1)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status { ffi::enter_initialization_mode::<M>(c) }
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+                ffi::enter_initialization_mode::<M>(c)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status { ffi::exit_initialization_mode::<M>(c) }
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+                ffi::exit_initialization_mode::<M>(c)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status { ffi::terminate::<M>(c) }
+            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+                ffi::terminate::<M>(c)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status { ffi::reset::<M>(c) }
+            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+                ffi::reset::<M>(c)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status { ffi::get_real::<M>(c, vr, n, v) }
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
+                ffi::get_real::<M>(c, vr, n, v)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status { ffi::get_integer::<M>(c, vr, n, v) }
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status {
+                ffi::get_integer::<M>(c, vr, n, v)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status { ffi::get_boolean::<M>(c, vr, n, v) }
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                ffi::get_boolean::<M>(c, vr, n, v)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status { ffi::get_string::<M>(c, vr, n, v) }
+            pub unsafe extern "C" fn fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2String,
+            ) -> fmi2Status {
+                ffi::get_string::<M>(c, vr, n, v)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status { ffi::set_real::<M>(c, vr, n, v) }
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Real,
+            ) -> fmi2Status {
+                ffi::set_real::<M>(c, vr, n, v)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status { ffi::set_integer::<M>(c, vr, n, v) }
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Integer,
+            ) -> fmi2Status {
+                ffi::set_integer::<M>(c, vr, n, v)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status { ffi::set_boolean::<M>(c, vr, n, v) }
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Boolean,
+            ) -> fmi2Status {
+                ffi::set_boolean::<M>(c, vr, n, v)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status { ffi::set_string::<M>(c, vr, n, v) }
+            pub unsafe extern "C" fn fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2String,
+            ) -> fmi2Status {
+                ffi::set_string::<M>(c, vr, n, v)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { ffi::get_fmu_state::<M>(c, s) }
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+                ffi::get_fmu_state::<M>(c, s)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status { ffi::set_fmu_state::<M>(c, s) }
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+                ffi::set_fmu_state::<M>(c, s)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { ffi::free_fmu_state::<M>(c, s) }
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+                ffi::free_fmu_state::<M>(c, s)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status { ffi::serialized_fmu_state_size::<M>(c, s, size) }
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                size: *mut usize,
+            ) -> fmi2Status {
+                ffi::serialized_fmu_state_size::<M>(c, s, size)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status { ffi::serialize_fmu_state::<M>(c, s, b, size) }
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                b: *mut fmi2Byte,
+                size: usize,
+            ) -> fmi2Status {
+                ffi::serialize_fmu_state::<M>(c, s, b, size)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, b: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status { ffi::deserialize_fmu_state::<M>(c, b, size, s) }
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: fmi2Component,
+                b: *const fmi2Byte,
+                size: usize,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                ffi::deserialize_fmu_state::<M>(c, b, size, s)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize, _z: *const fmi2ValueReference, _nz: usize, _dv: *const fmi2Real, _dz: *mut fmi2Real) -> fmi2Status { ffi::get_directional_derivative::<M>(c) }
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: fmi2Component,
+                _u: *const fmi2ValueReference,
+                _nu: usize,
+                _z: *const fmi2ValueReference,
+                _nz: usize,
+                _dv: *const fmi2Real,
+                _dz: *mut fmi2Real,
+            ) -> fmi2Status {
+                ffi::get_directional_derivative::<M>(c)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, n: usize, _o: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status { ffi::set_real_input_derivatives::<M>(c, n) }
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                n: usize,
+                _o: *const fmi2Integer,
+                _v: *const fmi2Real,
+            ) -> fmi2Status {
+                ffi::set_real_input_derivatives::<M>(c, n)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, n: usize, _o: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status { ffi::get_real_output_derivatives::<M>(c, n) }
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                n: usize,
+                _o: *const fmi2Integer,
+                _v: *mut fmi2Real,
+            ) -> fmi2Status {
+                ffi::get_real_output_derivatives::<M>(c, n)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, p: fmi2Boolean) -> fmi2Status { ffi::do_step::<M>(c, t, h, p) }
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: fmi2Component,
+                t: fmi2Real,
+                h: fmi2Real,
+                p: fmi2Boolean,
+            ) -> fmi2Status {
+                ffi::do_step::<M>(c, t, h, p)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status { ffi::cancel_step::<M>(c) }
+            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+                ffi::cancel_step::<M>(c)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status { ffi::get_status::<M>(c, "fmi2GetStatus", k, |_| { let _ = v; false }) }
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Status,
+            ) -> fmi2Status {
+                ffi::get_status::<M>(c, "fmi2GetStatus", k, |_| {
+                    let _ = v;
+                    false
+                })
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
                 ffi::get_status::<M>(c, "fmi2GetRealStatus", k, |i| {
-                    if k == FMI2_LAST_SUCCESSFUL_TIME && !v.is_null() { *v = ffi::instance_time(i); true } else { false }
+                    if k == FMI2_LAST_SUCCESSFUL_TIME && !v.is_null() {
+                        *v = ffi::instance_time(i);
+                        true
+                    } else {
+                        false
+                    }
                 })
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, _v: *mut fmi2Integer) -> fmi2Status { ffi::get_status::<M>(c, "fmi2GetIntegerStatus", k, |_| false) }
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                _v: *mut fmi2Integer,
+            ) -> fmi2Status {
+                ffi::get_status::<M>(c, "fmi2GetIntegerStatus", k, |_| false)
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
                 ffi::get_status::<M>(c, "fmi2GetBooleanStatus", k, |i| {
-                    if k == FMI2_TERMINATED && !v.is_null() { *v = i.model_terminated() as fmi2Boolean; true } else { false }
+                    if k == FMI2_TERMINATED && !v.is_null() {
+                        *v = i.model_terminated() as fmi2Boolean;
+                        true
+                    } else {
+                        false
+                    }
                 })
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, _v: *mut fmi2String) -> fmi2Status { ffi::get_status::<M>(c, "fmi2GetStringStatus", k, |_| false) }
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                _v: *mut fmi2String,
+            ) -> fmi2Status {
+                ffi::get_status::<M>(c, "fmi2GetStringStatus", k, |_| false)
+            }
         }
     };
 }

@@ -59,9 +59,8 @@ pub enum fmi2Status {
 }
 
 /// `fmi2CallbackLogger` (variadic: `message` is a printf format).
-pub type fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
->;
+pub type fmi2CallbackLogger =
+    Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>;
 /// `fmi2CallbackAllocateMemory`.
 pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>;
 /// `fmi2CallbackFreeMemory`.

@@ -82,7 +82,8 @@ impl From<crate::instance::Status> for fmi3Status {
 }
 
 /// `fmi3LogMessageCallback` (the message is plain text, not a format).
-pub type fmi3LogMessageCallback = Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
+pub type fmi3LogMessageCallback =
+    Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
 
 /// `fmi3IntermediateUpdateCallback` (never called: `providesIntermediateUpdate="false"`).
 pub type fmi3IntermediateUpdateCallback = Option<

@@ -82,12 +82,17 @@ pub fn elements(xml: &str, name: &str) -> Vec<std::collections::BTreeMap<String,
     loop {
         match r.read_event().expect("well-formed XML") {
             quick_xml::events::Event::Eof => break,
-            quick_xml::events::Event::Start(e) | quick_xml::events::Event::Empty(e) if e.name().as_ref() == name.as_bytes() => {
+            quick_xml::events::Event::Start(e) | quick_xml::events::Event::Empty(e)
+                if e.name().as_ref() == name.as_bytes() =>
+            {
                 out.push(
                     e.attributes()
                         .map(|a| {
                             let a = a.unwrap();
-                            (String::from_utf8(a.key.as_ref().to_vec()).unwrap(), a.unescape_value().unwrap().into_owned())
+                            (
+                                String::from_utf8(a.key.as_ref().to_vec()).unwrap(),
+                                a.unescape_value().unwrap().into_owned(),
+                            )
                         })
                         .collect(),
                 );

@@ -16,31 +16,21 @@ pub struct Machine {
 pub fn peak_rss_mb() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: f64 = line
-        .trim_start_matches("VmHWM:")
-        .trim()
-        .trim_end_matches("kB")
-        .trim()
-        .parse()
-        .ok()?;
+    let kb: f64 = line.trim_start_matches("VmHWM:").trim().trim_end_matches("kB").trim().parse().ok()?;
     Some(kb / 1024.0)
 }
 
 pub fn machine() -> Machine {
     let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|s| {
         s.lines()
-            .find(|l| {
-                l.starts_with("model name") || l.starts_with("Hardware") || l.starts_with("Model")
-            })
+            .find(|l| l.starts_with("model name") || l.starts_with("Hardware") || l.starts_with("Model"))
             .and_then(|l| l.split_once(':'))
             .map(|(_, v)| v.trim().to_owned())
             .filter(|v| !v.is_empty())
     });
     Machine {
         cpu,
-        cores: std::thread::available_parallelism()
-            .map(|c| c.get())
-            .unwrap_or(1),
+        cores: std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1),
         arch: std::env::consts::ARCH,
         os: std::env::consts::OS,
     }
@@ -59,4 +49,3 @@ pub fn kernels_simd() -> &'static str {
     }
     "baseline"
 }
-

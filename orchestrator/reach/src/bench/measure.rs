@@ -90,21 +90,13 @@ fn closed_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<(u64, Vec<
         };
         let first_cycle = done;
         rig.run_trial(TrialSpec {
-            drive: Drive::Training {
-                schedule,
-                cycles_done: &mut done,
-            },
+            drive: Drive::Training { schedule, cycles_done: &mut done },
             timeout: cfg.timeout_cycles,
             stop_on_reward: true,
             record: true,
             trace: None,
         })?;
-        records.push(TrialRecord {
-            start,
-            eps: rig.recorded_eps(),
-            rows: rig.trajectory().to_vec(),
-            first_cycle,
-        });
+        records.push(TrialRecord { start, eps: rig.recorded_eps(), rows: rig.trajectory().to_vec(), first_cycle });
         trials += 1;
     }
     Ok((trials, records))
@@ -138,10 +130,15 @@ fn timed_replay(
 /// The plant alone, replaying the closed loop's trials (same start postures, same EPs,
 /// so as many steps on the cup as in training): us per plant step, resets excluded.
 fn plant_replay(rig: &mut Rig, records: &[TrialRecord], max_steps: u64) -> Result<f64> {
-    timed_replay(records, max_steps, |r| r.eps.len(), |r, k| match k {
-        None => rig.start_plant(r.start.0, r.start.1).map(drop),
-        Some(k) => rig.step_plant_with(k as u32, r.eps[k]),
-    })
+    timed_replay(
+        records,
+        max_steps,
+        |r| r.eps.len(),
+        |r, k| match k {
+            None => rig.start_plant(r.start.0, r.start.1).map(drop),
+            Some(k) => rig.step_plant_with(k as u32, r.eps[k]),
+        },
+    )
 }
 
 /// The learner alone for `steps` steps, inputs as the plant left them, us per step (the
@@ -162,13 +159,18 @@ fn learner_alone(rig: &mut Rig, steps: u64) -> Result<f64> {
 /// before the loop: the same active map rows and updates as in training. us per step.
 fn learner_replay(rig: &mut Rig, cfg: &RunConfig, records: &[TrialRecord], cycles: u64, max_steps: u64) -> Result<f64> {
     let schedule = crate::protocol::Schedule::new(cfg.ability_start, cfg.ability_end, cycles);
-    timed_replay(records, max_steps, |r| r.rows.len(), |r, k| match k {
-        None => Ok(()),
-        Some(k) => {
-            let c = (r.first_cycle + k as u64).min(cycles);
-            rig.step_learner_with(&r.rows[k], k == 0, schedule.at(c))
-        }
-    })
+    timed_replay(
+        records,
+        max_steps,
+        |r| r.rows.len(),
+        |r, k| match k {
+            None => Ok(()),
+            Some(k) => {
+                let c = (r.first_cycle + k as u64).min(cycles);
+                rig.step_learner_with(&r.rows[k], k == 0, schedule.at(c))
+            }
+        },
+    )
 }
 
 /// The closed loop for `cycles` cycles, then the plant and the learner alone.
@@ -226,30 +228,19 @@ pub fn dense_steps(cycles: u64) -> u64 {
 /// A second rig whose learner has `dense_updates = true`: one short training trial (so
 /// that traces and weights are not at their start values), then `steps` learner steps
 /// alone. `Ok(Err(reason))` if the learner FMU has no `dense_updates` parameter.
-pub fn measure_dense(
-    cfg: &RunConfig,
-    steps: u64,
-) -> Result<std::result::Result<DenseNumbers, String>> {
+pub fn measure_dense(cfg: &RunConfig, steps: u64) -> Result<std::result::Result<DenseNumbers, String>> {
     let mut rig = Rig::new(cfg)?;
-    let has = rig
-        .learner()
-        .var("dense_updates")
-        .is_some_and(|v| v.ty == fmu_host::VarType::Boolean);
+    let has = rig.learner().var("dense_updates").is_some_and(|v| v.ty == fmu_host::VarType::Boolean);
     rig.terminate()?;
     drop(rig);
     if !has {
-        return Ok(Err(
-            "the learner FMU has no Boolean parameter dense_updates".into(),
-        ));
+        return Ok(Err("the learner FMU has no Boolean parameter dense_updates".into()));
     }
     let mut rig = Rig::new_with(cfg, &[("dense_updates", Value::Boolean(true))])?;
     closed_loop(&mut rig, cfg, 100)?;
     let us = learner_alone(&mut rig, steps)?;
     rig.terminate()?;
-    Ok(Ok(DenseNumbers {
-        steps,
-        learner_dense_us: us,
-    }))
+    Ok(Ok(DenseNumbers { steps, learner_dense_us: us }))
 }
 
 /// Thread counts for the scaling measurement: 1, 2, 4, ... below `cores`, and `cores`.
@@ -277,12 +268,7 @@ fn one_seed(cfg: &RunConfig, cycles: u64) -> Result<()> {
 
 /// `seeds` seeds of `cycles` cycles with each thread count in a rayon pool (as
 /// `reach train --seeds --threads T`).
-pub fn measure_scaling(
-    cfg: &RunConfig,
-    cycles: u64,
-    opts: &ScalingOptions,
-    verbose: bool,
-) -> Result<Vec<ScalingRow>> {
+pub fn measure_scaling(cfg: &RunConfig, cycles: u64, opts: &ScalingOptions, verbose: bool) -> Result<Vec<ScalingRow>> {
     if opts.seeds == 0 {
         bail!("--seeds must be at least 1");
     }
@@ -324,13 +310,8 @@ pub fn measure_scaling(
             seeds_per_s: sps,
             cycles_per_s: (opts.seeds * cycles) as f64 / wall,
             speedup: if threads == 1 { 1.0 } else { speedup },
-            efficiency: if threads == 1 {
-                1.0
-            } else {
-                speedup / threads as f64
-            },
+            efficiency: if threads == 1 { 1.0 } else { speedup / threads as f64 },
         });
     }
     Ok(rows)
 }
-

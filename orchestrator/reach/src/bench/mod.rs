@@ -27,7 +27,10 @@ use serde::Serialize;
 use crate::protocol::{Rig, RunConfig};
 
 pub use machine::{kernels_simd, machine, peak_rss_mb, Machine};
-pub use measure::{default_thread_counts, dense_steps, measure_dense, measure_loop, measure_scaling, DenseNumbers, LoopNumbers, ScalingRow};
+pub use measure::{
+    default_thread_counts, dense_steps, measure_dense, measure_loop, measure_scaling, DenseNumbers, LoopNumbers,
+    ScalingRow,
+};
 pub use reference::{run_reference, Reference, REFERENCE_SCRIPT};
 
 /// What to measure.
@@ -114,10 +117,7 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
     let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_owned());
     let plant_path = canonical(&rig.plant().path);
     let fmus = Fmus {
-        plant: FmuInfo {
-            file: plant_path.display().to_string(),
-            guid: rig.plant().guid.clone(),
-        },
+        plant: FmuInfo { file: plant_path.display().to_string(), guid: rig.plant().guid.clone() },
         learner: FmuInfo {
             file: canonical(&rig.learner().path).display().to_string(),
             guid: rig.learner().guid.clone(),
@@ -181,4 +181,3 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
         set: cfg.set.clone(),
     })
 }
-

@@ -66,9 +66,8 @@ pub fn run_reference(
     if opts.cycles == 0 {
         return Err("--reference-cycles is 0".into());
     }
-    let script = locate::find_upwards(REFERENCE_SCRIPT).ok_or_else(|| {
-        format!("{REFERENCE_SCRIPT} not found above the current folder or the reach executable")
-    })?;
+    let script = locate::find_upwards(REFERENCE_SCRIPT)
+        .ok_or_else(|| format!("{REFERENCE_SCRIPT} not found above the current folder or the reach executable"))?;
     let repo = script.ancestors().nth(3).map(Path::to_owned);
     let py = python(opts.python.as_deref(), repo.as_deref());
     if verbose {
@@ -93,11 +92,7 @@ pub fn run_reference(
     let wall = t0.elapsed().as_secs_f64();
     if !out.status.success() {
         let err = String::from_utf8_lossy(&out.stderr);
-        let last = err
-            .lines()
-            .rev()
-            .find(|l| !l.trim().is_empty())
-            .unwrap_or("");
+        let last = err.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
         return Err(format!(
             "{} {REFERENCE_SCRIPT} failed ({}){}{}",
             py.display(),
@@ -107,30 +102,16 @@ pub fn run_reference(
         ));
     }
     let text = String::from_utf8_lossy(&out.stdout);
-    let line = text
-        .lines()
-        .rev()
-        .find(|l| l.trim_start().starts_with('{'))
-        .unwrap_or("");
-    let v: serde_json::Value = serde_json::from_str(line).map_err(|e| {
-        format!(
-            "{REFERENCE_SCRIPT} printed no JSON object ({e}): {}",
-            short(&text)
-        )
-    })?;
+    let line = text.lines().rev().find(|l| l.trim_start().starts_with('{')).unwrap_or("");
+    let v: serde_json::Value = serde_json::from_str(line)
+        .map_err(|e| format!("{REFERENCE_SCRIPT} printed no JSON object ({e}): {}", short(&text)))?;
     let num = |k: &str| v.get(k).and_then(|x| x.as_f64()).filter(|x| x.is_finite());
     let string = |k: &str| v.get(k).and_then(|x| x.as_str()).map(str::to_owned);
-    let reference_us = num("reference_us").filter(|x| *x > 0.0).ok_or_else(|| {
-        format!(
-            "{REFERENCE_SCRIPT} reported no positive reference_us: {}",
-            short(line)
-        )
-    })?;
+    let reference_us = num("reference_us")
+        .filter(|x| *x > 0.0)
+        .ok_or_else(|| format!("{REFERENCE_SCRIPT} reported no positive reference_us: {}", short(line)))?;
     Ok(Reference {
-        cycles: v
-            .get("cycles")
-            .and_then(|x| x.as_u64())
-            .unwrap_or(opts.cycles),
+        cycles: v.get("cycles").and_then(|x| x.as_u64()).unwrap_or(opts.cycles),
         reference_us,
         learner_us: num("learner_us"),
         plant_us: num("plant_us"),
@@ -143,4 +124,3 @@ pub fn run_reference(
         wall_s: wall,
     })
 }
-

@@ -14,53 +14,27 @@ impl Report {
         };
         row("measure", "value".into());
         row("---", "---".into());
-        row(
-            "master cycles (trials, resets, evaluation off)",
-            format!("{}", r.cycles),
-        );
+        row("master cycles (trials, resets, evaluation off)", format!("{}", r.cycles));
         row("cycles per second", format!("{:.0}", r.cycles_per_s));
-        row(
-            "time per cycle (closed loop)",
-            format!("{:.2} us", r.loop_us),
-        );
+        row("time per cycle (closed loop)", format!("{:.2} us", r.loop_us));
         row(
             "  of it: learner / plant / master (timed inside the loop)",
-            format!(
-                "{:.2} / {:.2} / {:.2} us",
-                r.loop_learner_us, r.loop_plant_us, r.loop_master_us
-            ),
+            format!("{:.2} / {:.2} / {:.2} us", r.loop_learner_us, r.loop_plant_us, r.loop_master_us),
         );
-        row(
-            "plant step alone, replaying the loop's trials (set + doStep + get)",
-            format!("{:.2} us", r.plant_us),
-        );
-        row(
-            "learner step alone, replaying the loop's inputs (set + doStep + get)",
-            format!("{:.2} us", r.learner_us),
-        );
+        row("plant step alone, replaying the loop's trials (set + doStep + get)", format!("{:.2} us", r.plant_us));
+        row("learner step alone, replaying the loop's inputs (set + doStep + get)", format!("{:.2} us", r.learner_us));
         row(
             "learner step, dense reference path (dense_updates=true)",
             match (self.learner_dense_us, self.learner_dense_steps) {
                 (Some(u), Some(n)) => format!("{u:.2} us ({n} steps)"),
-                _ => format!(
-                    "not measured: {}",
-                    self.learner_dense_missing.as_deref().unwrap_or("?")
-                ),
+                _ => format!("not measured: {}", self.learner_dense_missing.as_deref().unwrap_or("?")),
             },
         );
-        row(
-            "plant reset + initialization",
-            format!("{:.2} us", r.plant_reset_init_us),
-        );
-        row(
-            "loop minus the FMUs alone and the resets",
-            format!("{:.3} us", r.master_overhead_us),
-        );
+        row("plant reset + initialization", format!("{:.2} us", r.plant_reset_init_us));
+        row("loop minus the FMUs alone and the resets", format!("{:.3} us", r.master_overhead_us));
         row(
             "peak RSS of reach (VmHWM)",
-            self.peak_rss_mb
-                .map(|m| format!("{m:.1} MB"))
-                .unwrap_or_else(|| "not available".into()),
+            self.peak_rss_mb.map(|m| format!("{m:.1} MB")).unwrap_or_else(|| "not available".into()),
         );
         match (&self.reference, self.speedup) {
             (Some(x), Some(sp)) => {
@@ -73,10 +47,7 @@ impl Report {
             _ => {
                 row(
                     "NumPy+fmpy reference loop, per cycle",
-                    format!(
-                        "not measured: {}",
-                        self.reference_missing.as_deref().unwrap_or("?")
-                    ),
+                    format!("not measured: {}", self.reference_missing.as_deref().unwrap_or("?")),
                 );
                 row("speedup over the reference", "-".into());
             }

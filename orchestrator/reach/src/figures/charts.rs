@@ -44,8 +44,7 @@ pub(super) fn overlay<'a, DB: DrawingBackend + 'a>(
             .p()?;
     }
     if let Some(n) = note {
-        area.draw(&Text::new(n.clone(), (note_x, 26), ("sans-serif", 12).into_font().color(&DARK)))
-            .p()?;
+        area.draw(&Text::new(n.clone(), (note_x, 26), ("sans-serif", 12).into_font().color(&DARK))).p()?;
     }
     Ok(())
 }
@@ -59,12 +58,7 @@ pub(super) fn draw_bars<DB: DrawingBackend>(
 ) -> Result<()> {
     let ymax = series
         .iter()
-        .flat_map(|s| {
-            s.values
-                .iter()
-                .zip(&s.errors)
-                .map(|(v, e)| v + if e.is_finite() { *e } else { 0.0 })
-        })
+        .flat_map(|s| s.values.iter().zip(&s.errors).map(|(v, e)| v + if e.is_finite() { *e } else { 0.0 }))
         .filter(|v| v.is_finite())
         .fold(0.0f64, f64::max)
         .max(0.1)
@@ -163,11 +157,8 @@ pub(super) fn draw_band<DB: DrawingBackend>(
     points: &[Points],
 ) -> Result<()> {
     let (title, x_label, y_label) = labels;
-    let finite: Vec<(f64, f64, f64)> = band
-        .iter()
-        .copied()
-        .filter(|(x, lo, hi)| x.is_finite() && lo.is_finite() && hi.is_finite())
-        .collect();
+    let finite: Vec<(f64, f64, f64)> =
+        band.iter().copied().filter(|(x, lo, hi)| x.is_finite() && lo.is_finite() && hi.is_finite()).collect();
     let mut all = lines.to_vec();
     all.push(Line::new(finite.iter().flat_map(|&(x, lo, hi)| [(x, lo), (x, hi)]).collect(), color));
     let (x0, x1, y0, y1) = bounds(&all, points);
@@ -205,7 +196,9 @@ fn xy_chart<'a, DB: DrawingBackend>(
     title: &str,
     (x_label, y_label): (&str, &str),
     (x0, x1, y0, y1): (f64, f64, f64, f64),
-) -> Result<ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>> {
+) -> Result<
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+> {
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 15))
         .margin(8)
@@ -242,9 +235,7 @@ pub(super) fn draw_field<DB: DrawingBackend>(
 ) -> Result<()> {
     let (title, x_label, y_label) = labels;
     let mut chart = xy_chart(area, title, (x_label, y_label), (x0, x1, y0, y1))?;
-    chart
-        .draw_series(cells.iter().map(|&(a, b, c, d, col)| Rectangle::new([(a, b), (c, d)], col.filled())))
-        .p()?;
+    chart.draw_series(cells.iter().map(|&(a, b, c, d, col)| Rectangle::new([(a, b), (c, d)], col.filled()))).p()?;
     overlay(area, &mut chart, (lines, points), note, (SeriesLabelPosition::UpperRight, 64))
 }
 
@@ -286,7 +277,10 @@ pub(super) fn draw_heatmap<DB: DrawingBackend>(
             let (x, y) = (c as f64, r as f64);
             if v.is_finite() {
                 chart
-                    .draw_series(std::iter::once(Rectangle::new([(x, y), (x + 1.0, y + 1.0)], heat(v, lo, hi).filled())))
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x, y), (x + 1.0, y + 1.0)],
+                        heat(v, lo, hi).filled(),
+                    )))
                     .p()?;
             }
             let text = if v.is_finite() { format!("{v:.3}") } else { "-".into() };

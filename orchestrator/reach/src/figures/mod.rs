@@ -15,7 +15,6 @@ use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-
 /// Cup and handle as seen from above (m, world frame).
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct Geometry {
@@ -31,10 +30,7 @@ pub struct Geometry {
 impl Geometry {
     /// The handle's centre: on the cup wall at `handle_angle`.
     pub fn handle_centre(&self) -> (f64, f64) {
-        (
-            self.cup_x + self.cup_radius * self.handle_angle.cos(),
-            self.cup_y + self.cup_radius * self.handle_angle.sin(),
-        )
+        (self.cup_x + self.cup_radius * self.handle_angle.cos(), self.cup_y + self.cup_radius * self.handle_angle.sin())
     }
 }
 
@@ -68,13 +64,7 @@ pub struct Line {
 
 impl Line {
     pub fn new(pts: Vec<(f64, f64)>, color: RGBColor) -> Line {
-        Line {
-            pts,
-            color,
-            width: 1,
-            dashed: false,
-            label: None,
-        }
+        Line { pts, color, width: 1, dashed: false, label: None }
     }
     pub fn width(mut self, w: u32) -> Line {
         self.width = w;
@@ -101,13 +91,7 @@ pub struct Points {
 
 impl Points {
     pub fn new(pts: Vec<(f64, f64)>, color: RGBColor, size: u32, marker: Marker) -> Points {
-        Points {
-            pts,
-            color,
-            size,
-            marker,
-            label: None,
-        }
+        Points { pts, color, size, marker, label: None }
     }
     pub fn label(mut self, l: &str) -> Points {
         self.label = Some(l.to_owned());
@@ -262,10 +246,7 @@ pub fn save(fig: &Figure, dir: &Path, stem: &str) -> Result<()> {
     let rows = fig.panels.len().div_ceil(fig.cols.max(1));
     let cols = fig.cols.max(1).min(fig.panels.len().max(1));
     let title_h = if fig.title.is_empty() { 0 } else { 36 };
-    let size = (
-        fig.panel_size.0 * cols as u32,
-        fig.panel_size.1 * rows as u32 + title_h,
-    );
+    let size = (fig.panel_size.0 * cols as u32, fig.panel_size.1 * rows as u32 + title_h);
     let png = dir.join(format!("{stem}.png"));
     {
         let root = BitMapBackend::new(&png, size).into_drawing_area();
@@ -289,12 +270,7 @@ fn render<DB: DrawingBackend>(
     root.fill(&WHITE).p()?;
     let body = if title_h > 0 {
         let (top, body) = root.split_vertically(title_h);
-        top.draw(&Text::new(
-            fig.title.clone(),
-            (10, 8),
-            ("sans-serif", 20).into_font().color(&BLACK),
-        ))
-        .p()?;
+        top.draw(&Text::new(fig.title.clone(), (10, 8), ("sans-serif", 20).into_font().color(&BLACK))).p()?;
         body
     } else {
         root.clone()
@@ -302,55 +278,22 @@ fn render<DB: DrawingBackend>(
     let areas = body.split_evenly((rows, cols));
     for (panel, area) in fig.panels.iter().zip(areas) {
         match panel {
-            Panel::Scene {
-                title,
-                scene,
-                cells,
-                lines,
-                points,
-                note,
-            } => scene::draw_scene(&area, fig.panel_size, title, scene, cells, lines, points, note)?,
-            Panel::Bars {
-                title,
-                y_label,
-                groups,
-                series,
-            } => charts::draw_bars(&area, title, y_label, groups, series)?,
-            Panel::Series {
-                title,
-                x_label,
-                y_label,
-                lines,
-                points,
-                note,
-            } => charts::draw_series(&area, title, x_label, y_label, lines, points, note)?,
-            Panel::Band {
-                title,
-                x_label,
-                y_label,
-                band,
-                color,
-                lines,
-                points,
-            } => charts::draw_band(&area, (title, x_label, y_label), band, *color, lines, points)?,
-            Panel::Field {
-                title,
-                x_label,
-                y_label,
-                view,
-                cells,
-                lines,
-                points,
-                note,
-            } => charts::draw_field(&area, (title, x_label, y_label), *view, cells, (lines, points), note)?,
-            Panel::Heatmap {
-                title,
-                x_label,
-                y_label,
-                x_ticks,
-                y_ticks,
-                values,
-            } => charts::draw_heatmap(&area, (title, x_label, y_label), x_ticks, y_ticks, values)?,
+            Panel::Scene { title, scene, cells, lines, points, note } => {
+                scene::draw_scene(&area, fig.panel_size, title, scene, cells, lines, points, note)?
+            }
+            Panel::Bars { title, y_label, groups, series } => charts::draw_bars(&area, title, y_label, groups, series)?,
+            Panel::Series { title, x_label, y_label, lines, points, note } => {
+                charts::draw_series(&area, title, x_label, y_label, lines, points, note)?
+            }
+            Panel::Band { title, x_label, y_label, band, color, lines, points } => {
+                charts::draw_band(&area, (title, x_label, y_label), band, *color, lines, points)?
+            }
+            Panel::Field { title, x_label, y_label, view, cells, lines, points, note } => {
+                charts::draw_field(&area, (title, x_label, y_label), *view, cells, (lines, points), note)?
+            }
+            Panel::Heatmap { title, x_label, y_label, x_ticks, y_ticks, values } => {
+                charts::draw_heatmap(&area, (title, x_label, y_label), x_ticks, y_ticks, values)?
+            }
         }
     }
     root.present().p()?;

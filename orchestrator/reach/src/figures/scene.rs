@@ -63,27 +63,17 @@ pub(super) fn draw_scene<DB: DrawingBackend>(
         .p()?;
     for &(a, b, c, d, v) in cells {
         let g = (255.0 * (1.0 - v.clamp(0.0, 1.0))) as u8;
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(a, b), (c, d)],
-                RGBColor(g, g, g).filled(),
-            )))
-            .p()?;
+        chart.draw_series(std::iter::once(Rectangle::new([(a, b), (c, d)], RGBColor(g, g, g).filled()))).p()?;
     }
     if let Some(g) = scene.geometry {
         draw_cup(&mut chart, &g)?;
     }
-    chart
-        .draw_series(LineSeries::new(scene.edge.iter().copied(), BLACK.stroke_width(2)))
-        .p()?;
+    chart.draw_series(LineSeries::new(scene.edge.iter().copied(), BLACK.stroke_width(2))).p()?;
     super::charts::overlay(area, &mut chart, (lines, points), note, (SeriesLabelPosition::LowerRight, 60))
 }
 
-pub(super) type Chart<'a, DB> = ChartContext<
-    'a,
-    DB,
-    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
->;
+pub(super) type Chart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
 
 /// The cup (a filled circle) and the handle (the half disc outside the cup wall).
 fn draw_cup<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, g: &Geometry) -> Result<()> {
@@ -94,10 +84,7 @@ fn draw_cup<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, g: &Geometry
         )))
         .p()?;
     chart
-        .draw_series(LineSeries::new(
-            circle_pts((g.cup_x, g.cup_y), g.cup_radius, 96),
-            CUP.stroke_width(2),
-        ))
+        .draw_series(LineSeries::new(circle_pts((g.cup_x, g.cup_y), g.cup_radius, 96), CUP.stroke_width(2)))
         .p()?
         .label("cup")
         .legend(|(x, y)| Circle::new((x + 8, y), 4, CUP.stroke_width(2)));
@@ -109,9 +96,7 @@ fn draw_cup<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, g: &Geometry
             (h.0 + g.handle_radius * a.cos(), h.1 + g.handle_radius * a.sin())
         })
         .collect();
-    chart
-        .draw_series(std::iter::once(Polygon::new(half.clone(), CUP.filled())))
-        .p()?;
+    chart.draw_series(std::iter::once(Polygon::new(half.clone(), CUP.filled()))).p()?;
     Ok(())
 }
 
@@ -123,13 +108,9 @@ pub(super) fn draw_lines<'a, DB: DrawingBackend + 'a>(
     for l in lines {
         let style = l.color.stroke_width(l.width);
         let anno = if l.dashed {
-            chart
-                .draw_series(DashedLineSeries::new(l.pts.iter().copied(), 6, 4, style))
-                .p()?
+            chart.draw_series(DashedLineSeries::new(l.pts.iter().copied(), 6, 4, style)).p()?
         } else {
-            chart
-                .draw_series(LineSeries::new(l.pts.iter().copied(), style))
-                .p()?
+            chart.draw_series(LineSeries::new(l.pts.iter().copied(), style)).p()?
         };
         if let Some(lab) = &l.label {
             *legend = true;
@@ -150,22 +131,14 @@ pub(super) fn draw_points<'a, DB: DrawingBackend + 'a>(
         let c = p.color;
         let s = p.size;
         let anno = match p.marker {
-            Marker::Dot => chart
-                .draw_series(p.pts.iter().map(|&q| Circle::new(q, s, c.filled())))
-                .p()?,
-            Marker::Circle => chart
-                .draw_series(p.pts.iter().map(|&q| Circle::new(q, s, c.stroke_width(2))))
-                .p()?,
-            Marker::Triangle => chart
-                .draw_series(
-                    p.pts
-                        .iter()
-                        .map(|&q| TriangleMarker::new(q, s as i32, c.filled())),
-                )
-                .p()?,
-            Marker::Cross => chart
-                .draw_series(p.pts.iter().map(|&q| Cross::new(q, s as i32, c.stroke_width(2))))
-                .p()?,
+            Marker::Dot => chart.draw_series(p.pts.iter().map(|&q| Circle::new(q, s, c.filled()))).p()?,
+            Marker::Circle => chart.draw_series(p.pts.iter().map(|&q| Circle::new(q, s, c.stroke_width(2)))).p()?,
+            Marker::Triangle => {
+                chart.draw_series(p.pts.iter().map(|&q| TriangleMarker::new(q, s as i32, c.filled()))).p()?
+            }
+            Marker::Cross => {
+                chart.draw_series(p.pts.iter().map(|&q| Cross::new(q, s as i32, c.stroke_width(2)))).p()?
+            }
         };
         if let Some(lab) = &p.label {
             *legend = true;
@@ -186,10 +159,7 @@ pub(super) fn draw_points<'a, DB: DrawingBackend + 'a>(
 
 pub(super) fn bounds(lines: &[Line], points: &[Points]) -> (f64, f64, f64, f64) {
     let mut b = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    let it = lines
-        .iter()
-        .flat_map(|l| l.pts.iter())
-        .chain(points.iter().flat_map(|p| p.pts.iter()));
+    let it = lines.iter().flat_map(|l| l.pts.iter()).chain(points.iter().flat_map(|p| p.pts.iter()));
     for &(x, y) in it {
         if x.is_finite() && y.is_finite() {
             b.0 = b.0.min(x);

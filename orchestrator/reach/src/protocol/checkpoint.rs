@@ -82,10 +82,7 @@ pub fn decode_checkpoint_bytes(path: &Path, bytes: &[u8]) -> Result<(serde_json:
             bail!("{p} is truncated (empty file)");
         }
         if MAGIC.starts_with(bytes) {
-            bail!(
-                "{p} is truncated ({} bytes, inside the magic line)",
-                bytes.len()
-            );
+            bail!("{p} is truncated ({} bytes, inside the magic line)", bytes.len());
         }
         bail!("{p} is not a reach checkpoint (no REACH-CHECKPOINT magic line)");
     }
@@ -106,9 +103,7 @@ pub fn decode_checkpoint_bytes(path: &Path, bytes: &[u8]) -> Result<(serde_json:
         bail!("{p} is truncated ({n} bytes; the header alone announces {s0})");
     }
     let sl = len_at(s0 - 8)?;
-    let end = s0
-        .checked_add(sl)
-        .ok_or_else(|| anyhow::anyhow!("{p} is corrupt (impossible state length {sl})"))?;
+    let end = s0.checked_add(sl).ok_or_else(|| anyhow::anyhow!("{p} is corrupt (impossible state length {sl})"))?;
     let total = if v2 { end.checked_add(8) } else { Some(end) }
         .ok_or_else(|| anyhow::anyhow!("{p} is corrupt (impossible state length {sl})"))?;
     if n < total {
@@ -130,11 +125,7 @@ pub fn decode_checkpoint_bytes(path: &Path, bytes: &[u8]) -> Result<(serde_json:
 }
 
 fn test_delay() -> Option<std::time::Duration> {
-    let ms: u64 = std::env::var(TEST_CHECKPOINT_DELAY_ENV)
-        .ok()?
-        .trim()
-        .parse()
-        .ok()?;
+    let ms: u64 = std::env::var(TEST_CHECKPOINT_DELAY_ENV).ok()?.trim().parse().ok()?;
     (ms > 0).then(|| std::time::Duration::from_millis(ms))
 }
 
@@ -216,12 +207,10 @@ pub fn write_checkpoint_after(dir: &Path, bytes: &[u8], current_good: Option<boo
     if let Some(d) = delay {
         std::thread::sleep(d);
     }
-    std::fs::rename(&tmp, &cur)
-        .with_context(|| format!("cannot rename {} to {}", tmp.display(), cur.display()))?;
+    std::fs::rename(&tmp, &cur).with_context(|| format!("cannot rename {} to {}", tmp.display(), cur.display()))?;
     sync_dir(dir);
     Ok(())
 }
-
 
 /// Counters and evaluation results carried by checkpoints.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -272,11 +261,7 @@ pub fn read_checkpoint(dir: &Path, ck: &Path) -> Result<(CheckpointHeader, Vec<u
         .with_context(|| format!("cannot read checkpoint {}", ck.display()))?;
     let (header, state) = decode_header(ck, &bytes)?;
     if header.format != HEADER_FORMAT {
-        bail!(
-            "{}: checkpoint format {} is not supported",
-            ck.display(),
-            header.format
-        );
+        bail!("{}: checkpoint format {} is not supported", ck.display(), header.format);
     }
     // Resume cuts the result files back to these lengths: they must be at least as long.
     let mut files = vec![("trials.csv", header.progress.trials_csv_len)];
@@ -289,12 +274,7 @@ pub fn read_checkpoint(dir: &Path, ck: &Path) -> Result<(CheckpointHeader, Vec<u
             .with_context(|| format!("cannot read {} (needed by {})", p.display(), ck.display()))?
             .len();
         if have < len {
-            bail!(
-                "{} records {} bytes of {name}, but {} has only {have}",
-                ck.display(),
-                len,
-                p.display()
-            );
+            bail!("{} records {} bytes of {name}, but {} has only {have}", ck.display(), len, p.display());
         }
     }
     Ok((header, state))
@@ -306,12 +286,7 @@ pub fn load_checkpoint(dir: &Path) -> Result<(PathBuf, CheckpointHeader, Vec<u8>
     let cur = dir.join(CHECKPOINT);
     let prev = dir.join(CHECKPOINT_PREV);
     if !cur.exists() && !prev.exists() {
-        bail!(
-            "{}: no {} (nor {}) to resume from",
-            dir.display(),
-            CHECKPOINT,
-            CHECKPOINT_PREV
-        );
+        bail!("{}: no {} (nor {}) to resume from", dir.display(), CHECKPOINT, CHECKPOINT_PREV);
     }
     let mut faults = Vec::new();
     for ck in [&cur, &prev] {
@@ -337,13 +312,8 @@ pub fn load_checkpoint(dir: &Path) -> Result<(PathBuf, CheckpointHeader, Vec<u8>
             }
         }
     }
-    bail!(
-        "cannot resume {}: no usable checkpoint:\n  - {}",
-        dir.display(),
-        faults.join("\n  - ")
-    )
+    bail!("cannot resume {}: no usable checkpoint:\n  - {}", dir.display(), faults.join("\n  - "))
 }
-
 
 #[cfg(test)]
 mod tests {
@@ -361,10 +331,7 @@ mod tests {
         let (h, state, bytes) = sample();
         let p = Path::new("x/checkpoint.bin");
         assert!(is_checkpoint(&bytes));
-        assert_eq!(
-            decode_checkpoint_bytes(p, &bytes).unwrap(),
-            (h.clone(), state.clone())
-        );
+        assert_eq!(decode_checkpoint_bytes(p, &bytes).unwrap(), (h.clone(), state.clone()));
         // format 1 (no checksum) is still read
         let mut v1 = bytes[..bytes.len() - 8].to_vec();
         v1[..MAGIC_V1.len()].copy_from_slice(MAGIC_V1);
@@ -377,9 +344,7 @@ mod tests {
         let (_, _, bytes) = sample();
         let p = Path::new("x/checkpoint.bin");
         for n in 0..bytes.len() {
-            let e = decode_checkpoint_bytes(p, &bytes[..n])
-                .unwrap_err()
-                .to_string();
+            let e = decode_checkpoint_bytes(p, &bytes[..n]).unwrap_err().to_string();
             assert!(e.starts_with("x/checkpoint.bin is truncated ("), "{n}: {e}");
         }
         for i in 0..bytes.len() {

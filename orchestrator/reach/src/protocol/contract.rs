@@ -10,8 +10,8 @@
 
 use fmi::schema::fmi2::Causality::{self, Input, Output, Parameter};
 use fmu_host::interface::{expect, mismatches, Expect};
-use fmu_host::{Fmu, VarType};
 use fmu_host::VarType::{Boolean, Integer, Real};
+use fmu_host::{Fmu, VarType};
 
 use anyhow::{bail, Result};
 
@@ -62,10 +62,7 @@ pub struct Optional {
 }
 
 const fn opt(name: &'static str, causality: Causality, ty: VarType, without: &'static str) -> Optional {
-    Optional {
-        var: expect(name, causality, ty),
-        without,
-    }
+    Optional { var: expect(name, causality, ty), without }
 }
 
 const CUP: &str = "the report draws no cup or handle (Figs. 3-7, workspace)";
@@ -109,11 +106,8 @@ fn contract_name(role: &str) -> &'static str {
 /// the required variables and every optional one of the wrong kind; a warning (through
 /// `log`) for each missing optional one, saying what is left out.
 pub fn check(role: &str, f: &Fmu) -> Result<()> {
-    let (required, optional): (&[Expect], &[Optional]) = if role == "plant" {
-        (&PLANT, &PLANT_OPTIONAL)
-    } else {
-        (&LEARNER, &LEARNER_OPTIONAL)
-    };
+    let (required, optional): (&[Expect], &[Optional]) =
+        if role == "plant" { (&PLANT, &PLANT_OPTIONAL) } else { (&LEARNER, &LEARNER_OPTIONAL) };
     let mut problems = mismatches(f, required);
     let mut missing = Vec::new();
     for o in optional {

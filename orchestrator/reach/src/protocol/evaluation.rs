@@ -26,12 +26,7 @@ pub struct EvalRun {
 impl EvalRun {
     /// As a row of eval.json (angles in degrees).
     pub fn eval_trial(&self) -> EvalTrial {
-        let out = self.out.unwrap_or(TrialOut {
-            cycles: 0,
-            reached: false,
-            cup_hit: true,
-            touch: None,
-        });
+        let out = self.out.unwrap_or(TrialOut { cycles: 0, reached: false, cup_hit: true, touch: None });
         EvalTrial {
             start_shoulder: self.start.0.to_degrees(),
             start_elbow: self.start.1.to_degrees(),
@@ -63,11 +58,7 @@ impl Rig {
         let mut runs = Vec::with_capacity(postures.len());
         for &(s, e) in postures {
             if !self.start_plant(s, e)? {
-                runs.push(EvalRun {
-                    start: (s, e),
-                    out: None,
-                    rows: Vec::new(),
-                });
+                runs.push(EvalRun { start: (s, e), out: None, rows: Vec::new() });
                 continue;
             }
             let out = self.run_trial(TrialSpec::frozen(ability, timeout, record))?;

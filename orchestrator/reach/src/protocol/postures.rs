@@ -31,10 +31,7 @@ impl Ranges {
         let mut g = Vec::with_capacity(n * n);
         for i in 0..n {
             for j in 0..n {
-                g.push((
-                    s0 + (i as f64 + 0.5) * (s1 - s0) / n as f64,
-                    e0 + (j as f64 + 0.5) * (e1 - e0) / n as f64,
-                ));
+                g.push((s0 + (i as f64 + 0.5) * (s1 - s0) / n as f64, e0 + (j as f64 + 0.5) * (e1 - e0) / n as f64));
             }
         }
         g
@@ -59,10 +56,7 @@ impl Ranges {
 
     /// The middle of both ranges.
     pub fn centre(&self) -> (f64, f64) {
-        (
-            (self.shoulder.0 + self.shoulder.1) / 2.0,
-            (self.elbow.0 + self.elbow.1) / 2.0,
-        )
+        ((self.shoulder.0 + self.shoulder.1) / 2.0, (self.elbow.0 + self.elbow.1) / 2.0)
     }
 }
 
@@ -79,10 +73,7 @@ pub enum PostureSource {
 impl PostureSource {
     /// Random postures from `seed`.
     pub fn random(seed: u64, ranges: Ranges) -> PostureSource {
-        PostureSource::Random {
-            rng: ChaCha8Rng::seed_from_u64(seed),
-            ranges,
-        }
+        PostureSource::Random { rng: ChaCha8Rng::seed_from_u64(seed), ranges }
     }
 
     /// The next posture (rad), or `None` when a list is exhausted.
@@ -118,9 +109,7 @@ impl PostureSource {
     pub fn seek(&mut self, word_pos: &str, index: usize) -> Result<()> {
         match self {
             PostureSource::Random { rng, .. } => {
-                let pos: u128 = word_pos
-                    .parse()
-                    .map_err(|_| anyhow!("bad RNG position '{word_pos}'"))?;
+                let pos: u128 = word_pos.parse().map_err(|_| anyhow!("bad RNG position '{word_pos}'"))?;
                 rng.set_word_pos(pos);
             }
             PostureSource::List { next, .. } => *next = index,
@@ -136,15 +125,9 @@ pub fn read_postures(path: &Path) -> Result<Vec<(f64, f64)>> {
         .trim(csv::Trim::All)
         .from_path(path)
         .with_context(|| format!("cannot read postures file {}", path.display()))?;
-    let headers = rdr
-        .headers()
-        .with_context(|| format!("{}: no header line", path.display()))?
-        .clone();
+    let headers = rdr.headers().with_context(|| format!("{}: no header line", path.display()))?.clone();
     let find = |names: &[&str]| headers.iter().position(|h| names.contains(&h));
-    let (Some(si), Some(ei)) = (
-        find(&["start_shoulder", "shoulder"]),
-        find(&["start_elbow", "elbow"]),
-    ) else {
+    let (Some(si), Some(ei)) = (find(&["start_shoulder", "shoulder"]), find(&["start_elbow", "elbow"])) else {
         bail!(
             "{}: needs columns start_shoulder,start_elbow (or shoulder,elbow) in degrees; found {:?}",
             path.display(),
@@ -156,8 +139,7 @@ pub fn read_postures(path: &Path) -> Result<Vec<(f64, f64)>> {
         let rec = rec.with_context(|| format!("{}: line {}", path.display(), i + 2))?;
         let get = |k: usize| -> Result<f64> {
             let s = rec.get(k).unwrap_or("");
-            s.parse::<f64>()
-                .map_err(|_| anyhow!("{}: line {}: '{s}' is not a number", path.display(), i + 2))
+            s.parse::<f64>().map_err(|_| anyhow!("{}: line {}: '{s}' is not a number", path.display(), i + 2))
         };
         out.push((get(si)?.to_radians(), get(ei)?.to_radians()));
     }
@@ -173,10 +155,7 @@ mod tests {
 
     #[test]
     fn grid_cell_centres_shoulder_major() {
-        let r = Ranges {
-            shoulder: (0.0, 8.0),
-            elbow: (10.0, 14.0),
-        };
+        let r = Ranges { shoulder: (0.0, 8.0), elbow: (10.0, 14.0) };
         let g = r.grid(2);
         assert_eq!(g, vec![(2.0, 11.0), (2.0, 13.0), (6.0, 11.0), (6.0, 13.0)]);
         assert_eq!(r.grid(8).len(), 64);
@@ -186,10 +165,7 @@ mod tests {
 
     #[test]
     fn grid_vertices_end_to_end_shoulder_major() {
-        let r = Ranges {
-            shoulder: (0.0, 7.0),
-            elbow: (10.0, 24.0),
-        };
+        let r = Ranges { shoulder: (0.0, 7.0), elbow: (10.0, 24.0) };
         let v = r.vertices(8);
         assert_eq!(v.len(), 64);
         assert_eq!(v[0], (0.0, 10.0));
@@ -202,10 +178,7 @@ mod tests {
 
     #[test]
     fn random_source_resumes_at_its_position() {
-        let r = Ranges {
-            shoulder: (0.0, 1.0),
-            elbow: (0.0, 2.0),
-        };
+        let r = Ranges { shoulder: (0.0, 1.0), elbow: (0.0, 2.0) };
         let mut a = PostureSource::random(7, r);
         a.next_posture();
         let (pos, idx) = a.position();
@@ -219,10 +192,7 @@ mod tests {
 
     #[test]
     fn list_source_runs_out() {
-        let mut l = PostureSource::List {
-            postures: vec![(1.0, 2.0)],
-            next: 0,
-        };
+        let mut l = PostureSource::List { postures: vec![(1.0, 2.0)], next: 0 };
         assert_eq!(l.next_posture(), Some((1.0, 2.0)));
         assert_eq!(l.next_posture(), None);
         assert_eq!(l.position().1, 1);

@@ -124,10 +124,7 @@ pub fn read_system(cfg: &RunConfig) -> Result<SystemStructure> {
         None => locate::default_system()?,
     };
     if ssp::archive::is_archive(&ssd) {
-        bail!(
-            "{}: training reads a .ssd; unpack the .ssp or use `reach run` for archives",
-            ssd.display()
-        );
+        bail!("{}: training reads a .ssd; unpack the .ssp or use `reach run` for archives", ssd.display());
     }
     let mut ss = SystemStructure::read(&ssd)?;
     ss.apply_set_args(&cfg.set)?;
@@ -154,10 +151,7 @@ pub fn read_system(cfg: &RunConfig) -> Result<SystemStructure> {
 /// Where a system's FMUs come from: the replacements for `plant` and `learner`, else the
 /// system's sources (falling back to the repository's built FMUs by file name).
 pub fn sources(plant: Option<&Path>, learner: Option<&Path>) -> Sources {
-    let mut s = Sources {
-        fallback_dirs: locate::fmu_dirs(),
-        ..Default::default()
-    };
+    let mut s = Sources { fallback_dirs: locate::fmu_dirs(), ..Default::default() };
     for (name, p) in [("plant", plant), ("learner", learner)] {
         if let Some(p) = p {
             s.overrides.insert(name.into(), p.to_owned());
@@ -192,10 +186,7 @@ impl Io {
                 real_slot(sys, p, "fingertip_z")?,
             ],
             ep: [real_slot(sys, l, "ep_shoulder")?, real_slot(sys, l, "ep_elbow")?],
-            ep_desired: [
-                real_slot(sys, l, "ep_desired_shoulder")?,
-                real_slot(sys, l, "ep_desired_elbow")?,
-            ],
+            ep_desired: [real_slot(sys, l, "ep_desired_shoulder")?, real_slot(sys, l, "ep_desired_elbow")?],
             l_ability: vr("ability"),
             l_flags: [vr("trial_start"), vr("learning")],
             touch,
@@ -231,13 +222,19 @@ impl Rig {
         let ss = read_system(cfg)?;
         // The contract is checked as each FMU loads, before wiring, so a wrong plant is
         // refused with every mismatch.
-        let sys = System::build_checked(ss, &sources(cfg.plant.as_deref(), cfg.learner.as_deref()), &MONITOR, cfg.fmu_logging, &|name, f| {
-            contract::check(name, f)?;
-            if name == "learner" {
-                f.require_states(true).map_err(|e| anyhow!(e))?;
-            }
-            Ok(())
-        })
+        let sys = System::build_checked(
+            ss,
+            &sources(cfg.plant.as_deref(), cfg.learner.as_deref()),
+            &MONITOR,
+            cfg.fmu_logging,
+            &|name, f| {
+                contract::check(name, f)?;
+                if name == "learner" {
+                    f.require_states(true).map_err(|e| anyhow!(e))?;
+                }
+                Ok(())
+            },
+        )
         .map_err(|e| calibrated_hint(e, cfg))?;
         let io = Io::resolve(&sys)?;
         let l = io.learner;
@@ -246,10 +243,7 @@ impl Rig {
                 range_param(&sys, l, "shoulder_min", 0.0),
                 range_param(&sys, l, "shoulder_max", 180f64.to_radians()),
             ),
-            elbow: (
-                range_param(&sys, l, "elbow_min", 0.0),
-                range_param(&sys, l, "elbow_max", 160f64.to_radians()),
-            ),
+            elbow: (range_param(&sys, l, "elbow_min", 0.0), range_param(&sys, l, "elbow_max", 160f64.to_radians())),
         };
         let mut rig = Rig {
             sys,
@@ -289,10 +283,7 @@ impl Rig {
     /// invalid (cup or handle contact, or reward, right after initialization).
     pub fn start_plant(&mut self, shoulder: f64, elbow: f64) -> Result<bool> {
         let p = self.io.plant;
-        let extra = [
-            ("shoulder_start", Value::Real(shoulder)),
-            ("elbow_start", Value::Real(elbow)),
-        ];
+        let extra = [("shoulder_start", Value::Real(shoulder)), ("elbow_start", Value::Real(elbow))];
         if self.plant_initialized {
             self.sys.reinitialize(p, 0.0, &extra)?;
         } else {
@@ -307,11 +298,7 @@ impl Rig {
     /// Start the plant at the next valid posture of `source`, counting the invalid ones
     /// drawn before it in `invalid_draws`. `None` when the source is exhausted; an error
     /// after [`MAX_INVALID_IN_A_ROW`] invalid postures in a row.
-    pub fn start_next(
-        &mut self,
-        source: &mut PostureSource,
-        invalid_draws: &mut u64,
-    ) -> Result<Option<(f64, f64)>> {
+    pub fn start_next(&mut self, source: &mut PostureSource, invalid_draws: &mut u64) -> Result<Option<(f64, f64)>> {
         let mut in_a_row = 0u64;
         loop {
             let Some((s, e)) = source.next_posture() else {

@@ -14,11 +14,7 @@ pub struct Schedule {
 impl Schedule {
     /// A schedule over `cycles` cycles (at least 1).
     pub fn new(start: f64, end: f64, cycles: u64) -> Schedule {
-        Schedule {
-            start,
-            end,
-            cycles: cycles.max(1),
-        }
+        Schedule { start, end, cycles: cycles.max(1) }
     }
 
     /// The ability at global training cycle `c`.

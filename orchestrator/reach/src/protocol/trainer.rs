@@ -18,8 +18,8 @@ use super::rig::Rig;
 use super::trial::{Drive, TrialSpec};
 use super::DT;
 use crate::runfolder::{
-    self, Condition, EvalFile, EvalMoment, FmuRecord, LearnerMoment, RunFile, Summary, RUN_FORMAT,
-    TRACE_HEADER, TRIALS_HEADER,
+    self, Condition, EvalFile, EvalMoment, FmuRecord, LearnerMoment, RunFile, Summary, RUN_FORMAT, TRACE_HEADER,
+    TRIALS_HEADER,
 };
 
 /// Training state while running.
@@ -38,11 +38,7 @@ pub struct Trainer {
 }
 
 fn fmu_record(f: &fmu_host::Fmu) -> FmuRecord {
-    FmuRecord {
-        file: f.file.clone(),
-        guid: f.guid.clone(),
-        model_identifier: f.model_identifier.clone(),
-    }
+    FmuRecord { file: f.file.clone(), guid: f.guid.clone(), model_identifier: f.model_identifier.clone() }
 }
 
 /// The run.json of a run on this rig.
@@ -61,7 +57,9 @@ fn run_file(cfg: &RunConfig, rig: &Rig) -> RunFile {
 }
 
 /// The system's parameter bindings (after `--set`) by component, as JSON values.
-fn bound_parameters(rig: &Rig) -> std::collections::BTreeMap<String, std::collections::BTreeMap<String, serde_json::Value>> {
+fn bound_parameters(
+    rig: &Rig,
+) -> std::collections::BTreeMap<String, std::collections::BTreeMap<String, serde_json::Value>> {
     let sys = &rig.sys;
     sys.structure
         .components
@@ -88,10 +86,7 @@ fn bound_parameters(rig: &Rig) -> std::collections::BTreeMap<String, std::collec
 /// The posture source of a run: its postures file, else random draws from its seed.
 fn posture_source(cfg: &RunConfig, rig: &Rig) -> Result<PostureSource> {
     Ok(match &cfg.postures {
-        Some(p) => PostureSource::List {
-            postures: read_postures(p)?,
-            next: 0,
-        },
+        Some(p) => PostureSource::List { postures: read_postures(p)?, next: 0 },
         None => PostureSource::random(cfg.seed, rig.ranges),
     })
 }
@@ -207,25 +202,18 @@ impl Trainer {
         let (ck, header, state) = checkpoint::load_checkpoint(dir)?;
         let cfg = header.config.clone();
         let mut rig = Rig::new(&cfg)?;
-        for (role, f, then) in [
-            ("plant", rig.plant(), &header.plant_guid),
-            ("learner", rig.learner(), &header.learner_guid),
-        ] {
+        for (role, f, then) in
+            [("plant", rig.plant(), &header.plant_guid), ("learner", rig.learner(), &header.learner_guid)]
+        {
             if f.guid != *then {
-                bail!(
-                    "the {role} FMU {} changed since the checkpoint (GUID {} now, {then} then)",
-                    f.file,
-                    f.guid
-                );
+                bail!("the {role} FMU {} changed since the checkpoint (GUID {} now, {then} then)", f.file, f.guid);
             }
         }
         let prog = header.progress;
         rig.reward_mismatch = prog.reward_mismatch;
         rig.load_learner(&state, prog.learner_steps)?;
         let mut postures = posture_source(&cfg, &rig)?;
-        postures
-            .seek(&prog.rng_word_pos, prog.posture_index)
-            .with_context(|| format!("{}", ck.display()))?;
+        postures.seek(&prog.rng_word_pos, prog.posture_index).with_context(|| format!("{}", ck.display()))?;
         let reopen = |name: &str, len: u64| -> Result<BufWriter<File>> {
             let p = dir.join(name);
             let f = OpenOptions::new()
@@ -305,20 +293,14 @@ impl Trainer {
         let Some((s, e)) = self.rig.start_next(&mut self.postures, &mut self.prog.invalid_draws)? else {
             log::warn!("postures file exhausted after {} postures", self.postures.position().1);
             if !self.quiet {
-                eprintln!(
-                    "the postures file is exhausted: training stops at cycle {}",
-                    self.prog.cycles_done
-                );
+                eprintln!("the postures file is exhausted: training stops at cycle {}", self.prog.cycles_done);
             }
             return Ok(false);
         };
         let trial_no = self.prog.trials_done + 1;
         let schedule = self.cfg.schedule();
         let out = self.rig.run_trial(TrialSpec {
-            drive: Drive::Training {
-                schedule,
-                cycles_done: &mut self.prog.cycles_done,
-            },
+            drive: Drive::Training { schedule, cycles_done: &mut self.prog.cycles_done },
             timeout: self.cfg.timeout_cycles,
             stop_on_reward: true,
             record: false,
@@ -456,13 +438,7 @@ impl Bar {
         };
         pb.set_position(done);
         pb.reset_eta();
-        Bar {
-            pb,
-            t0: Instant::now(),
-            c0: done,
-            e0: eval_time,
-            recent: Default::default(),
-        }
+        Bar { pb, t0: Instant::now(), c0: done, e0: eval_time, recent: Default::default() }
     }
 
     fn trial(&mut self, prog: &Progress, reached: bool, eval_time: f64) {
@@ -489,7 +465,8 @@ impl Bar {
 /// `reach evaluate`: the 64-trial evaluation of a saved learner state (a run's
 /// learner_*.bin with its .json, or a checkpoint) into `out` as condition `name`.
 pub fn evaluate_state(cfg: &RunConfig, state_file: &Path, out: &Path, ability: f64, name: &str) -> Result<Condition> {
-    let bytes = std::fs::read(state_file).with_context(|| format!("cannot read learner state {}", state_file.display()))?;
+    let bytes =
+        std::fs::read(state_file).with_context(|| format!("cannot read learner state {}", state_file.display()))?;
     // The learner's time at the state: the master must continue from it.
     let (state, steps) = if checkpoint::is_checkpoint(&bytes) {
         let (h, st) = checkpoint::decode_header(state_file, &bytes)?;

@@ -16,19 +16,16 @@ use std::io::Write;
 use anyhow::Result;
 
 use super::rig::Rig;
-use crate::runfolder::Touch;
 use super::schedule::Schedule;
 use super::DT;
+use crate::runfolder::Touch;
 
 /// How the learner is driven during a trial.
 pub enum Drive<'a> {
     /// Learning on; the ability follows the schedule at the global training cycle
     /// `cycles_done`, which each plant step advances; the trial also ends when
     /// `cycles_done` reaches the schedule's cycles (the training budget).
-    Training {
-        schedule: Schedule,
-        cycles_done: &'a mut u64,
-    },
+    Training { schedule: Schedule, cycles_done: &'a mut u64 },
     /// Learning off at a fixed ability (evaluations, the report's co-simulations).
     Frozen { ability: f64 },
 }
@@ -50,13 +47,7 @@ pub struct TrialSpec<'a> {
 impl TrialSpec<'_> {
     /// An evaluation trial: learning off at `ability`, ends on the reward or the timeout.
     pub fn frozen(ability: f64, timeout: u32, record: bool) -> TrialSpec<'static> {
-        TrialSpec {
-            drive: Drive::Frozen { ability },
-            timeout,
-            stop_on_reward: true,
-            record,
-            trace: None,
-        }
+        TrialSpec { drive: Drive::Frozen { ability }, timeout, stop_on_reward: true, record, trace: None }
     }
 }
 
@@ -168,11 +159,6 @@ impl Rig {
                 cup_hit = true;
             }
         }
-        Ok(TrialOut {
-            cycles,
-            reached,
-            cup_hit,
-            touch,
-        })
+        Ok(TrialOut { cycles, reached, cup_hit, touch })
     }
 }

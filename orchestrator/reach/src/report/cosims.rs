@@ -140,11 +140,8 @@ pub(crate) fn load_moment(rig: &mut Rig, bin: &std::path::Path) -> Result<()> {
 /// eq. 3 at each ability for 3000 cycles, contacts ignored.
 pub(crate) fn fig7(cfg: &RunConfig) -> Result<Vec<(f64, Vec<TrajRow>)>> {
     let (s, e) = posture_90_90();
-    let clamp = [
-        ("clamp_desired", Value::Boolean(true)),
-        ("clamp_shoulder", Value::Real(s)),
-        ("clamp_elbow", Value::Real(e)),
-    ];
+    let clamp =
+        [("clamp_desired", Value::Boolean(true)), ("clamp_shoulder", Value::Real(s)), ("clamp_elbow", Value::Real(e))];
     let mut rig = Rig::new_with(cfg, &clamp)?;
     let mut out = Vec::new();
     for a in FIG7_ABILITIES {
@@ -185,10 +182,7 @@ pub fn run(inp: &RunInputs) -> Result<Sims> {
     rig.start_plant(0.0, 0.0)?;
     let geometry = geometry(&mut rig)?;
     if geometry.is_none() {
-        notes.push(format!(
-            "The plant has no {} parameters: the figures draw no cup or handle.",
-            CUP_VARS.join(" / ")
-        ));
+        notes.push(format!("The plant has no {} parameters: the figures draw no cup or handle.", CUP_VARS.join(" / ")));
     }
     let forearm_length = match rig.plant().var("forearm_length") {
         Some(_) => Some(rig.plant_real("forearm_length")?),
@@ -221,16 +215,5 @@ pub fn run(inp: &RunInputs) -> Result<Sims> {
         ));
         None
     };
-    Ok(Sims {
-        ranges,
-        geometry,
-        kinematics,
-        fk_residual,
-        forearm_length,
-        grids,
-        knowledge,
-        fig8,
-        fig7,
-        notes,
-    })
+    Ok(Sims { ranges, geometry, kinematics, fk_residual, forearm_length, grids, knowledge, fig8, fig7, notes })
 }

@@ -77,7 +77,8 @@ fn bars(n: &ReportNumbers) -> Panel {
 
 /// fig3a.csv, fig3b.csv, fig3.png/svg.
 pub fn draw(ctx: &Ctx, n: &ReportNumbers, after3: Option<&Vec<EvalRun>>) -> Result<()> {
-    let mut csv = String::from("condition,paper_mean_time_s,mean_time_s,cup_hits,valid_postures,timeouts,ability,at_cycle\n");
+    let mut csv =
+        String::from("condition,paper_mean_time_s,mean_time_s,cup_hits,valid_postures,timeouts,ability,at_cycle\n");
     for (name, paper) in PAPER_TIMES {
         if let Some(c) = n.conditions.get(name) {
             let _ = writeln!(

@@ -12,7 +12,8 @@ use crate::figures::{Figure, Line, Marker, Points, BLUE, DARK, RED};
 /// fig4.csv, fig4.png/svg.
 pub fn draw(ctx: &Ctx, inp: &RunInputs) -> Result<()> {
     let by_trial = inp.trained_by_trial();
-    let mut csv = String::from("trial,start_shoulder_deg,start_elbow_deg,cup_hit,reached,time,fingertip_x,fingertip_y\n");
+    let mut csv =
+        String::from("trial,start_shoulder_deg,start_elbow_deg,cup_hit,reached,time,fingertip_x,fingertip_y\n");
     let (mut clean, mut hits) = (Vec::new(), Vec::new());
     let mut clean_reached = 0;
     for (k, rows) in &by_trial {
@@ -21,7 +22,13 @@ pub fn draw(ctx: &Ctx, inp: &RunInputs) -> Result<()> {
             let _ = writeln!(
                 csv,
                 "{k},{},{},{},{},{},{},{}",
-                r.start.0, r.start.1, hit as u8, reached as u8, f(r.time), f(r.x), f(r.y)
+                r.start.0,
+                r.start.1,
+                hit as u8,
+                reached as u8,
+                f(r.time),
+                f(r.x),
+                f(r.y)
             );
         }
         let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.x, r.y)).collect();

@@ -46,19 +46,13 @@ fn density(view: (f64, f64, f64, f64), pts: &[(f64, f64)], nb: usize) -> (String
 
 /// The trial of panel (c), its CSV and panel.
 fn one_trial(ctx: &Ctx, kin: &Kinematics, k: usize, rows: &[Sample]) -> (String, Panel) {
-    let mut csv = String::from("trial,time,fingertip_x,fingertip_y,ep_desired_shoulder_deg,ep_desired_elbow_deg,ep_tip_x,ep_tip_y\n");
+    let mut csv = String::from(
+        "trial,time,fingertip_x,fingertip_y,ep_desired_shoulder_deg,ep_desired_elbow_deg,ep_tip_x,ep_tip_y\n",
+    );
     let traj: Vec<(f64, f64)> = rows.iter().map(|r| (r.x, r.y)).collect();
-    let eps: Vec<(f64, f64)> = rows
-        .iter()
-        .filter(|r| r.epd.0.is_finite())
-        .map(|r| kin.tip(r.epd.0, r.epd.1))
-        .collect();
+    let eps: Vec<(f64, f64)> = rows.iter().filter(|r| r.epd.0.is_finite()).map(|r| kin.tip(r.epd.0, r.epd.1)).collect();
     for r in rows {
-        let (ex, ey) = if r.epd.0.is_finite() {
-            kin.tip(r.epd.0, r.epd.1)
-        } else {
-            (f64::NAN, f64::NAN)
-        };
+        let (ex, ey) = if r.epd.0.is_finite() { kin.tip(r.epd.0, r.epd.1) } else { (f64::NAN, f64::NAN) };
         let _ = writeln!(
             csv,
             "{k},{},{},{},{},{},{},{}",
@@ -77,14 +71,8 @@ fn one_trial(ctx: &Ctx, kin: &Kinematics, k: usize, rows: &[Sample]) -> (String,
         pts.push(Points::new(vec![*b], DARK, 6, Marker::Circle).label("final EP"));
     }
     let panel = ctx.scene_panel(
-        &format!(
-            "(c) trial from ({:.0}, {:.0}) deg: trajectory and its EPs",
-            rows[0].start.0, rows[0].start.1
-        ),
-        vec![
-            Line::new(eps, RGBColor(255, 190, 130)),
-            Line::new(traj, BLUE).width(2).label("fingertip"),
-        ],
+        &format!("(c) trial from ({:.0}, {:.0}) deg: trajectory and its EPs", rows[0].start.0, rows[0].start.1),
+        vec![Line::new(eps, RGBColor(255, 190, 130)), Line::new(traj, BLUE).width(2).label("fingertip")],
         pts,
     );
     (csv, panel)
@@ -93,7 +81,9 @@ fn one_trial(ctx: &Ctx, kin: &Kinematics, k: usize, rows: &[Sample]) -> (String,
 /// fig5.csv, fig5b_density.csv, fig5c.csv, fig5.png/svg.
 pub fn draw(ctx: &Ctx, inp: &RunInputs, kin: &Kinematics) -> Result<()> {
     let by_trial = inp.trained_by_trial();
-    let mut csv = String::from("trial,time,ep_desired_shoulder_deg,ep_desired_elbow_deg,ep_tip_x,ep_tip_y,fingertip_x,fingertip_y\n");
+    let mut csv = String::from(
+        "trial,time,ep_desired_shoulder_deg,ep_desired_elbow_deg,ep_tip_x,ep_tip_y,fingertip_x,fingertip_y\n",
+    );
     let mut ep_pts = Vec::new();
     for r in &inp.trained_rows {
         if !(r.epd.0.is_finite() && r.epd.1.is_finite()) {

@@ -18,12 +18,15 @@ fn zoom(ctx: &Ctx) -> Scene {
     match ctx.scene.geometry {
         Some(g) => {
             let h = g.handle_centre();
-            let (x0, x1) = ((g.cup_x - g.cup_radius).min(h.0 - g.handle_radius), (g.cup_x + g.cup_radius).max(h.0 + g.handle_radius));
-            let (y0, y1) = ((g.cup_y - g.cup_radius).min(h.1 - g.handle_radius), (g.cup_y + g.cup_radius).max(h.1 + g.handle_radius));
-            Scene {
-                view: (x0 - 0.05, x1 + 0.05, y0 - 0.04, y1 + 0.04),
-                ..ctx.scene.clone()
-            }
+            let (x0, x1) = (
+                (g.cup_x - g.cup_radius).min(h.0 - g.handle_radius),
+                (g.cup_x + g.cup_radius).max(h.0 + g.handle_radius),
+            );
+            let (y0, y1) = (
+                (g.cup_y - g.cup_radius).min(h.1 - g.handle_radius),
+                (g.cup_y + g.cup_radius).max(h.1 + g.handle_radius),
+            );
+            Scene { view: (x0 - 0.05, x1 + 0.05, y0 - 0.04, y1 + 0.04), ..ctx.scene.clone() }
         }
         None => ctx.scene.clone(),
     }
@@ -71,10 +74,13 @@ pub fn draw(ctx: &Ctx, grids: &BTreeMap<String, Vec<EvalRun>>) -> Result<()> {
     let before = finals.get("before").cloned().unwrap_or_default();
     let after = finals.get("trained").cloned().unwrap_or_default();
     let (nb, na) = (before.len(), after.len() + tips.len());
-    let tip_note = if tips.is_empty() { String::new() } else { format!(", {} of them with a fingertip (filled)", tips.len()) };
+    let tip_note =
+        if tips.is_empty() { String::new() } else { format!(", {} of them with a fingertip (filled)", tips.len()) };
     ctx.save(
         Figure {
-            title: "Fig. 6: where the ring-finger tip touches the handle (3 x 3 grid, trials that hit the cup discarded)".into(),
+            title:
+                "Fig. 6: where the ring-finger tip touches the handle (3 x 3 grid, trials that hit the cup discarded)"
+                    .into(),
             panels: vec![
                 Panel::Scene {
                     title: format!("(a) final tip: {nb} before (dots), {na} after training (circles{tip_note})"),

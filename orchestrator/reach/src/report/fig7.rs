@@ -21,20 +21,11 @@ pub fn draw(ctx: &Ctx, kin: &Kinematics, runs: &[(f64, Vec<TrajRow>)]) -> Result
     for (a, rows) in runs {
         // the positions after each of the cycles (the first row is the start)
         let pts: Vec<(f64, f64)> = rows.iter().skip(1).map(|r| (r.tip[0], r.tip[1])).collect();
-        let joints: Vec<(f64, f64)> = rows
-            .iter()
-            .skip(1)
-            .map(|r| (r.shoulder.to_degrees(), r.elbow.to_degrees()))
-            .collect();
+        let joints: Vec<(f64, f64)> =
+            rows.iter().skip(1).map(|r| (r.shoulder.to_degrees(), r.elbow.to_degrees())).collect();
         for (k, r) in rows.iter().enumerate().skip(1) {
-            let _ = writeln!(
-                csv,
-                "{a},{k},{},{},{},{}",
-                r.tip[0],
-                r.tip[1],
-                r.shoulder.to_degrees(),
-                r.elbow.to_degrees()
-            );
+            let _ =
+                writeln!(csv, "{a},{k},{},{},{},{}", r.tip[0], r.tip[1], r.shoulder.to_degrees(), r.elbow.to_degrees());
         }
         let sp = analysis::rms_spread(&pts);
         let spj = analysis::rms_spread(&joints);

@@ -96,10 +96,7 @@ pub fn draw(ctx: &Ctx, rows: Option<&[TrajRow]>) -> Result<Leads> {
                     (rows.len() - 1) as f64 * DT,
                     if rows.iter().any(|r| r.reward > 0.5) { "reached" } else { "timeout" }
                 ),
-                panels: vec![
-                    series(rows, 0, &l, PAPER_LEAD_SHOULDER_S),
-                    series(rows, 1, &l, PAPER_LEAD_ELBOW_S),
-                ],
+                panels: vec![series(rows, 0, &l, PAPER_LEAD_SHOULDER_S), series(rows, 1, &l, PAPER_LEAD_ELBOW_S)],
                 cols: 1,
                 panel_size: (760, 300),
             },

@@ -38,16 +38,7 @@ impl RunInputs {
         let trained_rows = if t.is_file() { trajectory::read(&t)? } else { Vec::new() };
         let b = dir.join("eval_before.csv");
         let before_rows = if b.is_file() { trajectory::read(&b)? } else { Vec::new() };
-        Ok(RunInputs {
-            dir: dir.to_owned(),
-            run,
-            summary,
-            conds,
-            moments,
-            trials,
-            trained_rows,
-            before_rows,
-        })
+        Ok(RunInputs { dir: dir.to_owned(), run, summary, conds, moments, trials, trained_rows, before_rows })
     }
 
     /// The trained trajectories by trial.

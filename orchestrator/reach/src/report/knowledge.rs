@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 
 use super::cosims::{load_moment, MOMENTS};
 use super::doc::Doc;
-use super::numbers::ReportNumbers;
 use super::inputs::RunInputs;
+use super::numbers::ReportNumbers;
 use super::paper::{condition_label, POSTURE_90_90_DEG};
 use super::scene::{f, Ctx};
 use plotters::style::RGBColor;
@@ -111,7 +111,13 @@ fn mean_sd(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 }
 
 /// One moment's field: the saved learner restored, one frozen step per posture.
-fn field(rig: &mut Rig, bin: &std::path::Path, ability: f64, gaze: [f64; 2], postures: &[(f64, f64)]) -> Result<(Vec<[f64; 2]>, Vec<f64>)> {
+fn field(
+    rig: &mut Rig,
+    bin: &std::path::Path,
+    ability: f64,
+    gaze: [f64; 2],
+    postures: &[(f64, f64)],
+) -> Result<(Vec<[f64; 2]>, Vec<f64>)> {
     load_moment(rig, bin)?;
     let mut ep = Vec::with_capacity(postures.len());
     let mut value = Vec::with_capacity(postures.len());
@@ -124,7 +130,13 @@ fn field(rig: &mut Rig, bin: &std::path::Path, ability: f64, gaze: [f64; 2], pos
 }
 
 /// The summary of a field; `from`: the untrained mean EP_d (rad), for the path check.
-fn numbers(rig: &mut Rig, postures: &[(f64, f64)], ep: &[[f64; 2]], value: &[f64], from: Option<[f64; 2]>) -> Result<FieldNumbers> {
+fn numbers(
+    rig: &mut Rig,
+    postures: &[(f64, f64)],
+    ep: &[[f64; 2]],
+    value: &[f64],
+    from: Option<[f64; 2]>,
+) -> Result<FieldNumbers> {
     let (ms, ss) = mean_sd(ep.iter().map(|e| e[0].to_degrees()));
     let (me, se) = mean_sd(ep.iter().map(|e| e[1].to_degrees()));
     let (imax, vmax) = value.iter().enumerate().fold((0, f64::MIN), |b, (i, &v)| if v > b.1 { (i, v) } else { b });
@@ -180,13 +192,7 @@ pub fn probe(rig: &mut Rig, inp: &RunInputs) -> Result<Knowledge> {
         }
         moments.push((name.to_owned(), MomentField { ep_desired: ep, value, numbers: n }));
     }
-    Ok(Knowledge {
-        gaze,
-        gaze_steps,
-        postures,
-        contacts,
-        moments,
-    })
+    Ok(Knowledge { gaze, gaze_steps, postures, contacts, moments })
 }
 
 impl Knowledge {
@@ -197,7 +203,8 @@ impl Knowledge {
 
     /// The CSV of one quantity: moment, posture, gaze, contacts, then `cols` per posture.
     fn csv(&self, head: &str, cols: impl Fn(&MomentField, usize) -> String) -> String {
-        let mut csv = format!("moment,shoulder_deg,elbow_deg,gaze_pan_deg,gaze_tilt_deg,cup_contact,handle_contact,{head}\n");
+        let mut csv =
+            format!("moment,shoulder_deg,elbow_deg,gaze_pan_deg,gaze_tilt_deg,cup_contact,handle_contact,{head}\n");
         for (name, m) in &self.moments {
             for (i, p) in self.postures.iter().enumerate() {
                 let (c, h) = self.contacts[i];
@@ -282,7 +289,10 @@ pub fn draw_ep_field(ctx: &Ctx, k: &Knowledge) -> Result<()> {
             .filter(|i| (i / SIDE) % 2 == 0 && (i % SIDE) % 2 == 0)
             .map(|i| {
                 let (p, e) = (k.postures[i], m.ep_desired[i]);
-                Line::new(arrow((p.0.to_degrees(), p.1.to_degrees()), (e[0].to_degrees(), e[1].to_degrees()), 4.0), GREY)
+                Line::new(
+                    arrow((p.0.to_degrees(), p.1.to_degrees()), (e[0].to_degrees(), e[1].to_degrees()), 4.0),
+                    GREY,
+                )
             })
             .collect();
         let ends: Vec<(f64, f64)> = m.ep_desired.iter().map(|e| (e[0].to_degrees(), e[1].to_degrees())).collect();
@@ -360,11 +370,12 @@ pub fn draw_value_map(ctx: &Ctx, k: &Knowledge) -> Result<()> {
 
 /// The fingertip's distance to the handle's centre, m (NaN without a cup).
 fn to_handle(n: &ReportNumbers, tip: [f64; 2]) -> f64 {
-    n.geometry.map(|g| {
-        let h = g.handle_centre();
-        (tip[0] - h.0).hypot(tip[1] - h.1)
-    })
-    .unwrap_or(f64::NAN)
+    n.geometry
+        .map(|g| {
+            let h = g.handle_centre();
+            (tip[0] - h.0).hypot(tip[1] - h.1)
+        })
+        .unwrap_or(f64::NAN)
 }
 
 /// Why three contacts do or do not speed reaching up, from the fields' numbers.
@@ -428,16 +439,28 @@ pub fn section(d: &mut Doc, n: &ReportNumbers) {
                 k.tip_at_mean_ep[0],
                 k.tip_at_mean_ep[1],
                 to_handle(n, k.tip_at_mean_ep) * 100.0,
-                if k.cup_at_mean_ep { ", **on the cup**" } else if k.handle_at_mean_ep { ", on the handle" } else { "" }
+                if k.cup_at_mean_ep {
+                    ", **on the cup**"
+                } else if k.handle_at_mean_ep {
+                    ", on the handle"
+                } else {
+                    ""
+                }
             ),
             if k.value_max > k.value_min {
-                format!("{:.4} .. {:.4}, largest at ({:.0}, {:.0}) deg", k.value_min, k.value_max, k.value_argmax_deg[0], k.value_argmax_deg[1])
+                format!(
+                    "{:.4} .. {:.4}, largest at ({:.0}, {:.0}) deg",
+                    k.value_min, k.value_max, k.value_argmax_deg[0], k.value_argmax_deg[1]
+                )
             } else {
                 format!("{:.4} everywhere", k.value_min)
             },
         ]);
     }
-    d.table(&["moment", "EP_d over the postures (mean +- sd)", "fingertip at the mean EP_d", "value (min .. max)"], rows);
+    d.table(
+        &["moment", "EP_d over the postures (mean +- sd)", "fingertip at the mean EP_d", "value (min .. max)"],
+        rows,
+    );
     if let Some(s) = scaffolding(n) {
         d.p(&s);
     }

@@ -72,9 +72,5 @@ pub fn write_report(dir: &Path) -> Result<ReportOut> {
     let html_path = dir.join("report.html");
     ctx.write("report.md", &md)?;
     ctx.write("report.html", &html)?;
-    Ok(ReportOut {
-        markdown,
-        html: html_path,
-        numbers: n,
-    })
+    Ok(ReportOut { markdown, html: html_path, numbers: n })
 }

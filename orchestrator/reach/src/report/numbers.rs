@@ -155,10 +155,8 @@ pub fn ci_rows(per_seed: &[ReportNumbers]) -> Vec<(String, MeanCi, MeanCi)> {
     let mut out = Vec::new();
     for (name, _) in PAPER_TIMES {
         let times: Vec<f64> = per_seed.iter().map(|r| r.time(name)).collect();
-        let hits: Vec<f64> = per_seed
-            .iter()
-            .map(|r| r.conditions.get(name).map(|c| c.cup_hits as f64).unwrap_or(f64::NAN))
-            .collect();
+        let hits: Vec<f64> =
+            per_seed.iter().map(|r| r.conditions.get(name).map(|c| c.cup_hits as f64).unwrap_or(f64::NAN)).collect();
         out.push((name.to_owned(), analysis::mean_ci(&times), analysis::mean_ci(&hits)));
     }
     out

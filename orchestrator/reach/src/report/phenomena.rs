@@ -90,7 +90,8 @@ fn in_range(x: f64, r: (f64, f64)) -> bool {
 fn time_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
     let mut rows = Vec::new();
     let cond = |c: &str| n.conditions.get(c);
-    let to = |c: &str| cond(c).map(|c| format!(", {} of {} time out", c.timeouts, c.valid_postures)).unwrap_or_default();
+    let to =
+        |c: &str| cond(c).map(|c| format!(", {} of {} time out", c.timeouts, c.valid_postures)).unwrap_or_default();
     let (tb, t3, tt) = (n.time("before"), n.time("after_3_contacts"), n.time("trained"));
     let r = TARGET_BEFORE_S;
     rows.push(vec![
@@ -111,7 +112,12 @@ fn time_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
                 (false, _) => verdict(false, "not below untrained"),
             },
         ],
-        None => vec!["three contacts already speed reaching up".into(), format!("{:.2} s", PAPER_TIMES[1].1), "no third contact".into(), "**no** (not measured)".into()],
+        None => vec![
+            "three contacts already speed reaching up".into(),
+            format!("{:.2} s", PAPER_TIMES[1].1),
+            "no third contact".into(),
+            "**no** (not measured)".into(),
+        ],
     });
     let r = TARGET_TRAINED_S;
     rows.push(vec![
@@ -126,7 +132,10 @@ fn time_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
             "trained trajectories curve around the cup: a minority hit it".into(),
             format!("{PAPER_CUP_HITS} of {PAPER_TRIALS}"),
             format!("{} of {}", c.cup_hits, c.valid_postures),
-            verdict(c.cup_hits as f64 <= max, &format!("target at most {TARGET_HITS_OF_64} of 64, {max:.1} of {}", c.valid_postures)),
+            verdict(
+                c.cup_hits as f64 <= max,
+                &format!("target at most {TARGET_HITS_OF_64} of 64, {max:.1} of {}", c.valid_postures),
+            ),
         ]);
     }
     rows
@@ -164,7 +173,8 @@ fn figure_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
         ],
     });
     let inv = |v: Option<f64>| v.map(|x| format!("{x:.2} s")).unwrap_or_else(|| "none".into());
-    let xc = |l: &Option<crate::analysis::Lead>| l.map(|l| format!("{:+.2}", l.seconds)).unwrap_or_else(|| "n/a".into());
+    let xc =
+        |l: &Option<crate::analysis::Lead>| l.map(|l| format!("{:+.2}", l.seconds)).unwrap_or_else(|| "n/a".into());
     let (s, e) = (n.inversion_lead_shoulder_s, n.inversion_lead_elbow_s);
     rows.push(vec![
         "EPs lead both joints (Fig. 8, inversion lead shoulder / elbow)".into(),
@@ -193,7 +203,10 @@ fn figure_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
             _ => format!("not measured{eval}"),
         },
         match n.fig7_cells_a01 {
-            Some(c) => verdict(c as f64 >= COVERAGE_MIN * cells as f64, &format!("criterion: at least {:.0} % of the cells", COVERAGE_MIN * 100.0)),
+            Some(c) => verdict(
+                c as f64 >= COVERAGE_MIN * cells as f64,
+                &format!("criterion: at least {:.0} % of the cells", COVERAGE_MIN * 100.0),
+            ),
             None => "**no** (not measured)".into(),
         },
     ]);
@@ -204,7 +217,8 @@ fn figure_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
         if n.fig7_spread_m.is_empty() {
             "not measured".into()
         } else {
-            n.fig7_spread_m.iter().map(|(_, s)| format!("{:.1}", s * 100.0)).collect::<Vec<_>>().join(" / ") + " cm at A = 0.1 / 0.3 / 0.6 / 0.9"
+            n.fig7_spread_m.iter().map(|(_, s)| format!("{:.1}", s * 100.0)).collect::<Vec<_>>().join(" / ")
+                + " cm at A = 0.1 / 0.3 / 0.6 / 0.9"
         },
         verdict(shrinks, "spread at 0.9 not below half of 0.1"),
     ]);

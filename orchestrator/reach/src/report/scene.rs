@@ -61,12 +61,5 @@ pub fn traj_xy(rows: &[TrajRow]) -> Vec<(f64, f64)> {
 pub fn scene(dir: &Path, geometry: Option<figures::Geometry>, edge: Vec<(f64, f64)>) -> Ctx {
     let (x0, x1) = edge.iter().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
     let (y0, y1) = edge.iter().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
-    Ctx {
-        dir: dir.to_owned(),
-        scene: Scene {
-            geometry,
-            edge,
-            view: (x0 - 0.03, x1 + 0.03, y0 - 0.03, y1 + 0.03),
-        },
-    }
+    Ctx { dir: dir.to_owned(), scene: Scene { geometry, edge, view: (x0 - 0.03, x1 + 0.03, y0 - 0.03, y1 + 0.03) } }
 }

@@ -20,10 +20,7 @@ fn fmt_lead(l: &Option<Lead>) -> String {
 }
 
 fn fmu(r: &FmuRecord) -> String {
-    let name = Path::new(&r.file)
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = Path::new(&r.file).file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     format!("{name} (`{}`, GUID `{}`)", r.model_identifier, r.guid)
 }
 
@@ -126,7 +123,8 @@ fn paper_vs_run(d: &mut Doc, n: &ReportNumbers) {
         if n.fig7_spread_m.is_empty() {
             "not measured".into()
         } else {
-            n.fig7_spread_m.iter().map(|(_, s)| format!("{:.1}", s * 100.0)).collect::<Vec<_>>().join(" / ") + " cm (RMS)"
+            n.fig7_spread_m.iter().map(|(_, s)| format!("{:.1}", s * 100.0)).collect::<Vec<_>>().join(" / ")
+                + " cm (RMS)"
         },
     ]);
     d.table(&["measure", "paper", "this run"], rows);

@@ -195,11 +195,7 @@ impl Condition {
     pub fn from_trials(trials: Vec<EvalTrial>, dt: f64) -> Condition {
         let valid: Vec<&EvalTrial> = trials.iter().filter(|t| t.valid).collect();
         let n = valid.len() as u32;
-        let mean = if n == 0 {
-            f64::NAN
-        } else {
-            valid.iter().map(|t| t.cycles as f64 * dt).sum::<f64>() / n as f64
-        };
+        let mean = if n == 0 { f64::NAN } else { valid.iter().map(|t| t.cycles as f64 * dt).sum::<f64>() / n as f64 };
         Condition {
             mean_time_s: mean,
             cup_hits: valid.iter().filter(|t| t.cup_hit).count() as u32,
@@ -216,7 +212,8 @@ impl Condition {
     /// Of the reached trials whose hand part the plant reported: (fingertip touches,
     /// reported touches). None when the plant reported none (it lacks the outputs).
     pub fn fingertip_touches(&self) -> Option<(u32, u32)> {
-        let told: Vec<&EvalTrial> = self.trials.iter().filter(|t| t.valid && t.reached && t.touch_part.is_some()).collect();
+        let told: Vec<&EvalTrial> =
+            self.trials.iter().filter(|t| t.valid && t.reached && t.touch_part.is_some()).collect();
         if told.is_empty() {
             return None;
         }
@@ -242,10 +239,7 @@ impl EvalFile {
 
     /// The conditions that happened.
     pub fn present(&self) -> BTreeMap<String, Condition> {
-        self.conditions
-            .iter()
-            .filter_map(|(k, v)| v.clone().map(|c| (k.clone(), c)))
-            .collect()
+        self.conditions.iter().filter_map(|(k, v)| v.clone().map(|c| (k.clone(), c))).collect()
     }
 }
 
@@ -313,10 +307,7 @@ impl Summary {
 
     /// (ability, cycle) of each evaluation by condition.
     pub fn moments(&self) -> BTreeMap<String, (f64, u64)> {
-        self.evaluations
-            .iter()
-            .map(|e| (e.condition.clone(), (e.ability, e.at_cycle)))
-            .collect()
+        self.evaluations.iter().map(|e| (e.condition.clone(), (e.ability, e.at_cycle))).collect()
     }
 }
 
@@ -364,20 +355,9 @@ mod tests {
             format: RUN_FORMAT + 1,
             config: RunConfig::paper(10, 1),
             system: "s.ssd".into(),
-            plant: FmuRecord {
-                file: "p.fmu".into(),
-                guid: "g".into(),
-                model_identifier: "P".into(),
-            },
-            learner: FmuRecord {
-                file: "l.fmu".into(),
-                guid: "h".into(),
-                model_identifier: "L".into(),
-            },
-            ranges_rad: Ranges {
-                shoulder: (0.0, 1.0),
-                elbow: (0.0, 1.0),
-            },
+            plant: FmuRecord { file: "p.fmu".into(), guid: "g".into(), model_identifier: "P".into() },
+            learner: FmuRecord { file: "l.fmu".into(), guid: "h".into(), model_identifier: "L".into() },
+            ranges_rad: Ranges { shoulder: (0.0, 1.0), elbow: (0.0, 1.0) },
             step_s: 0.01,
             parameters: BTreeMap::new(),
             reach_version: "9.9.9".into(),
@@ -414,7 +394,16 @@ mod tests {
         conditions.insert("after_3_contacts".to_owned(), None);
         EvalFile { conditions }.write(d.path()).unwrap();
         let text = std::fs::read_to_string(d.path().join("eval.json")).unwrap();
-        let keys = ["\"after_3_contacts\": null", "\"before\"", "\"cup_hits\": 0", "\"mean_time_s\": 0.5", "\"trials\"", "\"cup_hit\": false", "\"cycles\": 50", "\"valid_postures\": 1"];
+        let keys = [
+            "\"after_3_contacts\": null",
+            "\"before\"",
+            "\"cup_hits\": 0",
+            "\"mean_time_s\": 0.5",
+            "\"trials\"",
+            "\"cup_hit\": false",
+            "\"cycles\": 50",
+            "\"valid_postures\": 1",
+        ];
         let mut at = 0;
         for k in keys {
             let i = text[at..].find(k).unwrap_or_else(|| panic!("{k} not after byte {at} in {text}"));
@@ -427,7 +416,11 @@ mod tests {
     fn touch_codes_and_fingertip_counts() {
         assert_eq!(Touch::from_code(0, true), None);
         assert_eq!(Touch::from_code(7, false), None);
-        assert_eq!(Touch::from_code(2, true), Some(Touch { part: HandPart::Palm, fingertip: false }), "only a finger has a tip");
+        assert_eq!(
+            Touch::from_code(2, true),
+            Some(Touch { part: HandPart::Palm, fingertip: false }),
+            "only a finger has a tip"
+        );
         let names: Vec<String> = (1..=6).map(|c| Touch::from_code(c, false).unwrap().part.to_string()).collect();
         assert_eq!(names, ["wrist", "palm", "index", "middle", "ring", "little"]);
         assert_eq!(Touch::from_code(5, true), Some(Touch { part: HandPart::Finger(2), fingertip: true }));

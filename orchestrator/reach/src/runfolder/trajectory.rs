@@ -95,11 +95,7 @@ pub struct Sample {
 pub fn read(path: &Path) -> Result<Vec<Sample>> {
     let mut rdr = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
     let h = rdr.headers()?.clone();
-    let col = |n: &str| {
-        h.iter()
-            .position(|c| c == n)
-            .ok_or_else(|| anyhow!("{}: no column {n}", path.display()))
-    };
+    let col = |n: &str| h.iter().position(|c| c == n).ok_or_else(|| anyhow!("{}: no column {n}", path.display()));
     let c = [
         col("trial")?,
         col("start_shoulder_deg")?,

@@ -72,12 +72,8 @@ fn nan_or<T: Into<f64>>(x: Option<T>) -> f64 {
 pub fn read_run(plan: &Plan, run: &Run) -> RunRow {
     let dir = plan.run_dir(run);
     let record = RunRecord::read(&dir);
-    let mut row = RunRow {
-        run: run.clone(),
-        status: "missing",
-        error: String::new(),
-        values: [f64::NAN; MEASURES.len()],
-    };
+    let mut row =
+        RunRow { run: run.clone(), status: "missing", error: String::new(), values: [f64::NAN; MEASURES.len()] };
     let Some(rec) = record else { return row };
     row.values[measure("wall_s")] = rec.wall_s;
     if rec.status == Status::Failed {
@@ -123,7 +119,8 @@ pub fn read_run(plan: &Plan, run: &Run) -> RunRow {
         }
     }
     let in_range = |l: Option<f64>| l.is_some_and(|l| (LEAD_RANGE_S.0..=LEAD_RANGE_S.1).contains(&l));
-    row.values[measure("fig8_leads_in_range")] = flag(in_range(rec.inversion_lead_s[0]) && in_range(rec.inversion_lead_s[1]));
+    row.values[measure("fig8_leads_in_range")] =
+        flag(in_range(rec.inversion_lead_s[0]) && in_range(rec.inversion_lead_s[1]));
     row.values[measure("fig8_south")] = nan_or(rec.fig8_south.map(flag));
     row.values[measure("fig7_cells_a01")] = nan_or(rec.fig7_cells_a01);
     if rec.fig7_spread_m.len() == 4 && rec.fig7_spread_m[0] > 0.0 {

@@ -7,16 +7,16 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 
 use super::collect::{measure, RunRow, MEASURES};
-use crate::objective::v2;
-use crate::runfolder::RunFile;
 use super::plan::Plan;
 use super::spec::{BackendKind, SweepSpec};
 use crate::analysis::MeanCi;
-use crate::objective::Headline;
 use crate::figures::{self, Figure, Line, Marker, Panel, Points, BLUE, GREY};
+use crate::objective::v2;
+use crate::objective::Headline;
 use crate::report::paper::{PAPER_CUP_HITS, PAPER_TIMES};
 use crate::report::Doc;
 use crate::runfolder::write_atomic;
+use crate::runfolder::RunFile;
 
 /// The headline measures: (index in MEASURES, title, the paper's value).
 fn headline() -> [(usize, &'static str, f64); 4] {
@@ -68,16 +68,13 @@ fn one_d(spec: &SweepSpec, sums: &[(usize, Vec<MeanCi>)]) -> Figure {
     let axis = &spec.grid[0];
     let labels: Vec<String> = axis.values.iter().map(|v| v.spelling()).collect();
     let (x, numeric) = xs(&labels);
-    let x_label = if numeric {
-        axis.name.clone()
-    } else {
-        format!("{} ({})", axis.name, labels.join(", "))
-    };
+    let x_label = if numeric { axis.name.clone() } else { format!("{} ({})", axis.name, labels.join(", ")) };
     let panels = headline()
         .iter()
         .map(|&(m, title, paper)| {
             let band: Vec<(f64, f64, f64)> = x.iter().zip(sums).map(|(x, (_, c))| (*x, c[m].lo, c[m].hi)).collect();
-            let mean: Vec<(f64, f64)> = x.iter().zip(sums).map(|(x, (_, c))| (*x, c[m].mean)).filter(|p| p.1.is_finite()).collect();
+            let mean: Vec<(f64, f64)> =
+                x.iter().zip(sums).map(|(x, (_, c))| (*x, c[m].mean)).filter(|p| p.1.is_finite()).collect();
             let (x0, x1) = x.iter().fold((f64::MAX, f64::MIN), |a, v| (a.0.min(*v), a.1.max(*v)));
             Panel::Band {
                 title: title.to_owned(),
@@ -135,18 +132,16 @@ pub(crate) fn problems(spec: &SweepSpec, plan: &Plan, rows: &[RunRow], dir: &Pat
     rows.iter()
         .filter(|r| r.status != "ok")
         .map(|r| {
-            let mut s = format!(
-                "{} seed {}: {}",
-                plan.settings[r.run.setting].label(),
-                r.run.seed,
-                r.status
-            );
+            let mut s = format!("{} seed {}: {}", plan.settings[r.run.setting].label(), r.run.seed, r.status);
             if !r.error.is_empty() {
                 s.push_str(&format!(" ({})", r.error.replace('\n', " ")));
             }
             if spec.backend.kind == BackendKind::Slurm {
                 let k = plan.task_of(spec.backend.max_array, &r.run);
-                s.push_str(&format!("; Slurm task {k}, log {}", dir.join("slurm").join(format!("task-{k}.log")).display()));
+                s.push_str(&format!(
+                    "; Slurm task {k}, log {}",
+                    dir.join("slurm").join(format!("task-{k}.log")).display()
+                ));
             }
             s
         })
@@ -158,7 +153,8 @@ pub(crate) fn problems(spec: &SweepSpec, plan: &Plan, rows: &[RunRow], dir: &Pat
 fn v2_table(d: &mut Doc, plan: &Plan, dir: &Path, rows: &[RunRow]) {
     let mut judged: Vec<(usize, v2::Judged, usize)> = (0..plan.settings.len())
         .filter_map(|k| {
-            let seeds: Vec<Vec<f64>> = rows.iter().filter(|r| r.run.setting == k && r.status == "ok").map(|r| r.values.to_vec()).collect();
+            let seeds: Vec<Vec<f64>> =
+                rows.iter().filter(|r| r.run.setting == k && r.status == "ok").map(|r| r.values.to_vec()).collect();
             let first = rows.iter().find(|r| r.run.setting == k && r.status == "ok")?;
             let params = RunFile::read(&plan.run_dir(&first.run)).map(|r| r.parameters).unwrap_or_default();
             Some((k, v2::judge(&seeds, &measure, v2::departures(&params)), seeds.len()))
@@ -178,13 +174,29 @@ fn v2_table(d: &mut Doc, plan: &Plan, dir: &Path, rows: &[RunRow]) {
             r.extend(j.constraints.iter().map(cell));
             r.push(format!("{} of 3", j.numbers_met));
             r.push(if j.j.is_finite() { format!("{:.3}", j.j) } else { "-".into() });
-            r.push(if j.departures.is_empty() { "none".into() } else { j.departures.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", ") });
+            r.push(if j.departures.is_empty() {
+                "none".into()
+            } else {
+                j.departures.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", ")
+            });
             r.push(n.to_string());
             r
         })
         .collect();
     d.table(
-        &["rank", "setting", "C1 geometry", "C2 avoidance", "C3 Fig. 8", "C4 Fig. 7", "C5 scaffolding", "numbers met", "J", "departures", "seeds"],
+        &[
+            "rank",
+            "setting",
+            "C1 geometry",
+            "C2 avoidance",
+            "C3 Fig. 8",
+            "C4 Fig. 7",
+            "C5 scaffolding",
+            "numbers met",
+            "J",
+            "departures",
+            "seeds",
+        ],
         table,
     );
     d.p(&format!(
@@ -194,7 +206,13 @@ fn v2_table(d: &mut Doc, plan: &Plan, dir: &Path, rows: &[RunRow]) {
 }
 
 /// Write sweep.md, sweep.html and the figure; returns the Markdown's path.
-pub fn write(spec: &SweepSpec, plan: &Plan, dir: &Path, rows: &[RunRow], sums: &[(usize, Vec<MeanCi>)]) -> Result<PathBuf> {
+pub fn write(
+    spec: &SweepSpec,
+    plan: &Plan,
+    dir: &Path,
+    rows: &[RunRow],
+    sums: &[(usize, Vec<MeanCi>)],
+) -> Result<PathBuf> {
     let mut d = Doc::default();
     d.h(1, &format!("Sweep: {} settings x {} seeds", plan.settings.len(), spec.seeds));
     let ok = rows.iter().filter(|r| r.status == "ok").count();
@@ -226,7 +244,16 @@ pub fn write(spec: &SweepSpec, plan: &Plan, dir: &Path, rows: &[RunRow], sums: &
         rows_md.push(r);
     }
     d.table(
-        &["setting", "untrained (s)", "after 3 contacts (s)", "trained (s)", "trained cup hits", "J", "targets met", "seeds"],
+        &[
+            "setting",
+            "untrained (s)",
+            "after 3 contacts (s)",
+            "trained (s)",
+            "trained cup hits",
+            "J",
+            "targets met",
+            "seeds",
+        ],
         rows_md,
     );
     d.p("J and the targets are the calibration objective of docs/calibration.md, on the means over the seeds: J is the mean squared relative error of the untrained, after-3-contacts and trained times and the trained cup-hit fraction of the valid postures against the paper's (1.79 s, 1.40 s, 0.47 s, 13 of 64); the targets are untrained 1.25-2.33 s, after 3 contacts 0.98-1.82 s and below untrained, trained 0.33-0.61 s, at most 20 of 64 cup hits, and both Fig. 8 inversion leads positive (in at least half of the seeds).");

@@ -96,7 +96,9 @@ fn measures(cfg: &RunConfig, dir: &Path) -> Result<Measures> {
             .map(|(_, rows)| phenomena::cells_visited(rows.iter().map(|r| (r.shoulder, r.elbow)), &ranges) as u32);
         m.spread = runs
             .iter()
-            .map(|(_, rows)| analysis::rms_spread(&rows.iter().skip(1).map(|r| (r.tip[0], r.tip[1])).collect::<Vec<_>>()))
+            .map(|(_, rows)| {
+                analysis::rms_spread(&rows.iter().skip(1).map(|r| (r.tip[0], r.tip[1])).collect::<Vec<_>>())
+            })
             .collect();
     }
     Ok(m)

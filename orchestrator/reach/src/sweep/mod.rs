@@ -45,10 +45,9 @@ fn check_against_fmus(spec: &SweepSpec, plan: &Plan) -> Result<()> {
     let mut rig = Rig::new(&base)?;
     for axis in &spec.grid {
         let (comp, name, _) = ssp::parse_set(&format!("{}=0", axis.name)).map_err(anyhow::Error::msg)?;
-        let c = rig
-            .sys
-            .index(&comp)
-            .ok_or_else(|| anyhow!("--grid {}: the system has no component '{comp}' (it has: plant, learner)", axis.name))?;
+        let c = rig.sys.index(&comp).ok_or_else(|| {
+            anyhow!("--grid {}: the system has no component '{comp}' (it has: plant, learner)", axis.name)
+        })?;
         let f = &rig.sys.comps[c];
         let v = f
             .var(&name)
@@ -57,7 +56,8 @@ fn check_against_fmus(spec: &SweepSpec, plan: &Plan) -> Result<()> {
             bail!("--grid {}: {comp}.{name} is {}, not a parameter that can be set", axis.name, v.describe());
         }
         for value in &axis.values {
-            let (_, _, typed) = ssp::parse_set(&format!("{}={}", axis.name, value.spelling())).map_err(anyhow::Error::msg)?;
+            let (_, _, typed) =
+                ssp::parse_set(&format!("{}={}", axis.name, value.spelling())).map_err(anyhow::Error::msg)?;
             v.check(&typed).map_err(|e| anyhow!("--grid {}: {comp}.{e}", axis.name))?;
         }
     }
@@ -99,7 +99,10 @@ pub fn prepare(mut spec: SweepSpec, dir: &Path, submit: bool) -> Result<(SweepSp
     for (k, s) in plan.settings.iter().enumerate() {
         let sd = plan.setting_dir(k);
         std::fs::create_dir_all(&sd).with_context(|| format!("cannot create {}", sd.display()))?;
-        write_json(&sd.join("settings.json"), &serde_json::json!({"label": s.label(), "values": s.values, "set": spec.set}))?;
+        write_json(
+            &sd.join("settings.json"),
+            &serde_json::json!({"label": s.label(), "values": s.values, "set": spec.set}),
+        )?;
     }
     Ok((spec, plan))
 }
@@ -165,17 +168,17 @@ pub fn task(dir: &Path, k: usize, quiet: bool) -> Result<()> {
     if k >= tasks {
         bail!("--task {k}: the sweep in {} has tasks 0..{}", dir.display(), tasks - 1);
     }
-    let threads = std::env::var("SLURM_CPUS_PER_TASK")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(spec.backend.cpus_per_task);
+    let threads =
+        std::env::var("SLURM_CPUS_PER_TASK").ok().and_then(|s| s.parse().ok()).unwrap_or(spec.backend.cpus_per_task);
     let runs = plan.task_runs(spec.backend.max_array, k);
     let records = local::run(&spec, &plan, runs, threads, quiet)?;
     let failed: Vec<String> = runs
         .iter()
         .zip(&records)
         .filter(|(_, r)| r.status == exec::Status::Failed)
-        .map(|(run, r)| format!("{} seed {}: {}", plan.settings[run.setting].label(), run.seed, r.error.as_deref().unwrap_or("")))
+        .map(|(run, r)| {
+            format!("{} seed {}: {}", plan.settings[run.setting].label(), run.seed, r.error.as_deref().unwrap_or(""))
+        })
         .collect();
     for (run, r) in runs.iter().zip(&records) {
         let status = if r.status == exec::Status::Ok { "ok" } else { "failed" };

@@ -81,18 +81,10 @@ impl Plan {
         let mut runs = Vec::new();
         for s in 0..settings.len() {
             for k in 0..spec.seeds {
-                runs.push(Run {
-                    index: runs.len(),
-                    setting: s,
-                    seed: spec.seed + k,
-                });
+                runs.push(Run { index: runs.len(), setting: s, seed: spec.seed + k });
             }
         }
-        Plan {
-            dir: dir.to_owned(),
-            settings,
-            runs,
-        }
+        Plan { dir: dir.to_owned(), settings, runs }
     }
 
     /// `DIR/runs/<setting>/`.
@@ -113,8 +105,7 @@ impl Plan {
         cfg.learner = spec.learner.clone();
         cfg.eval_grid = spec.eval_grid;
         cfg.set = spec.set.clone();
-        cfg.set
-            .extend(self.settings[run.setting].values.iter().map(|(n, v)| format!("{n}={v}")));
+        cfg.set.extend(self.settings[run.setting].values.iter().map(|(n, v)| format!("{n}={v}")));
         cfg
     }
 
@@ -180,13 +171,9 @@ mod tests {
 
     #[test]
     fn unsafe_or_long_labels_become_hashes() {
-        let s = Setting {
-            values: vec![("plant.x".into(), "a/b".into())],
-        };
+        let s = Setting { values: vec![("plant.x".into(), "a/b".into())] };
         assert!(s.dir_name().starts_with("s-") && s.dir_name().len() == 18);
-        let long = Setting {
-            values: (0..20).map(|i| (format!("plant.p{i}"), "1".to_owned())).collect(),
-        };
+        let long = Setting { values: (0..20).map(|i| (format!("plant.p{i}"), "1".to_owned())).collect() };
         assert!(long.dir_name().starts_with("s-"));
     }
 

@@ -61,22 +61,18 @@ pub fn write(spec: &SweepSpec, plan: &Plan, dir: &Path) -> Result<PathBuf> {
 pub fn check_sbatch() -> Result<()> {
     match Command::new("sbatch").arg("--version").output() {
         Ok(o) if o.status.success() => Ok(()),
-        Ok(o) => bail!(
-            "--submit: `sbatch --version` failed ({}): {}",
-            o.status,
-            String::from_utf8_lossy(&o.stderr).trim()
+        Ok(o) => {
+            bail!("--submit: `sbatch --version` failed ({}): {}", o.status, String::from_utf8_lossy(&o.stderr).trim())
+        }
+        Err(e) => bail!(
+            "--submit: sbatch is not on PATH ({e}); write the script without --submit and submit it on the cluster"
         ),
-        Err(e) => bail!("--submit: sbatch is not on PATH ({e}); write the script without --submit and submit it on the cluster"),
     }
 }
 
 /// Submit the script; returns the job id (also written to `DIR/slurm/job_id`).
 pub fn submit(script: &Path, dir: &Path) -> Result<String> {
-    let o = Command::new("sbatch")
-        .arg("--parsable")
-        .arg(script)
-        .output()
-        .context("cannot run sbatch")?;
+    let o = Command::new("sbatch").arg("--parsable").arg(script).output().context("cannot run sbatch")?;
     if !o.status.success() {
         bail!("sbatch {} failed ({}): {}", script.display(), o.status, String::from_utf8_lossy(&o.stderr).trim());
     }

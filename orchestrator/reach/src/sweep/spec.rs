@@ -174,10 +174,7 @@ pub fn parse_grid_arg(arg: &str) -> Result<Axis, String> {
     for v in &values {
         ssp::parse_set(&format!("{}={}", name.trim(), v.spelling())).map_err(|e| bad(&e))?;
     }
-    Ok(Axis {
-        name: name.trim().to_owned(),
-        values,
-    })
+    Ok(Axis { name: name.trim().to_owned(), values })
 }
 
 impl SweepSpec {
@@ -252,7 +249,9 @@ impl SweepSpec {
         let grid = |s: &SweepSpec| {
             s.grid
                 .iter()
-                .map(|a| format!("{}={}", a.name, a.values.iter().map(GridValue::spelling).collect::<Vec<_>>().join(",")))
+                .map(|a| {
+                    format!("{}={}", a.name, a.values.iter().map(GridValue::spelling).collect::<Vec<_>>().join(","))
+                })
                 .collect::<Vec<_>>()
                 .join(" ")
         };
@@ -287,7 +286,8 @@ mod tests {
         let s = spec();
         let back: SweepSpec = toml::from_str(&s.to_toml()).unwrap();
         assert_eq!(back.differences(&s), Vec::<String>::new());
-        let t: SweepSpec = toml::from_str("seeds = 3\n[[grid]]\nname = \"learner.eta\"\nvalues = [0.03, 1, true, \"x\"]\n").unwrap();
+        let t: SweepSpec =
+            toml::from_str("seeds = 3\n[[grid]]\nname = \"learner.eta\"\nvalues = [0.03, 1, true, \"x\"]\n").unwrap();
         let v: Vec<String> = t.grid[0].values.iter().map(GridValue::spelling).collect();
         assert_eq!(v, ["0.03", "1", "true", "x"]);
         assert_eq!((t.seed, t.cycles, t.backend.max_array), (1, 400_000, 1000));

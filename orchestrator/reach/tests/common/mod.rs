@@ -46,4 +46,3 @@ pub fn train_ok(out: &Path, extra: &[&str]) -> Output {
 pub fn run(args: &[&str]) -> Output {
     reach().args(args).output().expect("cannot run reach")
 }
-
