@@ -146,6 +146,8 @@ pub mod v2 {
     /// C2: forced starts that may hit the cup, and the share of need-curve starts.
     pub const MAX_FORCED_HITS: f64 = 2.0;
     pub const MAX_CURVE_HIT_SHARE: f64 = 0.3;
+    /// C3: the range of both Fig. 8 inversion leads, s.
+    pub const LEAD_RANGE_S: (f64, f64) = (0.03, 0.15);
 
     /// A constraint's verdict: held, failed, or not measured (counts as failed), with what
     /// was seen.

@@ -1,8 +1,8 @@
 //! The co-simulations the report runs through FMI, beyond the run's own files: the
 //! plant's geometry and kinematics, the 3 x 3 grid at each saved moment (Figs. 3b, 6),
 //! what the learner knows at each moment ([`knowledge`]), the trained trial from 90/90 deg
-//! (Fig. 8) and the exploration test with EP_d clamped
-//! (Fig. 7). All of them are evaluation trials of [`Rig::evaluate_postures`] or the same
+//! (Fig. 8), the exploration test with EP_d clamped
+//! (Fig. 7) and the world check ([`crate::world`]). All of them are evaluation trials of [`Rig::evaluate_postures`] or the same
 //! trial loop with the reward ignored.
 
 use std::collections::BTreeMap;
@@ -49,6 +49,8 @@ pub struct Sims {
     pub fig8: Option<Vec<TrajRow>>,
     /// (ability, samples) of the exploration test (`None`: the learner cannot clamp EP_d).
     pub fig7: Option<Vec<(f64, Vec<TrajRow>)>>,
+    /// The world check of the run's plant (`None`: the plant has no cup parameters).
+    pub world: Option<crate::world::WorldFile>,
     /// What the report leaves out, and why.
     pub notes: Vec<String>,
 }
@@ -203,6 +205,10 @@ pub fn run(inp: &RunInputs) -> Result<Sims> {
     let knowledge = knowledge::probe(&mut rig, inp)?;
     let a = inp.moments.get("trained").map(|m| m.0).unwrap_or(cfg.ability_end);
     let fig8 = fig8_trial(&mut rig, &inp.dir, a, timeout)?;
+    let world = match geometry {
+        Some(_) => Some(crate::world::check(&mut rig, crate::world::RESOLUTION_DEG)?),
+        None => None,
+    };
     let ranges = rig.ranges;
     let can_clamp = contract::has_all(rig.learner(), &CLAMP_VARS);
     rig.terminate()?;
@@ -215,5 +221,5 @@ pub fn run(inp: &RunInputs) -> Result<Sims> {
         ));
         None
     };
-    Ok(Sims { ranges, geometry, kinematics, fk_residual, forearm_length, grids, knowledge, fig8, fig7, notes })
+    Ok(Sims { ranges, geometry, kinematics, fk_residual, forearm_length, grids, knowledge, fig8, fig7, world, notes })
 }

@@ -9,7 +9,7 @@ use anyhow::Result;
 use super::paper::{PAPER_LEAD_ELBOW_S, PAPER_LEAD_SHOULDER_S};
 use super::scene::{f, Ctx};
 use crate::analysis::{self, Lead};
-use crate::figures::{Figure, Line, Panel, BLUE, ORANGE};
+use crate::figures::{Figure, Geometry, Line, Panel, BLUE, ORANGE};
 use crate::protocol::DT;
 use crate::runfolder::TrajRow;
 
@@ -118,4 +118,12 @@ pub fn draw(ctx: &Ctx, rows: Option<&[TrajRow]>) -> Result<Leads> {
         }))?,
     )?;
     Ok(l)
+}
+
+/// The trained trial from 90/90 deg passes south of the cup (the ring-finger tip below the
+/// cup's lowest point while within its x-range) before its first handle contact.
+pub fn passes_south(rows: &[TrajRow], g: &Geometry) -> bool {
+    rows.iter()
+        .take_while(|r| !r.handle_contact)
+        .any(|r| r.tip[1] < g.cup_y - g.cup_radius && (r.tip[0] - g.cup_x).abs() <= g.cup_radius)
 }

@@ -65,6 +65,11 @@ pub fn write_report(dir: &Path) -> Result<ReportOut> {
     knowledge::draw_value_map(&ctx, &sims.knowledge)?;
     n.knowledge = sims.knowledge.numbers();
     phenomena::measure(&mut n, &inp, &sims);
+    n.fig8_south = sims.fig8.as_deref().zip(sims.geometry.as_ref()).map(|(r, g)| fig8::passes_south(r, g));
+    if let Some(w) = &sims.world {
+        w.write(dir)?;
+        n.world = Some(numbers::WorldNumbers::of(w, inp.conds.get("trained")));
+    }
 
     write_json(&dir.join("report.json"), &n)?;
     let (md, html) = text::render(&inp, &n, sims.fk_residual, &sims.notes);

@@ -46,6 +46,48 @@ pub struct ReportNumbers {
     /// What the learner knows at each saved moment (`report::knowledge`).
     #[serde(default)]
     pub knowledge: BTreeMap<String, FieldNumbers>,
+    /// The trained trial from 90/90 deg passes south of the cup before it touches the handle
+    /// (`fig8::passes_south`; `None`: no such trial or no cup parameters).
+    #[serde(default)]
+    pub fig8_south: Option<bool>,
+    /// The world check and the trained cup hits by kind of start (objective v2's C1, C2).
+    #[serde(default)]
+    pub world: Option<WorldNumbers>,
+}
+
+/// The world check's counts ([`crate::world`], docs/calibration.md objective v2 C1) and the
+/// trained evaluation's cup hits at the starts it classifies (C2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorldNumbers {
+    pub c1: bool,
+    pub c1_fails: Vec<String>,
+    pub valid_starts: u32,
+    pub forced_starts: u32,
+    pub need_curve_starts: u32,
+    /// Trained cup hits at forced starts and at starts that need a curve (`None`: no trained
+    /// evaluation, or one on another grid).
+    pub trained_hits_forced: Option<u32>,
+    pub trained_hits_need_curve: Option<u32>,
+}
+
+impl WorldNumbers {
+    /// The counts of `w`, and the cup hits of `trained` (its trials in the order of `w`'s
+    /// starts, as the protocol runs them) at forced and need-curve starts.
+    pub fn of(w: &crate::world::WorldFile, trained: Option<&Condition>) -> WorldNumbers {
+        let trained = trained.filter(|c| c.trials.len() == w.starts.len());
+        let hits = |f: &dyn Fn(&crate::world::Start) -> bool| {
+            trained.map(|c| c.trials.iter().zip(&w.starts).filter(|(t, s)| t.valid && t.cup_hit && f(s)).count() as u32)
+        };
+        WorldNumbers {
+            c1: w.c1,
+            c1_fails: w.c1_fails.clone(),
+            valid_starts: w.valid_starts,
+            forced_starts: w.forced_starts,
+            need_curve_starts: w.need_curve_starts,
+            trained_hits_forced: hits(&|s| s.forced),
+            trained_hits_need_curve: hits(&|s| s.needs_curve),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -124,6 +166,8 @@ impl ReportNumbers {
             touches_tip_near_handle: None,
             touch_tip_to_handle_median_m: None,
             knowledge: BTreeMap::new(),
+            fig8_south: None,
+            world: None,
         };
         for (name, c) in conds {
             let (ability, at) = moments.get(name).copied().unwrap_or((f64::NAN, 0));

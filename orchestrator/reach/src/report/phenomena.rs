@@ -1,5 +1,5 @@
-//! "Do the paper's phenomena appear?": one row per claim of issue 15's table (paper value,
-//! this run, verdict), and the numbers only this table needs: the arm-map cells the
+//! "Do the paper's phenomena appear?": one row per claim of the paper (paper value, this run,
+//! verdict), the world constraints of objective v2 (docs/calibration.md) first, and the numbers only this table needs: the arm-map cells the
 //! exploration visits (Fig. 7) and where the ring-finger tip is when the handle is touched.
 
 use std::collections::BTreeSet;
@@ -188,6 +188,15 @@ fn figure_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
         ),
         verdict(s.is_some_and(|l| l > 0.0) && e.is_some_and(|l| l > 0.0), "both must be positive"),
     ]);
+    if let Some(south) = n.fig8_south {
+        rows.push(vec![
+            "the trained reach from 90/90 deg passes below the cup (Fig. 8)".into(),
+            "\"the EPs first move in the second cluster (the one below the cup)\"".into(),
+            if south { "the ring-finger tip passes south of the cup" } else { "it does not pass south of the cup" }
+                .into(),
+            verdict(south, "not south of the cup"),
+        ]);
+    }
     let cells = (SIDE * SIDE) as u32;
     let spread = n.fig7_spread_m.first().map(|s| format!("RMS spread {:.1} cm around 90/90 deg", s.1 * 100.0));
     let cover = n.fig7_cells_a01.map(|c| format!("{c} of {cells} arm-map cells visited in {FIG7_CYCLES} cycles"));
@@ -225,10 +234,52 @@ fn figure_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
     rows
 }
 
+/// The rows on the world (objective v2's C1) and on avoiding the cup where the world needs a
+/// curve (C2): docs/calibration.md.
+fn world_rows(n: &ReportNumbers) -> Vec<Vec<String>> {
+    use crate::objective::v2::{MAX_CURVE_HIT_SHARE, MAX_FORCED_HITS};
+    use crate::world::MAX_FORCED;
+    let Some(w) = &n.world else { return Vec::new() };
+    let mut rows = vec![vec![
+        "the paper's world: the hand at 90/90 deg left of the cup, the handle on its right, most starts need a curve (C1)".into(),
+        "\"the hand cannot reach the handle along a straight line\" from the left of the cup".into(),
+        format!(
+            "{} of 64 starts valid, {} with no cup-free path to the handle (forced), {} need a curve (`world.json`, `world.png`)",
+            w.valid_starts, w.forced_starts, w.need_curve_starts
+        ),
+        if w.c1 { "yes".into() } else { verdict(false, &w.c1_fails.join("; ")) },
+    ]];
+    if let (Some(hf), Some(hc), Some(c)) =
+        (w.trained_hits_forced, w.trained_hits_need_curve, n.conditions.get("trained"))
+    {
+        let max = TARGET_HITS_OF_64 / PAPER_TRIALS as f64 * c.valid_postures as f64;
+        let ok = c.cup_hits as f64 <= max
+            && hf as f64 <= MAX_FORCED_HITS
+            && hc as f64 <= MAX_CURVE_HIT_SHARE * w.need_curve_starts as f64;
+        rows.push(vec![
+            "trained reaches go round the cup where a curve is needed (C2)".into(),
+            format!("{PAPER_CUP_HITS} of {PAPER_TRIALS} hit the cup"),
+            format!(
+                "{} of {} hit the cup; at forced starts {hf} of {}, at starts that need a curve {hc} of {}",
+                c.cup_hits, c.valid_postures, w.forced_starts, w.need_curve_starts
+            ),
+            verdict(
+                ok,
+                &format!(
+                    "at most {TARGET_HITS_OF_64} of 64, {MAX_FORCED_HITS:.0} at forced starts (C1 allows {MAX_FORCED}) and {:.0} % of the need-curve starts",
+                    MAX_CURVE_HIT_SHARE * 100.0
+                ),
+            ),
+        ]);
+    }
+    rows
+}
+
 /// The table.
 pub fn table(d: &mut Doc, n: &ReportNumbers) {
     d.h(3, "Do the paper's phenomena appear?");
-    let mut rows = time_rows(n);
+    let mut rows = world_rows(n);
+    rows.extend(time_rows(n));
     rows.extend(figure_rows(n));
     d.table(&["phenomenon", "paper", "this run", "verdict"], rows);
     d.p("Verdicts on the times use issue 15's targets (meant for means over 10 seeds; this is one run). RUN is this folder.");

@@ -50,8 +50,7 @@ pub fn measure(name: &str) -> usize {
     MEASURES.iter().position(|m| *m == name).unwrap_or_else(|| panic!("no measure {name}"))
 }
 
-/// Fig. 8's inversion leads count for C3 within this range, s (docs/calibration.md, v2).
-pub const LEAD_RANGE_S: (f64, f64) = (0.03, 0.15);
+pub use crate::objective::v2::LEAD_RANGE_S;
 
 /// One run read back.
 #[derive(Debug, Clone)]

@@ -14,11 +14,10 @@ use serde::{Deserialize, Serialize};
 use super::plan::{Plan, Run};
 use super::spec::SweepSpec;
 use crate::analysis;
-use crate::figures::Geometry;
 use crate::protocol::checkpoint::{CHECKPOINT, CHECKPOINT_PREV};
 use crate::protocol::{contract, Rig, RunConfig, Trainer};
 use crate::report::{cosims, fig8, phenomena};
-use crate::runfolder::{read_json, write_json, TrajRow};
+use crate::runfolder::{read_json, write_json};
 use crate::world;
 
 /// The record of a run, in its folder.
@@ -67,14 +66,6 @@ impl RunRecord {
     }
 }
 
-/// The trained trial from 90/90 deg passes south of the cup (the ring-finger tip below the
-/// cup's lowest point while within its x-range) before its first handle contact.
-pub fn passes_south(rows: &[TrajRow], g: &Geometry) -> bool {
-    rows.iter()
-        .take_while(|r| !r.handle_contact)
-        .any(|r| r.tip[1] < g.cup_y - g.cup_radius && (r.tip[0] - g.cup_x).abs() <= g.cup_radius)
-}
-
 /// Fig. 8 (leads, south pass) of the trained learner in `dir` and Fig. 7 (cells visited at
 /// A = 0.1, spreads).
 fn measures(cfg: &RunConfig, dir: &Path) -> Result<Measures> {
@@ -86,7 +77,7 @@ fn measures(cfg: &RunConfig, dir: &Path) -> Result<Measures> {
     rig.terminate()?;
     let mut m = Measures {
         leads: rows.as_ref().map(|r| fig8::leads(r).inversion_s).unwrap_or([None, None]),
-        south: rows.as_ref().zip(geometry.as_ref()).map(|(r, g)| passes_south(r, g)),
+        south: rows.as_ref().zip(geometry.as_ref()).map(|(r, g)| fig8::passes_south(r, g)),
         ..Measures::default()
     };
     if can_clamp {
