@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Mutation testing (README "Tests"): cargo-mutants, pinned, over the export layer, the
+# Mutation testing (docs/reliability.md, "Mutation testing"): cargo-mutants, pinned, over the export layer, the
 # learner, the checksum crate and the SSP parser, one crate at a time, each with its own
 # tests (the tool's default scope). Not part of CI: it takes tens of minutes.
 #
