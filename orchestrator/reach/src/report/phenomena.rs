@@ -13,7 +13,7 @@ use super::paper::*;
 use crate::protocol::Ranges;
 use crate::runfolder::trajectory::Sample;
 
-/// Issue 15's targets (means over seeds; here checked on one run).
+/// The calibration's targets (docs/calibration.md; means over seeds; here checked on one run).
 pub use crate::objective::{TARGET_AFTER_3_S, TARGET_BEFORE_S, TARGET_HITS_OF_64, TARGET_TRAINED_S};
 /// Fig. 7 "covers the whole space": our criterion, at least this share of the arm map's
 /// cells visited at A = 0.1 (the paper gives no number).
@@ -282,5 +282,5 @@ pub fn table(d: &mut Doc, n: &ReportNumbers) {
     rows.extend(time_rows(n));
     rows.extend(figure_rows(n));
     d.table(&["phenomenon", "paper", "this run", "verdict"], rows);
-    d.p("Verdicts on the times use issue 15's targets (meant for means over 10 seeds; this is one run). RUN is this folder.");
+    d.p("Verdicts on the times use the calibration's targets (docs/calibration.md; meant for means over 10 seeds; this is one run). RUN is this folder.");
 }
