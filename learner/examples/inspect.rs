@@ -47,9 +47,13 @@ struct Probe {
     floor: f64,
 }
 
+/// What [`Probe::at`] reads at one posture: (EP_d with both maps, EP_d with the gaze map
+/// only, sum of activations, value); EP in rad.
+type Row = ([f64; 2], Option<[f64; 2]>, f64, f64);
+
 impl Probe {
     /// (EP_d with both maps, EP_d with the gaze map only, sum of activations, value); EP in rad.
-    fn at(&self, s: f64, e: f64, pan: f64, tilt: f64) -> ([f64; 2], Option<[f64; 2]>, f64, f64) {
+    fn at(&self, s: f64, e: f64, pan: f64, tilt: f64) -> Row {
         let mut x = vec![0f32; INPUTS];
         let mut active = Vec::new();
         let jg = [self.axes[0].to_grid(s), self.axes[1].to_grid(e)];
@@ -59,8 +63,8 @@ impl Probe {
             let mut y = vec![0f64; UNITS];
             for i in rows {
                 if x[i] != 0.0 {
-                    for j in 0..UNITS {
-                        y[j] += self.w[i * UNITS + j] as f64 * x[i] as f64;
+                    for (yj, &w) in y.iter_mut().zip(&self.w[i * UNITS..(i + 1) * UNITS]) {
+                        *yj += w as f64 * x[i] as f64;
                     }
                 }
             }
@@ -149,9 +153,8 @@ fn main() {
         return;
     }
     let n = rows.len() as f64;
-    let mean =
-        |f: &dyn Fn(&([f64; 2], Option<[f64; 2]>, f64, f64)) -> f64| rows.iter().map(|r| f(&r.2)).sum::<f64>() / n;
-    let sd = |f: &dyn Fn(&([f64; 2], Option<[f64; 2]>, f64, f64)) -> f64| {
+    let mean = |f: &dyn Fn(&Row) -> f64| rows.iter().map(|r| f(&r.2)).sum::<f64>() / n;
+    let sd = |f: &dyn Fn(&Row) -> f64| {
         let m = mean(f);
         (rows.iter().map(|r| (f(&r.2) - m).powi(2)).sum::<f64>() / n).sqrt()
     };
@@ -195,10 +198,10 @@ fn main() {
     let mut active = Vec::new();
     encode(p.axes[2].to_grid(pan), p.axes[3].to_grid(tilt), p.floor, &mut x[UNITS..], UNITS, &mut active);
     let mut y = vec![0f64; UNITS];
-    for i in UNITS..INPUTS {
-        if x[i] != 0.0 {
-            for j in 0..UNITS {
-                y[j] += p.w[i * UNITS + j] as f64 * x[i] as f64;
+    for (i, &xi) in x.iter().enumerate().skip(UNITS) {
+        if xi != 0.0 {
+            for (yj, &w) in y.iter_mut().zip(&p.w[i * UNITS..(i + 1) * UNITS]) {
+                *yj += w as f64 * xi as f64;
             }
         }
     }
@@ -218,8 +221,8 @@ fn main() {
     // Mass of the activation above the uniform background, and its centre.
     let bg = (0.001f64 * x.iter().map(|&v| v as f64).sum::<f64>()).tanh();
     let (mut m, mut cs, mut ce) = (0.0, 0.0, 0.0);
-    for j in 0..UNITS {
-        let a = y[j].tanh().max(0.0) - bg;
+    for (j, &yj) in y.iter().enumerate() {
+        let a = yj.tanh().max(0.0) - bg;
         if a > 0.0 {
             m += a;
             let uj = unit(j);

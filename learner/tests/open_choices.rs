@@ -147,8 +147,8 @@ fn eval_noise_scale_acts_on_frozen_steps_only() {
             20.0 * (i.shoulder - cfg.shoulder_min) / (cfg.shoulder_max - cfg.shoulder_min),
             20.0 * (i.elbow - cfg.elbow_min) / (cfg.elbow_max - cfg.elbow_min),
         ];
-        for q in 0..2 {
-            let expect = (j[q] + i.ability * (d.ep_desired_grid[q] - j[q])).clamp(0.0, 20.0);
+        for (q, &jq) in j.iter().enumerate() {
+            let expect = (jq + i.ability * (d.ep_desired_grid[q] - jq)).clamp(0.0, 20.0);
             assert!((d.ep_noisy_grid[q] - expect).abs() < 1e-12, "step {k}: {} vs {expect}", d.ep_noisy_grid[q]);
         }
         assert_eq!(d.noise, [0.0, 0.0]);

@@ -149,6 +149,8 @@ pub(crate) fn joint_speed_bound(kp: f64, kd: f64, dt: f64, ep: f64, q: f64, v: f
 }
 
 /// A controlled joint within [`JAM_MARGIN`] of a limit (or beyond it).
+// Not `!(..).contains()`: a NaN angle is not near a limit here, `!contains` would say it is.
+#[allow(clippy::manual_range_contains)]
 pub(crate) fn near_limit(shoulder: f64, elbow: f64) -> bool {
     use crate::config::{ELBOW_MAX, ELBOW_MIN, SHOULDER_MAX, SHOULDER_MIN};
     shoulder < SHOULDER_MIN + JAM_MARGIN

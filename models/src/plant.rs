@@ -638,7 +638,7 @@ impl ArmPlant {
     fn check_diverged(&self) -> Result<(), ModelError> {
         let (shoulder, elbow, shoulder_velocity, elbow_velocity) = self.joint_state();
         let out = |q: f64, lo: f64, hi: f64| !(q >= lo - DIVERGED_BEYOND_LIMIT && q <= hi + DIVERGED_BEYOND_LIMIT);
-        let fast = |v: f64| !(v.abs() <= DIVERGED_SPEED);
+        let fast = |v: f64| v.is_nan() || v.abs() > DIVERGED_SPEED;
         if out(shoulder, SHOULDER_MIN, SHOULDER_MAX)
             || out(elbow, ELBOW_MIN, ELBOW_MAX)
             || fast(shoulder_velocity)

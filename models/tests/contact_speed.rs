@@ -103,25 +103,6 @@ fn scenarios() -> Vec<((f64, f64), (f64, f64))> {
     v
 }
 
-/// Over the scenarios whose contact begins at training speeds: (count, fastest onset,
-/// deepest cup and handle penetration, m).
-fn worst(substeps: u32, ccd: bool, prediction: f64) -> (usize, f64, f64, f64) {
-    let mut w = (0, 0.0f64, 0.0f64, 0.0f64);
-    for (start, ep) in scenarios() {
-        if let Some(h) = drive(substeps, start, ep, ccd, prediction).filter(|h| h.onset_speed <= TRAINING_MAX) {
-            w = (w.0 + 1, w.1.max(h.onset_speed), w.2.max(h.cup), w.3.max(h.handle));
-        }
-    }
-    eprintln!(
-        "substeps {substeps}, CCD {ccd}, prediction {prediction} m: {} contacts up to {:.2} m/s; deepest: cup {:.1} mm, handle {:.1} mm",
-        w.0,
-        w.1,
-        w.2 * 1e3,
-        w.3 * 1e3
-    );
-    w
-}
-
 /// Without rapier's automatic CCD (fast dynamic bodies swept against the fixed cup and
 /// handle) contacts at training speeds begin later and the hand sinks deeper: compared
 /// scenario by scenario, CCD prevents several millimetres more penetration, into the cup

@@ -58,7 +58,7 @@ impl ModelInfo {
                     return Err(format!("variable `{}` has a non-finite start value", v.name));
                 }
                 if let Some((lo, hi)) = v.range {
-                    if !(lo <= hi) || (v.has_start() && !(lo <= *start && *start <= hi)) {
+                    if lo.is_nan() || hi.is_nan() || lo > hi || (v.has_start() && !(lo <= *start && *start <= hi)) {
                         return Err(format!("variable `{}`: start {start} outside [{lo}, {hi}]", v.name));
                     }
                 }

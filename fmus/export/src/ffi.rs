@@ -121,7 +121,7 @@ pub(crate) unsafe fn not_provided<M: Model>(version: FmiVersion, c: *mut c_void,
 ///
 /// # Safety
 /// The pointers are NULL or valid C strings.
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // the FMI C function's parameters
 pub(crate) unsafe fn instantiate<M: Model>(
     version: FmiVersion,
     func: &str,
@@ -186,7 +186,7 @@ pub(crate) unsafe fn free_instance<M: Model>(c: *mut c_void) {
 ///
 /// # Safety
 /// As [`call`]; the arrays hold `nvr` / `nvalues` elements.
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // the FMI C function's parameters
 pub(crate) unsafe fn get<M: Model, T>(
     version: FmiVersion,
     c: *mut c_void,
@@ -211,7 +211,7 @@ pub(crate) unsafe fn get<M: Model, T>(
 ///
 /// # Safety
 /// As [`get`].
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // the FMI C function's parameters
 pub(crate) unsafe fn set<M: Model, T: Copy>(
     version: FmiVersion,
     c: *mut c_void,

@@ -521,7 +521,7 @@ impl<M: Model> Instance<M> {
             return refuse(format!("startTime {start_time} is not finite"));
         }
         if let Some(stop) = stop_time {
-            if !(stop >= start_time) {
+            if stop.is_nan() || stop < start_time {
                 return refuse(format!("stopTime {stop} is before startTime {start_time}"));
             }
         }

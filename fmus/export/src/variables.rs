@@ -298,10 +298,12 @@ impl Variable {
     }
 }
 
-/// The units the export layer declares in `UnitDefinitions`: name, SI base-unit
-/// exponents `(kg, m, s, rad)`, and an optional display unit `(name, factor)` with
-/// display value = factor * value.
-pub const UNITS: &[(&str, [i32; 4], Option<(&str, f64)>)] = &[
+/// A unit the export layer declares: name, SI base-unit exponents `(kg, m, s, rad)`, and
+/// an optional display unit `(name, factor)` with display value = factor * value.
+pub type Unit = (&'static str, [i32; 4], Option<(&'static str, f64)>);
+
+/// The units the export layer declares in `UnitDefinitions` (see [`Unit`]).
+pub const UNITS: &[Unit] = &[
     ("rad", [0, 0, 0, 1], Some(("deg", 57.295_779_513_082_32))),
     ("rad/s", [0, 0, -1, 1], Some(("deg/s", 57.295_779_513_082_32))),
     ("m", [0, 1, 0, 0], None),
@@ -314,6 +316,6 @@ pub const UNITS: &[(&str, [i32; 4], Option<(&str, f64)>)] = &[
 ];
 
 /// Looks up a unit declared in [`UNITS`].
-pub fn unit(name: &str) -> Option<&'static (&'static str, [i32; 4], Option<(&'static str, f64)>)> {
+pub fn unit(name: &str) -> Option<&'static Unit> {
     UNITS.iter().find(|u| u.0 == name)
 }

@@ -135,8 +135,11 @@ fn outside_a_checkout_is_a_clear_error() {
     assert!(!foreign.join("target").exists());
 }
 
-/// Every entry of an FMU: (name, bytes, modification time, unix mode).
-fn entries(fmu: &Path) -> Vec<(String, Vec<u8>, (u16, u8, u8, u8, u8, u8), Option<u32>)> {
+/// One entry of an FMU: (name, bytes, modification time, unix mode).
+type Entry = (String, Vec<u8>, (u16, u8, u8, u8, u8, u8), Option<u32>);
+
+/// Every entry of an FMU.
+fn entries(fmu: &Path) -> Vec<Entry> {
     let mut z = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
     (0..z.len())
         .map(|i| {

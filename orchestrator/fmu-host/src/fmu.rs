@@ -73,6 +73,9 @@ pub(crate) struct V3 {
     pub unpacked: std::sync::Arc<crate::load::Unpacked3>,
 }
 
+// Both variants are large (about 1.5 and 2.5 KB: the function tables); one per instance,
+// not moved after loading: boxing V3 would save 1 KB and add an indirection to every call.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum Backend {
     V2(V2),
     V3(V3),

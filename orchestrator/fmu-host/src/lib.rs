@@ -20,6 +20,10 @@
 //! The crate knows nothing of the reaching experiment: it is a small FMI master that a
 //! protocol (the `reach` crate) drives.
 
+// `FmuCallError` (128 bytes: names, the FMU's last log line, times) is the error of every
+// FMI call; it is returned once, when a run stops: boxing it would only change the API.
+#![allow(clippy::result_large_err)]
+
 pub mod archive;
 pub mod cache;
 pub mod cosim;

@@ -230,7 +230,7 @@ fn read_variables(md: &fmi::schema::fmi2::Fmi2ModelDescription) -> Vec<VarInfo> 
 /// lacks (needed only by masters that save states).
 fn check_binary(path: &Path, import: &Fmi2Import, model_identifier: &str) -> Result<Vec<&'static str>, LoadError> {
     // The shared library and its symbols.
-    let lib_rel = import.shared_lib_path(&model_identifier).map_err(|e| bad(path, flat(&e)))?;
+    let lib_rel = import.shared_lib_path(model_identifier).map_err(|e| bad(path, flat(&e)))?;
     let lib_path = import.archive_path().join(&lib_rel);
     if !lib_path.is_file() {
         return Err(bad(

@@ -181,6 +181,17 @@ pub fn declared_ranges(xml: &str) -> std::collections::HashMap<String, (Option<f
     out
 }
 
+pub fn causality_str(c: &Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+        Causality::Independent => "independent",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -225,16 +236,5 @@ mod tests {
         assert_eq!(r["a"], (Some(0.5), Some(2.0)));
         assert_eq!(r["b"], (None, Some(4.0)));
         assert!(!r.contains_key("c"));
-    }
-}
-
-pub fn causality_str(c: &Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-        Causality::Independent => "independent",
     }
 }

@@ -236,7 +236,7 @@ pub mod v2 {
         }
 
         /// `Ordering` by [`Self::key`].
-        pub fn cmp(&self, other: &Judged) -> std::cmp::Ordering {
+        pub fn cmp_by_key(&self, other: &Judged) -> std::cmp::Ordering {
             let (a, b) = (self.key(), other.key());
             a.0.cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.total_cmp(&b.2)).then(a.3.cmp(&b.3))
         }
@@ -358,15 +358,15 @@ pub mod v2 {
             };
             let a = judge(&vec![seed(0.47); 4], &measure, vec!["learner.eval_noise_scale=2".into()]);
             let b = judge(&vec![seed(0.50); 4], &measure, Vec::new());
-            assert_eq!(a.cmp(&b), std::cmp::Ordering::Less, "J before departures");
+            assert_eq!(a.cmp_by_key(&b), std::cmp::Ordering::Less, "J before departures");
             let c = judge(&vec![seed(0.70); 4], &measure, Vec::new());
-            assert_eq!(b.cmp(&c), std::cmp::Ordering::Less, "a number met");
+            assert_eq!(b.cmp_by_key(&c), std::cmp::Ordering::Less, "a number met");
             let mut broken = paper_seed();
             broken[measure("c1")] = 0.0;
             let d = judge(&vec![broken; 4], &measure, Vec::new());
-            assert_eq!(c.cmp(&d), std::cmp::Ordering::Less, "C1 before everything");
+            assert_eq!(c.cmp_by_key(&d), std::cmp::Ordering::Less, "C1 before everything");
             let e = judge(&vec![seed(0.47); 4], &measure, Vec::new());
-            assert_eq!(e.cmp(&a), std::cmp::Ordering::Less, "fewer departures at the same J");
+            assert_eq!(e.cmp_by_key(&a), std::cmp::Ordering::Less, "fewer departures at the same J");
         }
 
         #[test]

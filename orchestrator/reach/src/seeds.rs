@@ -231,8 +231,8 @@ fn write_doc(out: &Path, s: &Seeds, lead_s: &MeanCi, lead_e: &MeanCi) -> Result<
     d.table(
         &["Fig. 8 inversion lead", "paper", "mean [95% CI]"],
         vec![
-            vec!["shoulder".into(), "about 0.10 s".into(), fmt(&lead_s, " s")],
-            vec!["elbow".into(), "about 0.06 s".into(), fmt(&lead_e, " s")],
+            vec!["shoulder".into(), "about 0.10 s".into(), fmt(lead_s, " s")],
+            vec!["elbow".into(), "about 0.06 s".into(), fmt(lead_e, " s")],
         ],
     );
     d.img("sweep_fig3a.png", "Mean time to reach: paper vs this project, 95% CI over seeds (sweep_ci.csv)");

@@ -252,9 +252,6 @@ impl SystemStructure {
         out
     }
 
-    /// Write the .ssd as SSP 1.0 XML. `sources` maps component names to the `source`
-    /// to write (for .ssp archives); `ssv_source` replaces every system-level binding by
-
     /// Each component's effective parameters as a `.ssv` document with the FMU's variable
     /// names, for [`crate::write::Bindings::PerComponent`]: (component, document); components
     /// without parameters are left out.

@@ -126,7 +126,7 @@ pub fn version() -> *const c_char {
 ///
 /// # Safety
 /// Pointers as the FMI 3.0 standard specifies (NULL strings are refused).
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // the FMI C function's parameters
 pub unsafe fn instantiate<M: Model>(
     instance_name: fmi3String,
     token: fmi3String,
@@ -271,7 +271,7 @@ pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
 ///
 /// # Safety
 /// FMI 3.0 pointer rules.
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // the FMI C function's parameters
 pub unsafe fn get<M: Model, T>(
     c: fmi3Instance,
     func: &str,
@@ -289,7 +289,7 @@ pub unsafe fn get<M: Model, T>(
 ///
 /// # Safety
 /// FMI 3.0 pointer rules.
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // the FMI C function's parameters
 pub unsafe fn set<M: Model, T: Copy>(
     c: fmi3Instance,
     func: &str,
@@ -449,7 +449,7 @@ pub unsafe fn get_output_derivatives<M: Model>(c: fmi3Instance, nvr: usize, nval
 ///
 /// # Safety
 /// FMI 3.0 pointer rules.
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // the FMI C function's parameters
 pub unsafe fn do_step<M: Model>(
     c: fmi3Instance,
     t: fmi3Float64,

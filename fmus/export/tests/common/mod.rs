@@ -44,7 +44,7 @@ impl Model for Lag {
     }
     fn initialize(v: &mut Values, _: &Logger) -> Result<Self, String> {
         let tau = v.real(TAU);
-        if !(tau > 0.0) {
+        if tau.is_nan() || tau <= 0.0 {
             return Err(format!("tau = {tau} must be positive"));
         }
         v.set_real(Y, 0.0);

@@ -32,7 +32,7 @@ fn equal_aspect(view: (f64, f64, f64, f64), px: (u32, u32)) -> (f64, f64, f64, f
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // the parts of one figure panel, from its one caller
 pub(super) fn draw_scene<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     px: (u32, u32),

@@ -61,6 +61,8 @@ impl Ranges {
 }
 
 /// Where training start postures come from.
+// One per training run (the trainer's): boxing the ChaCha8 state would save nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum PostureSource {
     /// Uniform over the ranges from a ChaCha8 stream seeded with the run's seed (two

@@ -14,8 +14,11 @@ use crate::analysis::Kinematics;
 use crate::figures::{Figure, Line, Marker, Panel, Points, BLUE, DARK, ORANGE, PURPLE};
 use crate::runfolder::trajectory::Sample;
 
-/// Density cells over the view (nb x nb): CSV text and (x0, y0, x1, y1, intensity).
-fn density(view: (f64, f64, f64, f64), pts: &[(f64, f64)], nb: usize) -> (String, Vec<(f64, f64, f64, f64, f64)>) {
+/// A density cell: (x0, y0, x1, y1, intensity).
+type Cell = (f64, f64, f64, f64, f64);
+
+/// Density cells over the view (nb x nb): CSV text and the cells.
+fn density(view: (f64, f64, f64, f64), pts: &[(f64, f64)], nb: usize) -> (String, Vec<Cell>) {
     let (vx0, vx1, vy0, vy1) = view;
     let mut counts = vec![0u32; nb * nb];
     for &(x, y) in pts {

@@ -163,7 +163,7 @@ fn v2_table(d: &mut Doc, plan: &Plan, dir: &Path, rows: &[RunRow]) {
     if judged.is_empty() {
         return;
     }
-    judged.sort_by(|a, b| a.1.cmp(&b.1));
+    judged.sort_by(|a, b| a.1.cmp_by_key(&b.1));
     d.h(2, "Objective v2: the paper's world first");
     let cell = |v: &v2::Verdict| format!("{} ({})", if v.holds { "yes" } else { "**no**" }, v.seen);
     let table: Vec<Vec<String>> = judged
