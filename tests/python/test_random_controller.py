@@ -4,7 +4,7 @@ fixed seed): random start postures inside the joint ranges, EPs inside [min - 1 
 held for 1-60 steps, jumps between the ranges' edges and beyond, and sinusoids. Every fmi2DoStep
 must succeed (fmpy raises on fmi2Error, e.g. "the physics diverged"), with the joint angles
 within their ranges +- 0.1 rad and the speeds below 100 rad/s. In FMI 2.0 and 3.0, in the plant's
-default world and in the calibrated one (mirror, hand_scale 1.3, handle_radius 0.03)."""
+default world and in the mirrored one of systems/mirrored (mirror, hand_scale 1.3, handle_radius 0.03)."""
 
 import math
 

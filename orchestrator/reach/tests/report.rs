@@ -405,7 +405,7 @@ fn mirrored_arm_and_turned_handle_are_drawn_where_the_plant_puts_them() {
 fn default_arm_kinematics_match_the_plant_at_every_start_posture() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("run");
-    // the right arm: the stated system (the default one binds mirror = true)
+    // the right arm: the stated system (systems/mirrored binds mirror = true)
     let stated = stated_system();
     train_ok(&out, &["--cycles", "1000", "--seed", "2", "--system", stated.to_str().unwrap()]);
     let g = json(&out.join("geometry.json"));

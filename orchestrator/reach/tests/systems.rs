@@ -1,15 +1,20 @@
-//! The two shipped systems: `systems/paper` (the default: the paper's stated values plus the
-//! calibrated open choices of docs/calibration.md) and `systems/paper-stated` (the stated
-//! values only, every open choice at the FMUs' start values).
+//! The shipped systems: `systems/paper` (the default: the paper's stated values plus the
+//! calibrated open choices of docs/calibration.md, v2), `systems/paper-stated` (the stated
+//! values only, every open choice at the FMUs' start values) and `systems/mirrored` (the first
+//! calibration's world, v1's F1).
 
 mod common;
 
 use common::*;
 use ssp::{SystemStructure, Value};
 
-/// The calibrated choices the default system adds, as docs/calibration.md section 5 names
-/// them (written out here, not read from the files under test).
-const CALIBRATED: [(&str, &str, Value); 4] = [
+/// The calibrated choices the default system adds, as docs/calibration.md (v2) names them
+/// (written out here, not read from the files under test).
+const CALIBRATED: [(&str, &str, Value); 2] =
+    [("plant", "handle_angle", Value::Real(0.6)), ("plant", "handle_radius", Value::Real(0.03))];
+
+/// The choices of `systems/mirrored` (docs/calibration.md, v1's F1).
+const MIRRORED: [(&str, &str, Value); 4] = [
     ("plant", "mirror", Value::Boolean(true)),
     ("plant", "hand_scale", Value::Real(1.3)),
     ("plant", "handle_radius", Value::Real(0.03)),
@@ -20,12 +25,11 @@ fn system(name: &str) -> SystemStructure {
     SystemStructure::read(&repo_root().join("systems").join(name).join("SystemStructure.ssd")).unwrap()
 }
 
-#[test]
-fn the_default_system_is_the_stated_one_plus_exactly_the_calibrated_choices() {
-    let (paper, stated) = (system("paper"), system("paper-stated"));
+fn is_stated_plus(name: &str, added: &[(&str, &str, Value)]) {
+    let (paper, stated) = (system(name), system("paper-stated"));
     for component in ["plant", "learner"] {
         let mut want = stated.parameters_for(component);
-        for (c, name, value) in CALIBRATED.iter().cloned() {
+        for (c, name, value) in added.iter().cloned() {
             if c == component {
                 assert!(want.iter().all(|p| p.name != name), "paper-stated binds the open choice {c}.{name}");
                 want.push(ssp::Parameter { name: name.into(), value });
@@ -41,8 +45,18 @@ fn the_default_system_is_the_stated_one_plus_exactly_the_calibrated_choices() {
     assert_eq!(paper.connections, stated.connections);
 }
 
-/// `reach run` of both systems: the stated one with the calibrated `--set`s equals the
-/// default one row for row, and without them the plant runs the other (unmirrored) world.
+#[test]
+fn the_default_system_is_the_stated_one_plus_exactly_the_calibrated_choices() {
+    is_stated_plus("paper", &CALIBRATED);
+}
+
+#[test]
+fn the_mirrored_system_is_the_stated_one_plus_exactly_f1() {
+    is_stated_plus("mirrored", &MIRRORED);
+}
+
+/// `reach run` of the systems: the stated one with the calibrated `--set`s equals the default
+/// one row for row, with F1's the mirrored one, and the mirrored arm reaches to the other side.
 #[test]
 fn the_stated_system_with_the_calibrated_sets_runs_like_the_default() {
     let d = tempfile::tempdir().unwrap();
@@ -62,16 +76,20 @@ fn the_stated_system_with_the_calibrated_sets_runs_like_the_default() {
         assert!(o.status.success(), "{}", stderr(&o));
         std::fs::read_to_string(out).unwrap()
     };
-    let sets: Vec<String> = CALIBRATED
-        .iter()
-        .map(|(c, n, v)| match v {
-            Value::Boolean(b) => format!("{c}.{n}={b}"),
-            Value::Real(x) => format!("{c}.{n}={x}"),
-            _ => unreachable!(),
-        })
-        .collect();
+    let sets = |added: &[(&str, &str, Value)]| -> Vec<String> {
+        added
+            .iter()
+            .map(|(c, n, v)| match v {
+                Value::Boolean(b) => format!("{c}.{n}={b}"),
+                Value::Real(x) => format!("{c}.{n}={x}"),
+                _ => unreachable!(),
+            })
+            .collect()
+    };
     let paper = run_system("paper", &[], "paper.csv");
-    assert_eq!(run_system("paper-stated", &sets, "stated-set.csv"), paper);
+    assert_eq!(run_system("paper-stated", &sets(&CALIBRATED), "stated-set.csv"), paper);
+    let mirrored = run_system("mirrored", &[], "mirrored.csv");
+    assert_eq!(run_system("paper-stated", &sets(&MIRRORED), "stated-f1.csv"), mirrored);
     let plain = run_system("paper-stated", &[], "stated.csv");
     // fingertip x at the first row: the mirrored arm reaches to the other side
     let x = |csv: &str| -> f64 {
@@ -80,7 +98,8 @@ fn the_stated_system_with_the_calibrated_sets_runs_like_the_default() {
         let i = h.iter().position(|c| c.trim_matches('"') == "plant.fingertip_x").unwrap();
         l.next().unwrap().split(',').nth(i).unwrap().parse().unwrap()
     };
-    assert!(x(&paper) * x(&plain) < 0.0, "fingertip x {} (paper) vs {} (stated)", x(&paper), x(&plain));
+    assert!(x(&mirrored) * x(&plain) < 0.0, "fingertip x {} (mirrored) vs {} (stated)", x(&mirrored), x(&plain));
+    assert!(x(&paper) * x(&plain) > 0.0, "the default world is a right arm, as the stated one");
 }
 
 /// A substitute plant without the calibrated parameters is refused on the default system
@@ -99,6 +118,6 @@ fn a_plant_without_the_calibrated_parameters_is_told_about_paper_stated() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_fails(&o, &["has no variable 'mirror'", "systems/paper-stated/SystemStructure.ssd", "docs/calibration.md"]);
+    assert_fails(&o, &["has no variable 'handle_angle'", "systems/paper-stated/SystemStructure.ssd", "docs/calibration.md"]);
     assert!(!out.join("trials.csv").exists());
 }

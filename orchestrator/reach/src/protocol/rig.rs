@@ -201,7 +201,7 @@ fn calibrated_hint(e: anyhow::Error, cfg: &RunConfig) -> anyhow::Error {
     let replaced = cfg.plant.is_some() || cfg.learner.is_some();
     if cfg.system.is_none() && replaced && format!("{e:#}").contains("has no variable") {
         e.context(format!(
-            "the default system binds the calibrated choices of docs/calibration.md (plant mirror, hand_scale, handle_radius; learner eval_noise_scale); \
+            "the default system binds the calibrated choices of docs/calibration.md (plant handle_angle, handle_radius); \
              for an FMU without them pass --system {} (only the values the paper states)",
             crate::locate::STATED_SYSTEM
         ))
