@@ -1,5 +1,5 @@
 //! What a saved learner knows: the actor's desired EP and the critic's value over the joint
-//! space, for one gaze (issue 15, point 3).
+//! space, for one gaze.
 //!
 //! ```sh
 //! cargo run --release -p reach-learner --example inspect -- RUN/learner_after_3_contacts.bin \

@@ -19,7 +19,7 @@ use crate::rng::Xoshiro256;
 
 /// Readings of eq. 3's buffer update (the `noise_buffer` parameter). The printed form keeps
 /// |N^b| under about 0.35 for sigma = 0.05, so its normalisation clause never fires and the
-/// noise stays far below N^max (issue 15); the others are the readings tried against it.
+/// noise stays far below N^max (docs/calibration.md); the others are the readings tried against it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NoiseReading {
     /// 0: as printed, N^b = (1 - sigma) N^n + sigma N^rand, N^rand uniform in [-1, 1]^2.

@@ -1,4 +1,4 @@
-//! The learner parameters of the paper's open choices (issue 15): the reading of eq. 3's
+//! The learner parameters of the paper's open choices (docs/calibration.md): the reading of eq. 3's
 //! noise buffer and the noise of the evaluations.
 
 use reach_learner::noise::{buffer_update, buffer_update_reading, NoiseGenerator, NoiseReading};

@@ -1,6 +1,6 @@
 //! How fast the hand is when it meets the cup or the handle in a recorded training run,
 //! and how deep it sinks in: the measurement behind the contact test of
-//! `tests/contact_speed.rs` (issue 18: is continuous collision detection needed, and
+//! `tests/contact_speed.rs` (is continuous collision detection needed, and
 //! which contact prediction distance).
 //!
 //! ```sh

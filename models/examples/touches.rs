@@ -1,4 +1,4 @@
-//! Geometry and touch analyses for the calibration (issue 15, docs/calibration.md).
+//! Geometry and touch analyses for the calibration (docs/calibration.md).
 //!
 //! ```sh
 //! # replay a run's evaluation trajectories through the plant: which hand part touched the

@@ -207,7 +207,7 @@ pub struct ArmConfig {
     /// at the start of each physics step (the damping term is not limited). It caps the
     /// steady joint speed at about `muscle_torque_max / Kd`. 0 (the default) = no limit,
     /// the paper's eq. 2 as printed. (Limiting the net PD torque instead changes little:
-    /// the arm is overdamped, issue 15.)
+    /// the arm is overdamped; docs/calibration.md.)
     pub muscle_torque_max: f64,
     /// Coulomb friction torque of each controlled joint, N m, acting against the muscle's
     /// elastic drive: the spring's rest angle is moved `joint_friction / Kp` towards the

@@ -1,4 +1,4 @@
-//! Fast hands against the cup and the handle (issue 18 item 6): does the plant need
+//! Fast hands against the cup and the handle: does the plant need
 //! continuous collision detection, and which contact prediction distance?
 //!
 //! The speeds training reaches were measured on a recorded run of the shipped protocol

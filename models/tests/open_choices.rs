@@ -1,4 +1,4 @@
-//! The plant parameters of the paper's open choices (issue 15): each one changes what it
+//! The plant parameters of the paper's open choices (docs/calibration.md): each one changes what it
 //! says it changes, and its default keeps the documented plant.
 
 use reach_models::*;

@@ -60,7 +60,7 @@ pub fn info() -> &'static ModelInfo {
                     d.finger_joints as i32,
                     "Compliant finger joints: 0 rigid hand, 1 one joint for all four fingers (default), 4 one per finger",
                 ));
-                // The open choices of issue 15 (models/README.md "Open choices"): defaults keep
+                // The open choices (models/README.md "Open choices"): defaults keep
                 // the documented plant.
                 let m = Some("m");
                 v.push(Variable::real_parameter(

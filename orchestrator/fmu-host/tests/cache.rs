@@ -1,4 +1,4 @@
-//! One extraction of each FMU file per process (issue 18): two loads of one file share
+//! One extraction of each FMU file per process: two loads of one file share
 //! the unpacked folder, which goes away with the last instance; a changed file is
 //! unpacked anew; an FMU that may be instantiated only once per process gets its own
 //! folder (its own copy of the binary) per instance. FMI 2.0 and 3.0 alike.

@@ -1,5 +1,5 @@
 //! The calibration objective of docs/calibration.md section 1, fixed before any sweep: the
-//! targets of issue 15 (means over seeds) and J, the mean squared relative error of the four
+//! targets of its v1 (means over seeds) and J, the mean squared relative error of the four
 //! headline numbers against the paper's. The report checks one run against the targets, a
 //! sweep each setting's means.
 

@@ -300,7 +300,7 @@ fn ep_field_and_value_map_read_through_fmi_equal_what_inspect_computes_from_the_
     assert!((k["ep_desired_mean_deg"][0].as_f64().unwrap() - 90.0).abs() < 1e-6, "{k}");
 }
 
-/// The phenomena table has every row of issue 15's table, and the HTML renders the
+/// The phenomena table has every row of the paper's claims, and the HTML renders the
 /// emphasis of its cells.
 #[test]
 fn phenomena_table_covers_issue_15_and_html_renders_emphasis() {

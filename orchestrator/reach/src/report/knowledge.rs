@@ -1,4 +1,4 @@
-//! What the learner knows at each saved moment (issue 15, point 3), read through FMI: the
+//! What the learner knows at each saved moment (docs/calibration.md, the diagnosis), read through FMI: the
 //! saved learner state restored into the learner FMU, learning off, each posture of the
 //! arm map's 21 x 21 units fed with the converged gaze for one step, and the learner's
 //! outputs `ep_desired_*` (EP_d, before the noise) and `value` read back. The plant says,
