@@ -148,15 +148,18 @@ pub(crate) fn joint_speed_bound(kp: f64, kd: f64, dt: f64, ep: f64, q: f64, v: f
     v.abs().max(drive.abs())
 }
 
-/// A controlled joint within [`JAM_MARGIN`] of a limit (or beyond it).
+/// A controlled joint within [`JAM_MARGIN`] of a limit (or beyond it), or able to reach that
+/// band within the step: `reach_s`, `reach_e` are how far each joint can turn in it (its speed
+/// bound times the step, rad). The predictive part matters when a contact and a large EP jump
+/// throw a joint at its stop within one step: the hand wedged against the handle while the
+/// elbow's EP jumps across its range swung the shoulder 0.7 rad through its lower limit in one
+/// 0.01 s step at one substep ("the physics diverged"), found by a PPO agent driving the FMU.
 // Not `!(..).contains()`: a NaN angle is not near a limit here, `!contains` would say it is.
 #[allow(clippy::manual_range_contains)]
-pub(crate) fn near_limit(shoulder: f64, elbow: f64) -> bool {
+pub(crate) fn near_limit(shoulder: f64, elbow: f64, reach_s: f64, reach_e: f64) -> bool {
     use crate::config::{ELBOW_MAX, ELBOW_MIN, SHOULDER_MAX, SHOULDER_MIN};
-    shoulder < SHOULDER_MIN + JAM_MARGIN
-        || shoulder > SHOULDER_MAX - JAM_MARGIN
-        || elbow < ELBOW_MIN + JAM_MARGIN
-        || elbow > ELBOW_MAX - JAM_MARGIN
+    let (ms, me) = (JAM_MARGIN + reach_s, JAM_MARGIN + reach_e);
+    shoulder < SHOULDER_MIN + ms || shoulder > SHOULDER_MAX - ms || elbow < ELBOW_MIN + me || elbow > ELBOW_MAX - me
 }
 
 /// What the impact rule finds for one step: the substeps it needs (before clamping to the
@@ -301,10 +304,13 @@ mod tests {
     #[test]
     fn a_joint_near_its_limit_counts_as_jammed() {
         use crate::config::{ELBOW_MAX, SHOULDER_MAX};
-        assert!(!near_limit(1.0, 1.0));
-        assert!(near_limit(0.049, 1.0) && near_limit(SHOULDER_MAX - 0.049, 1.0));
-        assert!(near_limit(1.0, 0.049) && near_limit(1.0, ELBOW_MAX - 0.049));
-        assert!(near_limit(-0.2, 1.0) && near_limit(1.0, ELBOW_MAX + 0.2));
-        assert!(!near_limit(0.051, 0.051) && !near_limit(SHOULDER_MAX - 0.051, ELBOW_MAX - 0.051));
+        assert!(!near_limit(1.0, 1.0, 0.0, 0.0));
+        assert!(near_limit(0.049, 1.0, 0.0, 0.0) && near_limit(SHOULDER_MAX - 0.049, 1.0, 0.0, 0.0));
+        assert!(near_limit(1.0, 0.049, 0.0, 0.0) && near_limit(1.0, ELBOW_MAX - 0.049, 0.0, 0.0));
+        assert!(near_limit(-0.2, 1.0, 0.0, 0.0) && near_limit(1.0, ELBOW_MAX + 0.2, 0.0, 0.0));
+        assert!(!near_limit(0.051, 0.051, 0.0, 0.0) && !near_limit(SHOULDER_MAX - 0.051, ELBOW_MAX - 0.051, 0.0, 0.0));
+        // a joint that can turn 0.2 rad within the step is near a limit 0.24 rad away
+        assert!(near_limit(0.24, 1.0, 0.2, 0.0) && !near_limit(0.26, 1.0, 0.2, 0.0));
+        assert!(near_limit(1.0, ELBOW_MAX - 0.24, 0.0, 0.2) && !near_limit(1.0, ELBOW_MAX - 0.26, 0.0, 0.2));
     }
 }

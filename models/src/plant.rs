@@ -498,13 +498,13 @@ impl ArmPlant {
                 + ve.abs() * r_fore
                 + wf * (hand.finger_length + hand.finger_radius));
         if touched && now <= impact::IMPACT_SUBSTEP_TRAVEL * base as f64 {
-            let jam = impact::near_limit(s, e);
+            let jam = impact::near_limit(s, e, ws * dt, we * dt);
             return if jam { (base * impact::JAM_SUBSTEPS).clamp(base, max) } else { base };
         }
         let (parts, count) = self.impact_parts([ws, we], [vs.abs(), ve.abs()]);
         let a = impact::assess(step, &parts[..count], &self.obstacles());
         let needed =
-            if a.touching && impact::near_limit(s, e) { a.substeps.max(impact::JAM_SUBSTEPS) } else { a.substeps };
+            if a.touching && impact::near_limit(s, e, ws * dt, we * dt) { a.substeps.max(impact::JAM_SUBSTEPS) } else { a.substeps };
         (base * needed).clamp(base, max)
     }
 
