@@ -503,8 +503,11 @@ impl ArmPlant {
         }
         let (parts, count) = self.impact_parts([ws, we], [vs.abs(), ve.abs()]);
         let a = impact::assess(step, &parts[..count], &self.obstacles());
-        let needed =
-            if a.touching && impact::near_limit(s, e, ws * dt, we * dt) { a.substeps.max(impact::JAM_SUBSTEPS) } else { a.substeps };
+        let needed = if a.touching && impact::near_limit(s, e, ws * dt, we * dt) {
+            a.substeps.max(impact::JAM_SUBSTEPS)
+        } else {
+            a.substeps
+        };
         (base * needed).clamp(base, max)
     }
 

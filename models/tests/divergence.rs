@@ -81,3 +81,29 @@ fn a_state_beyond_the_bounds_is_an_error_not_an_output() {
     assert!(sane(&p.outputs()) && before != p.outputs());
     p.step(FRAC_PI_2, FRAC_PI_2, 0.01).unwrap();
 }
+
+/// The case a PPO agent found through the FMU (reach_gym): the hand starts next to the
+/// handle, the elbow's EP jumps from near its maximum to near 0 while the shoulder's stays
+/// positive; the reaction swung the shoulder 0.57-0.7 rad through its lower limit within one
+/// step at one substep ("the physics diverged"). The jam rule's prediction (a touching joint
+/// that can reach its limit within the step) integrates it.
+#[test]
+fn an_elbow_jump_with_the_hand_at_the_handle_keeps_the_shoulder_at_its_limit() {
+    let cfg =
+        ArmConfig { shoulder_start: 0.12847174090114885, elbow_start: 1.7991188366561823, ..ArmConfig::default() };
+    let mut p = ArmPlant::new(&cfg).unwrap();
+    assert!(!p.outputs().cup_contact && !p.outputs().handle_contact, "a valid start");
+    for (k, (s, e)) in [
+        (2.288448100258023, 2.5675437417134686),
+        (1.8369671297765549, 0.026439594664655716),
+        (0.952578213482492, 1.3406817218374327),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        p.step(s, e, 0.01).unwrap_or_else(|err| panic!("step {k}: {err}"));
+        let o = p.outputs();
+        assert!(sane(&o), "step {k}: {o:?}");
+        assert!(o.shoulder > -0.1 && o.elbow > -0.1, "step {k}: shoulder {} elbow {} rad", o.shoulder, o.elbow);
+    }
+}
