@@ -1,0 +1,253 @@
+"""The Gymnasium environment of python/reach_gym over the plant FMUs: Gymnasium's own checker, a
+random policy on every shipped plant (ArmPlant, ArmPlantAnalytic, the pythonfmu plant, the FMI 3.0
+ArmPlant), vector environments (sync and async), seeding, the options (postures, relative and
+normalized actions, velocities, `set`), rendering. The bit-for-bit protocol check is
+test_gym_parity.py."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from conftest import ROOT, fmu_path, fmu3_path
+import reach_gym
+from reach_gym import FMUError, InvalidPosture, ReachEnv
+from reach_gym import ssp
+from reach_gym.evaluate import evaluate, grid, inversion_lead
+
+
+@pytest.fixture(scope="module")
+def pyplant(tmp_path_factory):
+    from test_crossval_pythonfmu import SRC, build
+    return build(SRC, tmp_path_factory.mktemp("pythonfmu-gym"))
+
+
+@pytest.mark.parametrize("kw", [
+    {},
+    {"normalize": True},
+    {"action": "relative", "observe_velocities": True},
+    {"action": "relative", "normalize": True, "observe_velocities": True},
+])
+def test_check_env_passes(kw):
+    env = ReachEnv(render_mode="rgb_array", **kw)
+    try:
+        check_env(env, skip_render_check=False)
+    finally:
+        env.close()
+
+
+def test_registered_ids_make_environments():
+    for env_id in ("ReachFMI/ArmReach-v0", "ReachFMI/ArmReachStated-v0", "ReachFMI/ArmReachAnalytic-v0",
+                   "ReachFMI/ArmReachFMI3-v0"):
+        env = gym.make(env_id)
+        obs, info = env.reset(seed=1)
+        assert env.observation_space.contains(obs), env_id
+        env.close()
+
+
+def random_episodes(env, n, seed, steps_cap=None):
+    """n episodes of uniformly random EPs; returns (episodes, steps, contacts)."""
+    env.action_space.seed(seed)
+    obs, info = env.reset(seed=seed)
+    episodes = steps = contacts = 0
+    while episodes < n:
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        steps += 1
+        assert env.observation_space.contains(obs), f"observation out of its space: {obs}"
+        assert r in (0.0, 1.0)
+        if term or trunc:
+            episodes += 1
+            contacts += int(term)
+            assert info["time_to_reach_s"] == pytest.approx(info["cycles"] * 0.01)
+            if term:
+                assert info["handle_contact"] and info["reached"]
+            else:
+                assert info["cycles"] == env.timeout
+            obs, info = env.reset()
+    return episodes, steps, contacts
+
+
+# 100 episodes of a random policy on every shipped plant: no FMU error, observations within
+# the documented box. Trials of 300 steps keep the run time of the four plants within seconds.
+@pytest.mark.parametrize("plant", ["ArmPlant", "ArmPlantAnalytic", "pythonfmu", "ArmPlant-fmi3"])
+def test_random_policy_runs_100_episodes_on_every_shipped_plant(plant, pyplant):
+    kw = {"timeout": 300}
+    if plant == "ArmPlant":
+        kw.update(system="paper", plant=fmu_path("ArmPlant"))
+    elif plant == "ArmPlantAnalytic":
+        kw.update(system="paper-stated", plant=fmu_path("ArmPlantAnalytic"))
+    elif plant == "pythonfmu":
+        kw.update(system="paper-stated", plant=pyplant)
+    else:
+        kw.update(system="paper", plant=fmu3_path("ArmPlant"))
+    env = ReachEnv(**kw)
+    try:
+        if plant == "ArmPlant-fmi3":
+            assert env.plant.version == 3
+        episodes, steps, contacts = random_episodes(env, 100, seed=3)
+        assert episodes == 100 and steps >= 100
+    finally:
+        env.close()
+
+
+def test_a_plant_lacking_a_bound_parameter_is_refused_naming_the_stated_system():
+    with pytest.raises(FMUError, match="paper-stated"):
+        ReachEnv(system="paper", plant=fmu_path("ArmPlantAnalytic"))
+
+
+def test_a_plant_without_the_contract_is_refused_listing_the_mismatches():
+    with pytest.raises(FMUError, match="ep_shoulder: output Real, expected input.*kp: missing"):
+        ReachEnv(system=None, plant=fmu_path("ReachLearner"))
+
+
+def trajectory(env, seed, n=200):
+    env.action_space.seed(seed)
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for _ in range(n):
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        out.append(obs)
+        if term or trunc:
+            obs, _ = env.reset()
+            out.append(obs)
+    return np.array(out)
+
+
+def test_seeding_is_deterministic_and_instances_are_independent():
+    a, b = ReachEnv(), ReachEnv()
+    try:
+        ta = trajectory(a, 7)
+        # interleaved instances in one process do not disturb each other
+        b.reset(seed=99)
+        for _ in range(50):
+            b.step(b.action_space.sample())
+        tb = trajectory(b, 7)
+        assert np.array_equal(ta, tb)
+        assert not np.array_equal(trajectory(a, 8)[0], ta[0])
+    finally:
+        a.close()
+        b.close()
+
+
+@pytest.mark.parametrize("kind", ["sync", "async"])
+def test_vector_environments(kind):
+    make = lambda: gym.make("ReachFMI/ArmReach-v0")  # noqa: E731
+    cls = gym.vector.SyncVectorEnv if kind == "sync" else gym.vector.AsyncVectorEnv
+    venv = cls([make, make])
+    try:
+        obs, info = venv.reset(seed=[5, 6])
+        assert obs.shape == (2, 4)
+        single = ReachEnv()
+        o0, _ = single.reset(seed=5)
+        assert np.array_equal(obs[0], o0)
+        venv.action_space.seed(1)
+        for _ in range(650):  # past one timeout: autoreset works
+            obs, r, term, trunc, info = venv.step(venv.action_space.sample())
+            assert obs.shape == (2, 4)
+        single.close()
+    finally:
+        venv.close()
+
+
+def test_postures_list_skips_invalid_postures_and_options_posture_raises():
+    env = ReachEnv(system="paper")
+    try:
+        # find an invalid posture on the evaluation grid (one that touches the cup)
+        bad = None
+        for p in grid(env):
+            if not env.start(*p):
+                bad = p
+                break
+        assert bad is not None
+        good = (math.radians(90), math.radians(90))
+        env2 = ReachEnv(system="paper", postures=[bad, bad, good])
+        obs, info = env2.reset()
+        assert info["invalid_draws"] == 2 and info["posture"] == good
+        assert obs[0] == pytest.approx(good[0], abs=1e-6)
+        with pytest.raises(IndexError):
+            env2.reset()
+        env2.close()
+        with pytest.raises(InvalidPosture):
+            env.reset(options={"posture": bad})
+    finally:
+        env.close()
+
+
+def test_relative_and_normalized_actions_map_to_the_documented_eps():
+    env = ReachEnv(action="relative")
+    try:
+        obs, _ = env.reset(options={"posture": (1.0, 0.5)})
+        ep = env.eps([0.2, -0.1])
+        assert ep == pytest.approx([obs[0] + 0.2, obs[1] - 0.1])
+        assert env.eps([-10, -10]) == pytest.approx([0.0, 0.0])  # clipped to the ranges
+    finally:
+        env.close()
+    env = ReachEnv(normalize=True)
+    try:
+        env.reset(seed=0)
+        assert env.eps([-1, -1]) == pytest.approx([0.0, 0.0])
+        assert env.eps([1, 1]) == pytest.approx([math.pi, math.radians(160)])
+        assert env.action_space.dtype == np.float32 and env.observation_space.dtype == np.float32
+    finally:
+        env.close()
+
+
+def test_velocities_option_and_the_paper_observation():
+    env = ReachEnv(observe_velocities=True)
+    try:
+        obs, _ = env.reset(options={"posture": (math.radians(90), math.radians(70))})
+        assert obs.shape == (6,)
+        for _ in range(5):
+            obs, *_ = env.step([2.0, 1.5])
+        assert obs[4] > 0 and obs[5] > 0  # both joints move towards the EP
+    finally:
+        env.close()
+
+
+def test_set_overrides_the_systems_bindings():
+    stiff, soft = ReachEnv(set={"plant.kp": 800.0}), ReachEnv(set=["plant.kp=80"])
+    try:
+        for e in (stiff, soft):
+            e.reset(options={"posture": (math.radians(90), math.radians(90))})
+            for _ in range(10):
+                obs, *_ = e.step([2.2, math.radians(90)])
+        assert stiff._out[0] > soft._out[0] + 0.05  # the stiffer muscles move faster
+        assert dict(soft._params)["kp"] == 80.0
+        # the default system's bindings are read from its file
+        assert dict(stiff._params) .keys() >= ssp.read_system("paper").parameters("plant").keys()
+    finally:
+        stiff.close()
+        soft.close()
+    with pytest.raises(ValueError, match="no component"):
+        ReachEnv(set={"arm.kp": 1.0})
+
+
+def test_render_draws_the_top_view():
+    env = ReachEnv(render_mode="rgb_array", render_size=128)
+    try:
+        env.reset(options={"posture": (math.radians(90), math.radians(90))})
+        a = env.render()
+        env.reset(options={"posture": (math.radians(20), math.radians(30))})
+        b = env.render()
+        assert a.shape == (128, 128, 3) and a.dtype == np.uint8
+        assert (a != b).any()
+        assert (a == np.array([150, 105, 70], dtype=np.uint8)).all(axis=2).sum() > 20  # the cup
+    finally:
+        env.close()
+
+
+def test_evaluation_of_a_policy_on_the_grid_and_the_lead_measure():
+    env = ReachEnv()
+    try:
+        hold = lambda obs: np.array([obs[0], obs[1]])  # noqa: E731  (stays where it is: never reaches)
+        c = evaluate(env, hold, n=2)
+        assert len(c["trials"]) == 4 and c["reached"] == 0
+        assert c["mean_time_s"] == pytest.approx(6.0)
+    finally:
+        env.close()
+    t = np.arange(100) * 0.01
+    ep = list(np.sin(2 * np.pi * t))
+    joint = list(np.sin(2 * np.pi * (t - 0.1)))
+    assert inversion_lead(ep, joint) == pytest.approx(0.1)
