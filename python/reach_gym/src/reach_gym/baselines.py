@@ -85,7 +85,12 @@ def make_env(system, set_args=None):
     return ReachEnv(system=system, set=set_args, normalize=True)
 
 
-def rl_run(algo: str, seed: int, steps: int, eval_every: int, system, out: Path, set_args=None, quiet=False):
+def rl_run(algo: str, seed: int, steps: int, eval_every: int, system, out: Path, set_args=None, quiet=False,
+           algo_kwargs=None):
+    """Train ``algo`` for ``steps`` steps with an evaluation at 0, every ``eval_every`` steps and
+    at the end. After each evaluation the model (and SAC's replay buffer) is checkpointed in
+    ``out/checkpoints``; an interrupted run continues from its last checkpoint (the result is
+    then not bit-identical to an uninterrupted run: the environment restarts at a new trial)."""
     import torch
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.callbacks import BaseCallback
@@ -99,11 +104,24 @@ def rl_run(algo: str, seed: int, steps: int, eval_every: int, system, out: Path,
     env = Monitor(timed)
     eval_env = make_env(system, set_args)
     cls = {"ppo": PPO, "sac": SAC}[algo]
-    model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0)
+    ck = out / "checkpoints" / f"{algo}-seed-{seed}"
+    state = {"step": 0, "wall_s": 0.0, "eval_s": 0.0, "step_s": 0.0, "env_steps": 0, "before_mean_time_s": None}
+    if (ck / "state.json").exists():
+        state = json.loads((ck / "state.json").read_text())
+        model = cls.load(ck / "model.zip", env=env, device="cpu")
+        if algo == "sac" and (ck / "replay.pkl").exists():
+            model.load_replay_buffer(ck / "replay.pkl")
+        if not quiet:
+            print(f"{algo} seed {seed}: continuing from the checkpoint at step {state['step']}", flush=True)
+    else:
+        model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **(algo_kwargs or {}))
     eval_s = [0.0]
 
     def policy(obs):
         return model.predict(obs, deterministic=True)[0]
+
+    def wall():
+        return state["wall_s"] + time.perf_counter() - t_start
 
     def do_eval(step):
         t0 = time.perf_counter()
@@ -116,33 +134,50 @@ def rl_run(algo: str, seed: int, steps: int, eval_every: int, system, out: Path,
                                                "eval_wall_s": round(dt, 2)})
         if not quiet:
             print(f"{algo} seed {seed} step {step}: mean time {c['mean_time_s']:.3f} s, {c['reached']}/{c['valid_postures']} reached, "
-                  f"{c['cup_hits']} cup hits ({time.perf_counter() - t_start:.0f} s)", flush=True)
+                  f"{c['cup_hits']} cup hits ({wall():.0f} s)", flush=True)
         return c
+
+    def checkpoint(step):
+        ck.mkdir(parents=True, exist_ok=True)
+        model.save(ck / "model.zip")
+        if algo == "sac":
+            model.save_replay_buffer(ck / "replay.pkl")
+        st = dict(state, step=step, wall_s=wall(), eval_s=state["eval_s"] + eval_s[0],
+                  step_s=state["step_s"] + timed.step_s, env_steps=state["env_steps"] + timed.steps)
+        (ck / "state.json").write_text(json.dumps(st) + "\n")
 
     class Every(BaseCallback):
         def __init__(self):
             super().__init__()
-            self.next = eval_every
+            self.next = (state["step"] // eval_every + 1) * eval_every
 
         def _on_step(self):
             if self.num_timesteps >= self.next and self.num_timesteps < steps:
                 do_eval(self.num_timesteps)
+                checkpoint(self.num_timesteps)
                 self.next += eval_every
             return True
 
-    before = do_eval(0)
-    model.learn(total_timesteps=steps, callback=Every())
+    if state["step"] == 0:
+        state["before_mean_time_s"] = do_eval(0)["mean_time_s"]
+    model.learn(total_timesteps=steps - model.num_timesteps, callback=Every(), reset_num_timesteps=False)
     final = do_eval(steps)
     ls, le, _ = fig8_leads(eval_env, policy)
-    wall = time.perf_counter() - t_start
-    train_wall = wall - eval_s[0]
+    total_wall = wall()
+    total_eval = state["eval_s"] + eval_s[0]
+    train_wall = total_wall - total_eval
+    step_s = state["step_s"] + timed.step_s
+    env_steps = state["env_steps"] + timed.steps
+    (out / "models").mkdir(parents=True, exist_ok=True)
     model.save(out / "models" / f"{algo}-seed-{seed}")
-    row = {"learner": algo, "seed": seed, "steps": steps, "mean_time_s": final["mean_time_s"],
+    # PPO collects whole rollouts of n_steps (2048): it stops at the first multiple past ``steps``.
+    done_steps = model.num_timesteps
+    row = {"learner": algo, "seed": seed, "steps": done_steps, "mean_time_s": final["mean_time_s"],
            "cup_hits": final["cup_hits"], "reached": final["reached"], "valid": final["valid_postures"],
-           "before_mean_time_s": before["mean_time_s"], "lead_shoulder_s": "" if ls is None else ls,
-           "lead_elbow_s": "" if le is None else le, "wall_s": round(wall, 1), "train_wall_s": round(train_wall, 1),
-           "steps_per_s": round(steps / train_wall, 1), "env_step_share": round(timed.step_s / train_wall, 3),
-           "env_us_per_step": round(timed.step_s / max(timed.steps, 1) * 1e6, 1)}
+           "before_mean_time_s": state["before_mean_time_s"], "lead_shoulder_s": "" if ls is None else ls,
+           "lead_elbow_s": "" if le is None else le, "wall_s": round(total_wall, 1), "train_wall_s": round(train_wall, 1),
+           "steps_per_s": round(done_steps / train_wall, 1), "env_step_share": round(step_s / train_wall, 3),
+           "env_us_per_step": round(step_s / max(env_steps, 1) * 1e6, 1)}
     _append(out / "results.csv", RESULT_COLS, row)
     env.close()
     eval_env.close()
@@ -224,7 +259,10 @@ def figure(out: Path):
     ax.set_ylabel("mean time to reach, 8 x 8 grid (s; timeout = 6 s)")
     ax.set_ylim(0, 6.3)
     ax.legend(fontsize=8, loc="upper right")
-    ax.set_title("Learning curves on the default system (systems/paper), one line per seed")
+    system = "?"
+    if (out / "config.json").exists():
+        system = json.loads((out / "config.json").read_text()).get("system", "?")
+    ax.set_title(f"Learning curves on the system {system}, one line per seed")
     fig.tight_layout()
     fig.savefig(out / "curve.png", dpi=120)
     fig.savefig(out / "curve.svg")
@@ -270,7 +308,13 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=1, help="first seed")
     ap.add_argument("--steps", type=int, default=400_000)
     ap.add_argument("--eval-every", type=int, default=50_000)
-    ap.add_argument("--system", default="paper")
+    ap.add_argument("--system", default="paper-stated",
+                    help="a system name (systems/<name>) or .ssd path; default paper-stated, the paper's world as "
+                         "stated, which does not move when systems/paper is recalibrated")
+    ap.add_argument("--sac-train-freq", type=int, default=1,
+                    help="SAC's train_freq (env steps between updates; SB3 default 1)")
+    ap.add_argument("--sac-gradient-steps", type=int, default=1,
+                    help="SAC's gradient_steps per update (SB3 default 1)")
     ap.add_argument("--set", action="append", default=[], help="COMPONENT.NAME=VALUE (like reach --set; plant only here)")
     ap.add_argument("--reach", default=None, help="the reach binary (default: target/release/reach)")
     ap.add_argument("--quiet", action="store_true")
@@ -281,21 +325,24 @@ def main(argv=None):
     seeds = list(range(a.seed, a.seed + a.seeds))
     algos = [x.strip() for x in a.algos.split(",") if x.strip()]
     done = {(r["learner"], r["seed"]) for r in _read(out / "results.csv")}
+    sac_kwargs = {"train_freq": a.sac_train_freq, "gradient_steps": a.sac_gradient_steps}
     (out / "config.json").write_text(json.dumps({"steps": a.steps, "seeds": seeds, "eval_every": a.eval_every,
-                                                 "system": a.system, "set": a.set, "algos": algos}, indent=1) + "\n")
+                                                 "system": a.system, "set": a.set, "algos": algos,
+                                                 "sac": sac_kwargs}, indent=1) + "\n")
     if "reach" in algos and not any(l == "reach" for l, _ in done):
         from .ssp import repo_root
         reach_bin = Path(a.reach) if a.reach else repo_root() / "target" / "release" / "reach"
         if a.set:
             sys.exit("--set is not passed to reach train here; run without it")
         reach_runs(reach_bin, seeds, a.steps, a.system, out, a.quiet)
-    for algo in algos:
-        if algo == "reach":
-            continue
-        for s in seeds:
-            if (algo, str(s)) in done:
+    # Seed-major (PPO seed 1, SAC seed 1, PPO seed 2, ...): an experiment cut short keeps the
+    # learners' seed counts balanced.
+    for s in seeds:
+        for algo in algos:
+            if algo == "reach" or (algo, str(s)) in done:
                 continue
-            rl_run(algo, s, a.steps, a.eval_every, a.system, out, a.set or None, a.quiet)
+            rl_run(algo, s, a.steps, a.eval_every, a.system, out, a.set or None, a.quiet,
+                   sac_kwargs if algo == "sac" else None)
             figure(out)
             table(out)
     figure(out)
