@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The baselines experiment (docs/baselines.md): PPO and SAC (Stable-Baselines3) on the plant
-# FMU through python/reach_gym against `reach train --seeds` on the default system, 400,000
-# steps x 3 seeds each, evaluated with the paper's protocol. Hours of CPU: runs niced and
-# single-threaded; re-running continues where it stopped (finished learner/seed pairs are
-# kept in OUT/results.csv). Arguments go to `python -m reach_gym.baselines` (--help).
-#   scripts/baselines.sh                       # the full experiment into docs/results/baselines
+# FMU through python/reach_gym against `reach train --seeds` on systems/paper-stated (the
+# default of --system), 400,000 steps x 3 seeds each, evaluated with the paper's protocol.
+# Hours of CPU: runs niced and single-threaded; re-running continues where it stopped
+# (finished learner/seed pairs are kept in OUT/results.csv, an unfinished RL run resumes from
+# its last checkpoint). Arguments go to `python -m reach_gym.baselines` (--help).
+#   scripts/baselines.sh --eval-every 100000 --sac-train-freq 32   # docs/baselines.md's run
+#   scripts/baselines.sh                       # the full experiment (SB3 defaults; SAC ~ 7 h here)
 #   scripts/baselines.sh --steps 20000 --seeds 1 --out /tmp/bl   # a quick end-to-end check
 set -euo pipefail
 cd "$(dirname "$0")/.."

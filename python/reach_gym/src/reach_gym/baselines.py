@@ -1,6 +1,7 @@
 """The baselines experiment (docs/baselines.md): PPO and SAC (Stable-Baselines3, default
-hyperparameters, CPU, one thread) trained on ``ReachEnv`` for the paper's budget of 400,000
-steps per seed, evaluated with the paper's protocol (reach_gym.evaluate: the 8 x 8 grid, the
+hyperparameters unless ``--sac-train-freq``/``--sac-gradient-steps`` say otherwise, CPU, one
+thread) trained on ``ReachEnv`` (``--system``, default ``paper-stated``) for the paper's budget
+of 400,000 steps per seed, evaluated with the paper's protocol (reach_gym.evaluate: the 8 x 8 grid, the
 policy frozen and deterministic, mean time to reach, cup hits, Fig. 8 leads) every
 ``--eval-every`` steps, against ``reach train --seeds`` (the paper's learner, the ReachLearner
 FMU, run by the Rust master on the same system and seeds; its own evaluations).
@@ -13,7 +14,8 @@ mean_time_s, cup_hits, reached, valid), ``results.csv`` (one row per trained lea
 the final evaluation, Fig. 8 leads, wall time, steps per second, the share of the wall time
 spent in the environment's step), ``curve.png``/``.svg``, ``table.md``; ``reach/`` is the
 ``reach train --seeds`` folder. A (learner, seed) already in results.csv is skipped, so an
-interrupted run continues where it stopped. Needs the baselines' install
+interrupted run continues where it stopped (an RL run from its last checkpoint in
+``checkpoints/``). ``--report-only`` redraws the figure and the table. Needs the baselines' install
 (python/reach_gym/requirements-baselines.txt).
 
 Environment for the RL baselines: ``ReachEnv(system, normalize=True)`` (observation and
@@ -241,6 +243,13 @@ def figure(out: Path):
     rows = _read(out / "curve.csv")
     colors = {"reach": "tab:red", "ppo": "tab:blue", "sac": "tab:green"}
     names = {"reach": "paper's actor-critic (ReachLearner FMU, reach train)", "ppo": "PPO (SB3)", "sac": "SAC (SB3)"}
+    system = "?"
+    if (out / "config.json").exists():
+        cfg = json.loads((out / "config.json").read_text())
+        system = cfg.get("system", "?")
+        sac = cfg.get("sac") or {}
+        if sac and (sac.get("train_freq", 1), sac.get("gradient_steps", 1)) != (1, 1):
+            names["sac"] += f", train_freq={sac['train_freq']}, gradient_steps={sac['gradient_steps']}"
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for learner in ("reach", "ppo", "sac"):
         by_seed = {}
@@ -249,8 +258,18 @@ def figure(out: Path):
                 by_seed.setdefault(r["seed"], []).append((int(r["step"]), float(r["mean_time_s"])))
         for i, (seed, pts) in enumerate(sorted(by_seed.items())):
             pts.sort()
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], "-o", ms=3, color=colors[learner], alpha=0.8,
-                    label=names[learner] if i == 0 else None)
+            # reach train evaluates on the grid only before training, after the third contact and
+            # after training: its points are not joined (no data between them); its training
+            # trials (exploring, moving average of reach's learning_curve.csv) are drawn thin.
+            style = "o" if learner == "reach" else "-o"
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], style, ms=4, color=colors[learner], alpha=0.8,
+                    label=names[learner] + (", 8 x 8 grid evaluations" if learner == "reach" else "") if i == 0 else None)
+            lc = out / "reach" / f"seed-{seed}" / "learning_curve.csv"
+            if learner == "reach" and lc.exists():
+                tr = _read(lc)
+                ax.plot([int(r["cycle_end"]) for r in tr], [float(r["smoothed_s"]) for r in tr], "-", lw=0.8,
+                        color=colors[learner], alpha=0.45,
+                        label="paper's actor-critic, training trials (exploring; moving average)" if i == 0 else None)
     for k, y in (("before", PAPER["before"]), ("trained", PAPER["trained"])):
         ax.axhline(y, color="grey", ls=":", lw=1)
         ax.text(0, y, f" paper {k}: {y} s", va="bottom", fontsize=8, color="grey")
@@ -258,10 +277,8 @@ def figure(out: Path):
     ax.set_xlabel("training steps (plant cycles of 0.01 s)")
     ax.set_ylabel("mean time to reach, 8 x 8 grid (s; timeout = 6 s)")
     ax.set_ylim(0, 6.3)
-    ax.legend(fontsize=8, loc="upper right")
-    system = "?"
-    if (out / "config.json").exists():
-        system = json.loads((out / "config.json").read_text()).get("system", "?")
+    ax.legend(fontsize=8, loc="center right")
+
     ax.set_title(f"Learning curves on the system {system}, one line per seed")
     fig.tight_layout()
     fig.savefig(out / "curve.png", dpi=120)
@@ -270,31 +287,44 @@ def figure(out: Path):
 
 
 def table(out: Path) -> str:
+    """``table.md``: one row per learner and seed, then each learner's mean (± sample standard
+    deviation over the seeds)."""
     import statistics as st
     rows = _read(out / "results.csv")
-    lines = ["| learner | seeds | steps | mean time to reach, trained (s) | cup hits (of valid) | reached | Fig. 8 lead shoulder / elbow (s) | wall time per seed (s) | steps/s (training) | env step share of wall time |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    names = {"reach": "paper's actor-critic", "ppo": "PPO", "sac": "SAC"}
+    head = ["learner", "seed", "steps", "time to reach, trained (s)", "before training (s)", "cup hits",
+            "reached / valid", "Fig. 8 lead shoulder / elbow (s)", "wall (s)", "training steps/s",
+            "env step share of training wall", "env us/step"]
+    lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+
+    def num(r, k, fmt):
+        v = r.get(k, "")
+        return "n/a" if v in ("", None) else fmt.format(float(v))
+
+    def lead(r):
+        return f"{num(r, 'lead_shoulder_s', '{:.2f}')} / {num(r, 'lead_elbow_s', '{:.2f}')}"
+
     for learner in ("reach", "ppo", "sac"):
-        rs = [r for r in rows if r["learner"] == learner]
+        rs = sorted((r for r in rows if r["learner"] == learner), key=lambda r: int(r["seed"]))
+        for r in rs:
+            lines.append(f"| {names[learner]} | {r['seed']} | {r['steps']} | {num(r, 'mean_time_s', '{:.3f}')} | "
+                         f"{num(r, 'before_mean_time_s', '{:.3f}')} | {r['cup_hits']} | {r['reached']} / {r['valid']} | "
+                         f"{lead(r)} | {num(r, 'wall_s', '{:.0f}')} | {num(r, 'steps_per_s', '{:.0f}')} | "
+                         f"{num(r, 'env_step_share', '{:.3f}')} | {num(r, 'env_us_per_step', '{:.0f}')} |")
         if not rs:
             continue
 
-        def col(k, fmt="{:.2f}"):
+        def m(k, fmt="{:.3f}"):
             vals = [float(r[k]) for r in rs if r.get(k, "") not in ("", None)]
             if not vals:
                 return "n/a"
-            m = st.mean(vals)
-            sd = f" ± {st.stdev(vals):.2f}" if len(vals) > 1 else ""
-            return fmt.format(m) + sd
+            sd = f" ± {fmt.format(st.stdev(vals))}" if len(vals) > 1 else ""
+            return fmt.format(st.mean(vals)) + sd
 
-        def each(k, fmt="{:.2f}"):
-            return ", ".join(fmt.format(float(r[k])) if r.get(k, "") not in ("", None) else "n/a" for r in rs)
-
-        name = {"reach": "paper's actor-critic (reach train)", "ppo": "PPO", "sac": "SAC"}[learner]
-        lines.append(f"| {name} | {len(rs)} | {rs[0]['steps']} | {col('mean_time_s')} ({each('mean_time_s')}) | "
-                     f"{each('cup_hits', '{:.0f}')} of {each('valid', '{:.0f}')} | {each('reached', '{:.0f}')} | "
-                     f"{each('lead_shoulder_s')} / {each('lead_elbow_s')} | {col('wall_s', '{:.0f}')} | "
-                     f"{col('steps_per_s', '{:.0f}')} | {col('env_step_share')} |")
+        lines.append(f"| **{names[learner]}, mean** | {len(rs)} seeds | | **{m('mean_time_s')}** | {m('before_mean_time_s')} | "
+                     f"{m('cup_hits', '{:.1f}')} | {m('reached', '{:.1f}')} / {m('valid', '{:.0f}')} | "
+                     f"{m('lead_shoulder_s', '{:.2f}')} / {m('lead_elbow_s', '{:.2f}')} | {m('wall_s', '{:.0f}')} | "
+                     f"{m('steps_per_s', '{:.0f}')} | {m('env_step_share')} | {m('env_us_per_step', '{:.0f}')} |")
     text = "\n".join(lines) + "\n"
     (out / "table.md").write_text(text)
     return text
@@ -318,7 +348,13 @@ def main(argv=None):
     ap.add_argument("--set", action="append", default=[], help="COMPONENT.NAME=VALUE (like reach --set; plant only here)")
     ap.add_argument("--reach", default=None, help="the reach binary (default: target/release/reach)")
     ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("--report-only", action="store_true",
+                    help="only redraw curve.png/.svg and table.md from the CSVs in --out")
     a = ap.parse_args(argv)
+    if a.report_only:
+        figure(Path(a.out))
+        print(table(Path(a.out)))
+        return
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     out = Path(a.out)
     (out / "models").mkdir(parents=True, exist_ok=True)
