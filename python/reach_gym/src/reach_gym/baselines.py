@@ -87,6 +87,53 @@ def make_env(system, set_args=None):
     return ReachEnv(system=system, set=set_args, normalize=True)
 
 
+def guarded_env(system, set_args=None):
+    """``make_env`` behind a guard for the plant's failures: when ``fmi2DoStep`` fails (ArmPlant
+    reports "the physics diverged" when a policy drives the joints to some 50 rad/s with EPs at
+    the range's ends), the trial ends as ``truncated`` with reward 0 and counts as a timeout
+    (``info["cycles"]`` = the timeout, so the evaluation counts 6 s; ``info["plant_error"]``),
+    and a fresh FMU instance replaces the failed one (seeded deterministically by the count).
+    ``errors`` counts them. Attributes of the ReachEnv (``ranges``, ``eps``, ...) pass through."""
+    import gymnasium as gym
+    from fmpy.fmi1 import FMICallException
+
+    class _Guard(gym.Wrapper):
+        def __init__(self):
+            super().__init__(make_env(system, set_args))
+            self.errors = 0
+            self._last = (None, {})
+
+        def __getattr__(self, name):
+            if name == "env" or name.startswith("__"):
+                raise AttributeError(name)
+            return getattr(self.env, name)
+
+        def reset(self, **kw):
+            obs, info = self.env.reset(**kw)
+            self._last = (obs, info)
+            return obs, info
+
+        def step(self, action):
+            try:
+                obs, r, term, trunc, info = self.env.step(action)
+            except FMICallException:
+                self.errors += 1
+                timeout = self.env.timeout
+                try:
+                    self.env.close()
+                except Exception:
+                    pass
+                self.env = make_env(system, set_args)
+                self.env.reset(seed=1_000_003 * self.errors)
+                obs, info = self._last
+                info = dict(info, plant_error=True, reached=False, cycles=timeout, time_to_reach_s=timeout * 0.01)
+                return obs, 0.0, False, True, info
+            self._last = (obs, info)
+            return obs, r, term, trunc, info
+
+    return _Guard()
+
+
 def rl_run(algo: str, seed: int, steps: int, eval_every: int, system, out: Path, set_args=None, quiet=False,
            algo_kwargs=None):
     """Train ``algo`` for ``steps`` steps with an evaluation at 0, every ``eval_every`` steps and
@@ -102,12 +149,14 @@ def rl_run(algo: str, seed: int, steps: int, eval_every: int, system, out: Path,
 
     torch.set_num_threads(1)
     t_start = time.perf_counter()
-    timed = TimedStep(make_env(system, set_args))
+    guard = guarded_env(system, set_args)
+    timed = TimedStep(guard)
     env = Monitor(timed)
-    eval_env = make_env(system, set_args)
+    eval_env = guarded_env(system, set_args)
     cls = {"ppo": PPO, "sac": SAC}[algo]
     ck = out / "checkpoints" / f"{algo}-seed-{seed}"
-    state = {"step": 0, "wall_s": 0.0, "eval_s": 0.0, "step_s": 0.0, "env_steps": 0, "before_mean_time_s": None}
+    state = {"step": 0, "wall_s": 0.0, "eval_s": 0.0, "step_s": 0.0, "env_steps": 0, "before_mean_time_s": None,
+             "plant_errors": 0, "eval_plant_errors": 0}
     if (ck / "state.json").exists():
         state = json.loads((ck / "state.json").read_text())
         model = cls.load(ck / "model.zip", env=env, device="cpu")
@@ -145,7 +194,9 @@ def rl_run(algo: str, seed: int, steps: int, eval_every: int, system, out: Path,
         if algo == "sac":
             model.save_replay_buffer(ck / "replay.pkl")
         st = dict(state, step=step, wall_s=wall(), eval_s=state["eval_s"] + eval_s[0],
-                  step_s=state["step_s"] + timed.step_s, env_steps=state["env_steps"] + timed.steps)
+                  step_s=state["step_s"] + timed.step_s, env_steps=state["env_steps"] + timed.steps,
+                  plant_errors=state.get("plant_errors", 0) + guard.errors,
+                  eval_plant_errors=state.get("eval_plant_errors", 0) + eval_env.errors)
         (ck / "state.json").write_text(json.dumps(st) + "\n")
 
     class Every(BaseCallback):
@@ -181,6 +232,9 @@ def rl_run(algo: str, seed: int, steps: int, eval_every: int, system, out: Path,
            "steps_per_s": round(done_steps / train_wall, 1), "env_step_share": round(step_s / train_wall, 3),
            "env_us_per_step": round(step_s / max(env_steps, 1) * 1e6, 1)}
     _append(out / "results.csv", RESULT_COLS, row)
+    _append(out / "plant_errors.csv", ["learner", "seed", "training_plant_errors", "evaluation_plant_errors"],
+            {"learner": algo, "seed": seed, "training_plant_errors": state.get("plant_errors", 0) + guard.errors,
+             "evaluation_plant_errors": state.get("eval_plant_errors", 0) + eval_env.errors})
     env.close()
     eval_env.close()
     return row
