@@ -118,6 +118,9 @@ fn a_plant_without_the_calibrated_parameters_is_told_about_paper_stated() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_fails(&o, &["has no variable 'handle_angle'", "systems/paper-stated/SystemStructure.ssd", "docs/calibration.md"]);
+    assert_fails(
+        &o,
+        &["has no variable 'handle_angle'", "systems/paper-stated/SystemStructure.ssd", "docs/calibration.md"],
+    );
     assert!(!out.join("trials.csv").exists());
 }
