@@ -33,8 +33,9 @@ def main():
             f = lambda c: sum(float(r[c]) for r in rs) / len(rs)
             count = lambda p: sum(1 for r in rs if p(r))
             name = ", ".join(f"`{g}={v}`" for g, v in zip(grid, key)) or "(base)"
+            label = d.name if d.parent.name == "sweeps" else f"{d.parent.name}/{d.name}"
             print(
-                f"| {d.name} | {name} | {len(rs)} | {f('before_s'):.2f} / {f('after_3_contacts_s'):.2f} / {f('trained_s'):.2f} "
+                f"| {label} | {name} | {len(rs)} | {f('before_s'):.2f} / {f('after_3_contacts_s'):.2f} / {f('trained_s'):.2f} "
                 f"| {f('trained_cup_hits'):.1f} of {f('valid_postures'):.0f} | {f('forced_starts'):.0f} / {f('need_curve_starts'):.0f} "
                 f"| {count(lambda r: r['fig8_leads_in_range'] == '1')} | {count(lambda r: r['inversion_lead_shoulder_s'] != '')} "
                 f"| {count(lambda r: r['fig8_south'] == '1')} |"
