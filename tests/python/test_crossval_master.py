@@ -322,11 +322,11 @@ def assert_condition_equal(ours, theirs, what):
             assert same(a[k], b[k]), f"{what} trial {i} {k}: Python {a[k]} vs reach {b[k]}"
 
 
-# Fixed postures (degrees) for the short training run on the default (calibrated) system; some
-# touch the cup (invalid, skipped). (45, 104), (40, 108) and (50, 100) start next to the handle
-# and reach it within 170 cycles, so the third contact (and its evaluation) happens in the short
-# run; the rest keep the run going to its 2500-cycle budget.
-POSTURES = [(45, 104), (40, 108), (50, 100), (30, 70), (120, 40), (56.25, 50), (150, 100), (20, 60), (90, 90),
+# Fixed postures (degrees) for the short training run on the default system; some touch the
+# cup (invalid, skipped). (25, 45), (35, 35) and (25, 40) start just below the handle and reach
+# it within 25 cycles, so the third contact (and its evaluation) happens in the short run; the
+# rest keep the run going to its 2500-cycle budget.
+POSTURES = [(25, 45), (35, 35), (25, 40), (30, 70), (120, 40), (56.25, 50), (150, 100), (20, 60), (90, 90),
             (35, 75), (10, 130), (160, 20), (40, 65), (100, 120), (25, 80), (70, 30), (140, 60), (60, 140),
             (80, 20), (130, 130), (170, 90), (15, 30), (110, 75)]
 CYCLES = 2500
