@@ -58,9 +58,9 @@
 //! cup) are true if some test of the last `step` call intersected. Nothing pushes back: the arm passes through the
 //! cup, so a hand can reach the handle from the far side, which `ArmPlant` forbids.
 
-use crate::config::*;
-use crate::eye::{look_at, Eye};
-use crate::ArmOutputs;
+use crate::eye::{Eye, Gaze};
+use crate::step::StepPlan;
+use crate::*;
 use rapier3d::na::{Matrix2, Vector2};
 
 /// Mass properties of the two links about their proximal joints (rigid hand lumped into the
@@ -252,9 +252,7 @@ pub const TOUCH_TESTS_PER_STEP: usize = 20;
 struct State {
     q: Vector2<f64>,
     qd: Vector2<f64>,
-    pan: f64,
-    tilt: f64,
-    gaze_settled: bool,
+    gaze: Gaze,
     handle_contact: bool,
     cup_contact: bool,
 }
@@ -302,19 +300,10 @@ impl ArmPlantAnalytic {
         let dynamics = Dynamics::new(cfg);
         let rate = dynamics.fastest_rate();
         let internal = ((STEP * rate / RK4_STEP_FACTOR).ceil() as usize).clamp(10, 100_000);
-        let eye =
-            Eye::new(cfg.eye_position, cfg.cup_x, cfg.cup_y, cfg.cup_radius, cfg.table_z, cfg.table_z + cfg.cup_height);
-        let (pan, tilt) = look_at(cfg.eye_position, cfg.gaze_start_target);
+        let eye = Eye::of(cfg);
         let q = Vector2::new(cfg.shoulder_start, cfg.elbow_start);
-        let mut s = State {
-            q,
-            qd: Vector2::zeros(),
-            pan,
-            tilt,
-            gaze_settled: false,
-            handle_contact: false,
-            cup_contact: false,
-        };
+        let mut s =
+            State { q, qd: Vector2::zeros(), gaze: Gaze::start(cfg), handle_contact: false, cup_contact: false };
         let mut plant = Self { cfg: cfg.clone(), dynamics, internal, s, initial: s, eye };
         let (hc, cc) = plant.touches(&q);
         s.handle_contact = hc;
@@ -350,22 +339,13 @@ impl ArmPlantAnalytic {
     /// steps with touch tests every 0.5 ms, and one foveation-reflex update per physics step
     /// (as in `ArmPlant`). Non-finite EPs or a bad `h` give an error and change nothing.
     pub fn step(&mut self, ep_shoulder: f64, ep_elbow: f64, h: f64) -> Result<(), ModelError> {
-        if !ep_shoulder.is_finite() {
-            return Err(ModelError::NonFiniteInput { name: "ep_shoulder", value: ep_shoulder });
-        }
-        if !ep_elbow.is_finite() {
-            return Err(ModelError::NonFiniteInput { name: "ep_elbow", value: ep_elbow });
-        }
-        if !(h.is_finite() && h > 0.0 && h <= 1.0e4) {
-            return Err(ModelError::InvalidStepSize(h));
-        }
-        let ep = Vector2::new(clamp_shoulder(ep_shoulder), clamp_elbow(ep_elbow));
-        let n = ((h / STEP - 1e-9).ceil() as usize).max(1);
-        let dt = h / n as f64 / self.internal as f64;
+        let plan = StepPlan::new(ep_shoulder, ep_elbow, h)?;
+        let ep = Vector2::new(plan.ep_shoulder, plan.ep_elbow);
+        let dt = plan.dt / self.internal as f64;
         let (mut q, mut qd) = (self.s.q, self.s.qd);
         let (mut hc, mut cc) = (false, false);
         let every = self.internal.div_ceil(TOUCH_TESTS_PER_STEP).max(1);
-        for _ in 0..n {
+        for _ in 0..plan.steps {
             for i in 0..self.internal {
                 self.dynamics.rk4(&mut q, &mut qd, &ep, dt);
                 if (i + 1) % every == 0 || i + 1 == self.internal {
@@ -374,25 +354,13 @@ impl ArmPlantAnalytic {
                     cc |= b;
                 }
             }
-            self.gaze_step();
+            self.s.gaze.step(&mut self.eye);
         }
         self.s.q = q;
         self.s.qd = qd;
         self.s.handle_contact = hc;
         self.s.cup_contact = cc;
         Ok(())
-    }
-
-    fn gaze_step(&mut self) {
-        if self.s.gaze_settled {
-            return;
-        }
-        let (p, t) = self.eye.reflex(self.s.pan, self.s.tilt);
-        if (p - self.s.pan).abs() < 1e-12 && (t - self.s.tilt).abs() < 1e-12 {
-            self.s.gaze_settled = true;
-        }
-        self.s.pan = p;
-        self.s.tilt = t;
     }
 
     /// The current outputs (the fingertip is the ring-finger tip of the rigid hand).
@@ -403,8 +371,8 @@ impl ArmPlantAnalytic {
             elbow: q[1],
             shoulder_velocity: qd[0],
             elbow_velocity: qd[1],
-            gaze_pan: self.s.pan,
-            gaze_tilt: self.s.tilt,
+            gaze_pan: self.s.gaze.pan,
+            gaze_tilt: self.s.gaze.tilt,
             fingertip: self.cfg.fingertip_at(q[0], q[1]),
             handle_contact: self.s.handle_contact,
             cup_contact: self.s.cup_contact,
@@ -459,10 +427,10 @@ impl ArmPlantAnalytic {
     /// checksum, then q, q̇, gaze (f64 little endian) and three flags.
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut p = Vec::with_capacity(PAYLOAD_LEN);
-        for x in [self.s.q[0], self.s.q[1], self.s.qd[0], self.s.qd[1], self.s.pan, self.s.tilt] {
+        for x in [self.s.q[0], self.s.q[1], self.s.qd[0], self.s.qd[1], self.s.gaze.pan, self.s.gaze.tilt] {
             p.extend_from_slice(&x.to_le_bytes());
         }
-        p.push(self.s.gaze_settled as u8);
+        p.push(self.s.gaze.settled as u8);
         p.push(self.s.handle_contact as u8);
         p.push(self.s.cup_contact as u8);
         crate::framing::frame(STATE_MAGIC, STATE_VERSION, &self.cfg, &p)
@@ -486,9 +454,7 @@ impl ArmPlantAnalytic {
         plant.s = State {
             q: Vector2::new(x[0], x[1]),
             qd: Vector2::new(x[2], x[3]),
-            pan: x[4],
-            tilt: x[5],
-            gaze_settled: flags[0] == 1,
+            gaze: Gaze { pan: x[4], tilt: x[5], settled: flags[0] == 1 },
             handle_contact: flags[1] == 1,
             cup_contact: flags[2] == 1,
         };

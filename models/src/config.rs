@@ -1,21 +1,9 @@
-//! Plant parameters ([`ArmConfig`]), the fixed body geometry of the hand, joint ranges and
-//! the error type.
+//! Plant parameters: [`ArmConfig`], its checks and the geometry derived from it, and the
+//! fixed body dimensions it scales.
 
+use crate::{ModelError, ELBOW_MAX, ELBOW_MIN, SHOULDER_MAX, SHOULDER_MIN};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
-
-/// Lower end of the shoulder range, rad (0 deg: upper arm along +x).
-pub const SHOULDER_MIN: f64 = 0.0;
-/// Upper end of the shoulder range, rad (180 deg).
-pub const SHOULDER_MAX: f64 = PI;
-/// Lower end of the elbow range, rad (0 deg: forearm straight).
-pub const ELBOW_MIN: f64 = 0.0;
-/// Upper end of the elbow range, rad (160 deg).
-pub const ELBOW_MAX: f64 = 160.0 * PI / 180.0;
-
-/// The communication / physics step of the paper, s. `step(h)` runs `ceil(h / STEP)`
-/// equal physics steps.
-pub const STEP: f64 = 0.01;
 
 /// Upper arm: solid cylinder radius, m (paper).
 pub const UPPER_ARM_RADIUS: f64 = 0.02;
@@ -56,53 +44,6 @@ pub const FINGER_BASE: f64 = PALM_START + PALM_LENGTH;
 /// Distance from the wrist centre to the fingertips along the forearm axis, m
 /// (hand straight).
 pub const HAND_LENGTH: f64 = FINGER_BASE + FINGER_LENGTH;
-
-/// Errors of the plant. Every message names what was wrong.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ModelError {
-    /// A configuration field is out of its domain.
-    #[error("invalid ArmPlant parameter `{field}` = {value}: {reason}")]
-    InvalidConfig {
-        /// The field name (as in [`ArmConfig`] and the FMU variable table).
-        field: &'static str,
-        /// The offending value.
-        value: f64,
-        /// What the field must satisfy.
-        reason: &'static str,
-    },
-    /// A step input (EP) is NaN or infinite; the plant state is unchanged.
-    #[error("non-finite input `{name}` = {value}: equilibrium points must be finite")]
-    NonFiniteInput {
-        /// The input name (`ep_shoulder` or `ep_elbow`).
-        name: &'static str,
-        /// The offending value.
-        value: f64,
-    },
-    /// The step size is not a finite positive number; the plant state is unchanged.
-    #[error("invalid step size h = {0}: it must be finite and > 0")]
-    InvalidStepSize(f64),
-    /// The physics diverged during a step: a joint left its range by more than
-    /// [`crate::DIVERGED_BEYOND_LIMIT`] or moved faster than
-    /// [`crate::DIVERGED_SPEED`] (or became non-finite). The state is not usable;
-    /// `reset` (fmi2Reset) starts over.
-    #[error(
-        "the physics diverged: shoulder {shoulder} rad, elbow {elbow} rad, velocities {shoulder_velocity} / {elbow_velocity} rad/s \
-         (a large EP jump or a hard impact; more `substeps` integrate it more stably)"
-    )]
-    Diverged {
-        /// Shoulder angle after the step, rad.
-        shoulder: f64,
-        /// Elbow angle after the step, rad.
-        elbow: f64,
-        /// Shoulder velocity after the step, rad/s.
-        shoulder_velocity: f64,
-        /// Elbow velocity after the step, rad/s.
-        elbow_velocity: f64,
-    },
-    /// The bytes given to [`crate::ArmPlant::from_bytes`] are not a state of this plant.
-    #[error("cannot restore ArmPlant state: {0}")]
-    BadState(String),
-}
 
 /// Parameters of the plant. All SI (m, kg, s), angles in rad. `Default` is the documented
 /// default setup (see the crate README): paper values where the paper has them.
@@ -296,8 +237,20 @@ fn bad(field: &'static str, value: f64, reason: &'static str) -> ModelError {
 }
 
 impl ArmConfig {
-    /// Checks every field; the error names the first bad one.
+    /// Checks every field; the error names the first bad one (in the order: finiteness,
+    /// signs and unit ranges, sizes, the start posture, the hand's joints and the substeps,
+    /// then where the table, the cup and the gaze target lie).
     pub fn validate(&self) -> Result<(), ModelError> {
+        self.check_finite()?;
+        self.check_signs()?;
+        self.check_sizes()?;
+        self.check_start_posture()?;
+        self.check_counts()?;
+        self.check_scene()
+    }
+
+    /// Every real-valued field is finite.
+    fn check_finite(&self) -> Result<(), ModelError> {
         let finite: [(&'static str, f64); 27] = [
             ("kp", self.kp),
             ("kd", self.kd),
@@ -327,18 +280,19 @@ impl ArmConfig {
             ("muscle_torque_max", self.muscle_torque_max),
             ("joint_friction", self.joint_friction),
         ];
-        for (f, v) in finite {
+        let gaze_xy =
+            [("gaze_start_target[0]", self.gaze_start_target[0]), ("gaze_start_target[1]", self.gaze_start_target[1])];
+        for (f, v) in finite.into_iter().chain(gaze_xy) {
             if !v.is_finite() {
                 return Err(bad(f, v, "must be finite"));
             }
         }
-        for (f, v) in
-            [("gaze_start_target[0]", self.gaze_start_target[0]), ("gaze_start_target[1]", self.gaze_start_target[1])]
-        {
-            if !v.is_finite() {
-                return Err(bad(f, v, "must be finite"));
-            }
-        }
+        Ok(())
+    }
+
+    /// Gains, damping, friction and torque limits are not negative; restitutions lie in
+    /// 0..1 and the hand's scale in 0.25..3; `cup_contact_parts` is 0 or 1.
+    fn check_signs(&self) -> Result<(), ModelError> {
         for (f, v) in [
             ("kp", self.kp),
             ("kd", self.kd),
@@ -367,6 +321,12 @@ impl ArmConfig {
                 "must be 0 (any part of the arm) or 1 (the hand only)",
             ));
         }
+        Ok(())
+    }
+
+    /// Lengths, radii, the finger stiffness and the contact frequency are positive and
+    /// plausible for this plant; each link is longer than it is thick.
+    fn check_sizes(&self) -> Result<(), ModelError> {
         for (f, v, max) in [
             ("upper_arm_length", self.upper_arm_length, 2.0),
             ("forearm_length", self.forearm_length, 2.0),
@@ -393,12 +353,22 @@ impl ArmConfig {
         if self.forearm_length <= 2.0 * FOREARM_RADIUS {
             return Err(bad("forearm_length", self.forearm_length, "must exceed the forearm's diameter (0.03 m)"));
         }
+        Ok(())
+    }
+
+    /// The start posture lies in the joint ranges.
+    fn check_start_posture(&self) -> Result<(), ModelError> {
         if !(SHOULDER_MIN..=SHOULDER_MAX).contains(&self.shoulder_start) {
             return Err(bad("shoulder_start", self.shoulder_start, "must lie in 0..pi (0..180 deg)"));
         }
         if !(ELBOW_MIN..=ELBOW_MAX).contains(&self.elbow_start) {
             return Err(bad("elbow_start", self.elbow_start, "must lie in 0..160 deg (0..2.7925 rad)"));
         }
+        Ok(())
+    }
+
+    /// The hand's joint count is 0, 1 or 4; the substep counts are in their ranges.
+    fn check_counts(&self) -> Result<(), ModelError> {
         if !matches!(self.finger_joints, 0 | 1 | 4) {
             return Err(bad(
                 "finger_joints",
@@ -412,6 +382,12 @@ impl ArmConfig {
         if self.max_substeps == 0 || self.max_substeps > 256 {
             return Err(bad("max_substeps", self.max_substeps as f64, "must be in 1..=256"));
         }
+        Ok(())
+    }
+
+    /// The table is below the arm, the cup reaches above it, clear of the shoulder and not
+    /// far out of reach, and the gaze target is not the eye.
+    fn check_scene(&self) -> Result<(), ModelError> {
         if self.table_z > -UPPER_ARM_RADIUS + 1e-12 || self.table_z < -1.0 {
             return Err(bad(
                 "table_z",
@@ -493,28 +469,4 @@ impl ArmConfig {
         c.gaze_start_target[0] = -self.gaze_start_target[0];
         c
     }
-}
-
-/// The 64 evaluation postures of docs/design.md: 8 x 8 cell centres over the joint ranges,
-/// shoulder-major (`(shoulder, elbow)` in rad).
-pub fn evaluation_postures() -> Vec<(f64, f64)> {
-    let mut v = Vec::with_capacity(64);
-    for i in 0..8 {
-        let s = SHOULDER_MIN + (i as f64 + 0.5) * (SHOULDER_MAX - SHOULDER_MIN) / 8.0;
-        for j in 0..8 {
-            let e = ELBOW_MIN + (j as f64 + 0.5) * (ELBOW_MAX - ELBOW_MIN) / 8.0;
-            v.push((s, e));
-        }
-    }
-    v
-}
-
-/// Clamps an EP to the shoulder range.
-pub fn clamp_shoulder(x: f64) -> f64 {
-    x.clamp(SHOULDER_MIN, SHOULDER_MAX)
-}
-
-/// Clamps an EP to the elbow range.
-pub fn clamp_elbow(x: f64) -> f64 {
-    x.clamp(ELBOW_MIN, ELBOW_MAX)
 }

@@ -19,7 +19,13 @@
 //! trajectory therefore depends only on the start gaze. A cup entirely outside the image
 //! gives no pixels and no eye movement.
 
+use crate::ArmConfig;
+use rapier3d::na::Vector3;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+/// A point or direction of the world frame, m.
+type V3 = Vector3<f64>;
 
 /// Image size, px (paper).
 pub const IMAGE_SIZE: f64 = 630.0;
@@ -49,8 +55,8 @@ pub fn focal_length() -> f64 {
 /// The cup as the eye sees it.
 #[derive(Clone, Debug)]
 pub struct Eye {
-    eye: [f64; 3],
-    rims: Vec<[f64; 3]>,
+    eye: V3,
+    rims: Vec<V3>,
     // scratch buffers (no per-step allocation)
     pts: Vec<[f64; 2]>,
     hull: Vec<[f64; 2]>,
@@ -74,11 +80,11 @@ impl Eye {
         for z in [z0, z1] {
             for k in 0..RIM_SAMPLES {
                 let a = 2.0 * PI * k as f64 / RIM_SAMPLES as f64;
-                rims.push([cx + radius * a.cos(), cy + radius * a.sin(), z]);
+                rims.push(V3::new(cx + radius * a.cos(), cy + radius * a.sin(), z));
             }
         }
         Self {
-            eye,
+            eye: V3::from(eye),
             rims,
             pts: Vec::with_capacity(2 * RIM_SAMPLES),
             hull: Vec::with_capacity(2 * RIM_SAMPLES + 2),
@@ -88,11 +94,16 @@ impl Eye {
         }
     }
 
+    /// The eye of a configuration: its camera at `eye_position`, looking at its cup body.
+    pub(crate) fn of(cfg: &ArmConfig) -> Self {
+        Self::new(cfg.eye_position, cfg.cup_x, cfg.cup_y, cfg.cup_radius, cfg.table_z, cfg.table_z + cfg.cup_height)
+    }
+
     /// Projects a world point to pixel coordinates (u right, v down) for the gaze (pan, tilt);
     /// `None` when it is not in front of the camera.
     pub fn project(&self, pan: f64, tilt: f64, p: [f64; 3]) -> Option<[f64; 2]> {
         let (f, r, up) = basis(pan, tilt);
-        project_with(self.eye, f, r, up, p)
+        project_with(self.eye, f, r, up, V3::from(p))
     }
 
     /// Centroid T (px) of the cup's pixels for the gaze (pan, tilt), `None` if the cup is
@@ -149,27 +160,23 @@ impl Eye {
     }
 }
 
-fn basis(pan: f64, tilt: f64) -> ([f64; 3], [f64; 3], [f64; 3]) {
-    let f = gaze_direction(pan, tilt);
-    let r = [pan.cos(), pan.sin(), 0.0];
-    // up = r x f
-    let up = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]];
+/// The camera's frame for the gaze (pan, tilt): forward (the gaze), right and up (no roll).
+fn basis(pan: f64, tilt: f64) -> (V3, V3, V3) {
+    let f = V3::from(gaze_direction(pan, tilt));
+    let r = V3::new(pan.cos(), pan.sin(), 0.0);
+    let up = r.cross(&f);
     (f, r, up)
 }
 
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn project_with(eye: [f64; 3], f: [f64; 3], r: [f64; 3], up: [f64; 3], p: [f64; 3]) -> Option<[f64; 2]> {
-    let d = [p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]];
-    let zc = dot(d, f);
+fn project_with(eye: V3, f: V3, r: V3, up: V3, p: V3) -> Option<[f64; 2]> {
+    let d = p - eye;
+    let zc = d.dot(&f);
     if zc <= 1e-6 {
         return None;
     }
     let fl = focal_length();
     let c = IMAGE_SIZE / 2.0;
-    Some([c + fl * dot(d, r) / zc, c - fl * dot(d, up) / zc])
+    Some([c + fl * d.dot(&r) / zc, c - fl * d.dot(&up) / zc])
 }
 
 fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -244,6 +251,41 @@ fn polygon_centroid(poly: &[[f64; 2]]) -> Option<[f64; 2]> {
     Some([cx / (3.0 * a2), cy / (3.0 * a2)])
 }
 
+/// The gaze of a plant and its reflex's progress: the part of the plant's state the eye
+/// owns, stepped the same way by both plants.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Gaze {
+    /// Pan, rad (see the module docs).
+    pub pan: f64,
+    /// Tilt, rad.
+    pub tilt: f64,
+    /// The reflex has converged and is no longer evaluated.
+    pub settled: bool,
+}
+
+impl Gaze {
+    /// Looking from the configuration's eye exactly at its `gaze_start_target`.
+    pub(crate) fn start(cfg: &ArmConfig) -> Self {
+        let (pan, tilt) = look_at(cfg.eye_position, cfg.gaze_start_target);
+        Self { pan, tilt, settled: false }
+    }
+
+    /// One foveation-reflex update (once per 0.01 s physics step). Once a correction falls
+    /// below 1e-12 rad the reflex has converged (the cup is anchored and not occluded, so
+    /// nothing can change the centroid any more) and is no longer evaluated.
+    pub(crate) fn step(&mut self, eye: &mut Eye) {
+        if self.settled {
+            return;
+        }
+        let (p, t) = eye.reflex(self.pan, self.tilt);
+        if (p - self.pan).abs() < 1e-12 && (t - self.tilt).abs() < 1e-12 {
+            self.settled = true;
+        }
+        self.pan = p;
+        self.tilt = t;
+    }
+}
+
 /// The range of gaze angles the learner's gaze map should cover (rad).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GazeRange {
@@ -262,7 +304,7 @@ pub struct GazeRange {
 /// mid-height (cups placed anywhere the hand can reach in front of the eye), together with the
 /// start gaze, padded by 2 deg. For the defaults: pan ±73.6 deg, tilt -71.8..-23.5 deg (see the
 /// README).
-pub fn default_gaze_range(cfg: &crate::ArmConfig) -> GazeRange {
+pub fn default_gaze_range(cfg: &ArmConfig) -> GazeRange {
     let eye = cfg.eye_position;
     let zc = cfg.table_z + cfg.cup_height / 2.0;
     let mut r = GazeRange {

@@ -157,7 +157,7 @@ pub(crate) fn joint_speed_bound(kp: f64, kd: f64, dt: f64, ep: f64, q: f64, v: f
 // Not `!(..).contains()`: a NaN angle is not near a limit here, `!contains` would say it is.
 #[allow(clippy::manual_range_contains)]
 pub(crate) fn near_limit(shoulder: f64, elbow: f64, reach_s: f64, reach_e: f64) -> bool {
-    use crate::config::{ELBOW_MAX, ELBOW_MIN, SHOULDER_MAX, SHOULDER_MIN};
+    use crate::{ELBOW_MAX, ELBOW_MIN, SHOULDER_MAX, SHOULDER_MIN};
     let (ms, me) = (JAM_MARGIN + reach_s, JAM_MARGIN + reach_e);
     shoulder < SHOULDER_MIN + ms || shoulder > SHOULDER_MAX - ms || elbow < ELBOW_MIN + me || elbow > ELBOW_MAX - me
 }
@@ -303,7 +303,7 @@ mod tests {
 
     #[test]
     fn a_joint_near_its_limit_counts_as_jammed() {
-        use crate::config::{ELBOW_MAX, SHOULDER_MAX};
+        use crate::{ELBOW_MAX, SHOULDER_MAX};
         assert!(!near_limit(1.0, 1.0, 0.0, 0.0));
         assert!(near_limit(0.049, 1.0, 0.0, 0.0) && near_limit(SHOULDER_MAX - 0.049, 1.0, 0.0, 0.0));
         assert!(near_limit(1.0, 0.049, 0.0, 0.0) && near_limit(1.0, ELBOW_MAX - 0.049, 0.0, 0.0));

@@ -19,14 +19,24 @@
 
 pub mod analytic;
 mod config;
+mod error;
 pub mod eye;
 mod framing;
+mod grid;
 mod impact;
+mod joints;
+mod outputs;
 mod plant;
+mod step;
 mod touch;
 
 pub use analytic::ArmPlantAnalytic;
 pub use config::*;
+pub use error::ModelError;
 pub use eye::{default_gaze_range, GazeRange};
+pub use grid::evaluation_postures;
 pub use impact::{IMPACT_SUBSTEP_TRAVEL, PREDICTION_DISTANCE};
-pub use plant::{ArmOutputs, ArmPlant, HandPart, HandTouch, Joint, DIVERGED_BEYOND_LIMIT, DIVERGED_SPEED};
+pub use joints::{clamp_elbow, clamp_shoulder, Joint, ELBOW_MAX, ELBOW_MIN, SHOULDER_MAX, SHOULDER_MIN};
+pub use outputs::{ArmOutputs, HandPart, HandTouch};
+pub use plant::{ArmPlant, DIVERGED_BEYOND_LIMIT, DIVERGED_SPEED};
+pub use step::STEP;

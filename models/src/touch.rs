@@ -8,27 +8,19 @@
 //! every other pair (the palm cuboid). Measured on a recorded training run the touch tests
 //! were 7 % of the plant's instructions with GJK for every pair.
 
+use rapier3d::na::Vector3;
 use rapier3d::parry::query::intersection_test;
 use rapier3d::parry::shape::Shape;
 use rapier3d::prelude::Pose;
 
-type V = [f64; 3];
-
-fn sub(a: V, b: V) -> V {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: V, b: V) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn axpy(a: V, t: f64, d: V) -> V {
-    [a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]]
-}
+/// A world point or direction in f64 (rapier's own vectors are f32).
+type V = Vector3<f64>;
 
 /// A shape as a world-frame segment and a radius (balls: both ends at the centre).
 fn swept(pose: &Pose, s: &dyn Shape) -> Option<(V, V, f64)> {
     let w = |p: rapier3d::prelude::Vector| -> V {
         let q = pose.transform_point(p);
-        [q.x as f64, q.y as f64, q.z as f64]
+        V::new(q.x as f64, q.y as f64, q.z as f64)
     };
     if let Some(b) = s.as_ball() {
         let c = w(rapier3d::prelude::Vector::ZERO);
@@ -44,26 +36,26 @@ fn swept(pose: &Pose, s: &dyn Shape) -> Option<(V, V, f64)> {
 /// parameters clamped to the segments; degenerate segments are points).
 pub(crate) fn segment_distance2(p1: V, q1: V, p2: V, q2: V) -> f64 {
     const EPS: f64 = 1e-18;
-    let d1 = sub(q1, p1);
-    let d2 = sub(q2, p2);
-    let r = sub(p1, p2);
-    let a = dot(d1, d1);
-    let e = dot(d2, d2);
-    let f = dot(d2, r);
+    let d1 = q1 - p1;
+    let d2 = q2 - p2;
+    let r = p1 - p2;
+    let a = d1.dot(&d1);
+    let e = d2.dot(&d2);
+    let f = d2.dot(&r);
     let (s, t);
     if a <= EPS && e <= EPS {
-        return dot(r, r);
+        return r.dot(&r);
     }
     if a <= EPS {
         s = 0.0;
         t = (f / e).clamp(0.0, 1.0);
     } else {
-        let c = dot(d1, r);
+        let c = d1.dot(&r);
         if e <= EPS {
             t = 0.0;
             s = (-c / a).clamp(0.0, 1.0);
         } else {
-            let b = dot(d1, d2);
+            let b = d1.dot(&d2);
             let denom = a * e - b * b;
             let mut s0 = if denom > EPS * a * e { ((b * f - c * e) / denom).clamp(0.0, 1.0) } else { 0.0 };
             let mut t0 = (b * s0 + f) / e;
@@ -78,10 +70,10 @@ pub(crate) fn segment_distance2(p1: V, q1: V, p2: V, q2: V) -> f64 {
             t = t0;
         }
     }
-    let c1 = axpy(p1, s, d1);
-    let c2 = axpy(p2, t, d2);
-    let d = sub(c1, c2);
-    dot(d, d)
+    let c1 = p1 + d1 * s;
+    let c2 = p2 + d2 * t;
+    let d = c1 - c2;
+    d.dot(&d)
 }
 
 /// Whether the two shapes at their poses intersect (touching counts).
@@ -99,32 +91,26 @@ pub(crate) fn intersects(p1: &Pose, s1: &dyn Shape, p2: &Pose, s2: &dyn Shape) -
 mod tests {
     use super::*;
     use rapier3d::glamx::Quat;
+
+    /// Squared segment distance of array points.
+    fn dist2(p1: [f64; 3], q1: [f64; 3], p2: [f64; 3], q2: [f64; 3]) -> f64 {
+        segment_distance2(V::from(p1), V::from(q1), V::from(p2), V::from(q2))
+    }
     use rapier3d::parry::shape::{Ball, Capsule};
     use rapier3d::prelude::Vector;
 
     #[test]
     fn hand_derived_distances() {
         // Parallel segments 1 apart, overlapping in x.
-        assert!(
-            (segment_distance2([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 1.0, 0.0], [3.0, 1.0, 0.0]) - 1.0).abs() < 1e-15
-        );
+        assert!((dist2([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 1.0, 0.0], [3.0, 1.0, 0.0]) - 1.0).abs() < 1e-15);
         // Crossing at right angles, 0.5 apart in z.
-        assert!(
-            (segment_distance2([-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.5], [0.0, 1.0, 0.5]) - 0.25).abs()
-                < 1e-15
-        );
+        assert!((dist2([-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.5], [0.0, 1.0, 0.5]) - 0.25).abs() < 1e-15);
         // End point to end point: (2,0,0) to (3,1,0) -> 2.
-        assert!(
-            (segment_distance2([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 1.0, 0.0], [5.0, 3.0, 0.0]) - 2.0).abs() < 1e-15
-        );
+        assert!((dist2([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 1.0, 0.0], [5.0, 3.0, 0.0]) - 2.0).abs() < 1e-15);
         // Point to segment interior.
-        assert!(
-            (segment_distance2([1.0, 2.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 0.0], [4.0, 0.0, 0.0]) - 4.0).abs() < 1e-15
-        );
+        assert!((dist2([1.0, 2.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 0.0], [4.0, 0.0, 0.0]) - 4.0).abs() < 1e-15);
         // Point to point.
-        assert!(
-            (segment_distance2([1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]) - 3.0).abs() < 1e-15
-        );
+        assert!((dist2([1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]) - 3.0).abs() < 1e-15);
     }
 
     /// The closed form agrees with a brute-force distance (dense sampling of one segment,
@@ -174,14 +160,13 @@ mod tests {
                 }
             }
             if k % 10 == 0 {
-                let d2 = sub(b2, a2);
-                let e = dot(d2, d2);
+                let d2 = b2 - a2;
+                let e = d2.dot(&d2);
                 let brute = (0..=4000)
                     .map(|i| {
-                        let p = axpy(a1, i as f64 / 4000.0, sub(b1, a1));
-                        let t = if e > 0.0 { (dot(sub(p, a2), d2) / e).clamp(0.0, 1.0) } else { 0.0 };
-                        let d = sub(p, axpy(a2, t, d2));
-                        dot(d, d).sqrt()
+                        let p = a1 + (b1 - a1) * (i as f64 / 4000.0);
+                        let t = if e > 0.0 { ((p - a2).dot(&d2) / e).clamp(0.0, 1.0) } else { 0.0 };
+                        (p - (a2 + d2 * t)).norm()
                     })
                     .fold(f64::INFINITY, f64::min);
                 // Sampling at 1/4000 of a <= 0.16 m segment: the minimum is found within 4e-5 m.

@@ -1,0 +1,115 @@
+//! The plant's state: what it holds outside rapier ([`Extra`]), and how the whole state is
+//! copied ([`Clone`]), reset and saved and restored (`to_bytes` / `from_bytes`, framed by
+//! [`crate::framing`]).
+
+use super::world::{new_pipeline, plant_ndofs, World};
+use super::ArmPlant;
+use crate::eye::Gaze;
+use crate::framing::{bincode_opts, frame, unframe};
+use crate::{ArmConfig, HandTouch, ModelError};
+use bincode::Options as _;
+use serde::{Deserialize, Serialize};
+
+const STATE_MAGIC: &[u8; 8] = b"REACHARM";
+/// 2: the plant state gained the first handle touch and the ghost flag.
+const STATE_VERSION: u32 = 2;
+
+/// Plant state outside rapier.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub(super) struct Extra {
+    pub gaze: Gaze,
+    pub handle_contact: bool,
+    pub cup_contact: bool,
+    pub handle_touch: Option<HandTouch>,
+    /// The arm started inside the cup or the handle and passes through them until it is
+    /// clear of both (their contacts are off meanwhile; see `ArmPlant::new`).
+    pub ghost: bool,
+}
+
+impl Clone for ArmPlant {
+    fn clone(&self) -> Self {
+        Self {
+            cfg: self.cfg.clone(),
+            sim: self.sim.clone(),
+            world: self.world.clone(),
+            pipeline: new_pipeline(),
+            extra: self.extra,
+            initial_world: self.initial_world.clone(),
+            initial_extra: self.initial_extra,
+            h: self.h.clone(),
+            eye: self.eye.clone(),
+            last_substeps: self.last_substeps,
+        }
+    }
+}
+
+impl ArmPlant {
+    /// Back to the state right after `new` with the same config: restores clones of all the
+    /// rapier sets (teleporting is not history-independent) and a fresh pipeline, so the
+    /// outputs are bit-identical to a fresh plant's.
+    pub fn reset(&mut self) {
+        self.world = (*self.initial_world).clone();
+        self.pipeline = new_pipeline();
+        self.extra = self.initial_extra;
+    }
+
+    /// Resets to a new start posture (rad): equivalent to `new` with those start angles.
+    pub fn reset_to(&mut self, shoulder_start: f64, elbow_start: f64) -> Result<(), ModelError> {
+        let mut cfg = self.cfg.clone();
+        cfg.shoulder_start = shoulder_start;
+        cfg.elbow_start = elbow_start;
+        let mut fresh = Self::new(&cfg)?;
+        fresh.eye.keep_memo_of(&mut self.eye);
+        *self = fresh;
+        Ok(())
+    }
+
+    /// Serializes the full dynamic state (rapier sets with bincode, gaze, contact flags) with a
+    /// header: magic, version, a fingerprint of the config, length and checksum.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let payload =
+            bincode_opts().serialize(&(&self.world, &self.extra)).expect("serializing the plant state cannot fail");
+        frame(STATE_MAGIC, STATE_VERSION, &self.cfg, &payload)
+    }
+
+    /// Restores a plant saved by [`Self::to_bytes`] of a plant with the same config. Stepping
+    /// the restored plant gives bit-identical outputs to stepping the original. Bytes that are
+    /// not such a state give an error (never a panic).
+    pub fn from_bytes(cfg: &ArmConfig, bytes: &[u8]) -> Result<Self, ModelError> {
+        let bad = |m: &str| ModelError::BadState(m.to_string());
+        let payload = unframe("ArmPlant", STATE_MAGIC, STATE_VERSION, cfg, bytes)?;
+        let len = payload.len() as u64;
+        let mut plant = Self::new(cfg)?;
+        let decoded =
+            std::panic::catch_unwind(|| bincode_opts().with_limit(len + 16).deserialize::<(World, Extra)>(payload));
+        let (world, extra) = match decoded {
+            Ok(Ok(x)) => x,
+            Ok(Err(e)) => return Err(ModelError::BadState(format!("undecodable state: {e}"))),
+            Err(_) => return Err(bad("undecodable state")),
+        };
+        if !plant.same_structure(&world) || !(extra.gaze.pan.is_finite() && extra.gaze.tilt.is_finite()) {
+            return Err(bad("the state does not describe this plant's bodies"));
+        }
+        plant.world = world;
+        plant.extra = extra;
+        Ok(plant)
+    }
+
+    /// Structural check of a decoded world: the same bodies, colliders and multibody as
+    /// this (fresh) plant's.
+    fn same_structure(&self, world: &World) -> bool {
+        let h = &self.h;
+        world.bodies.len() == h.n_bodies
+            && world.colliders.len() == h.n_colliders
+            && world.bodies.get(h.upper).is_some()
+            && world.bodies.get(h.forearm).is_some()
+            && h.ring.is_none_or(|(r, _)| world.bodies.get(r).is_some())
+            && h.arm_colliders.iter().chain(h.hand_colliders.iter()).all(|&c| world.colliders.get(c).is_some())
+            && world.colliders.get(h.cup).is_some()
+            && world.colliders.get(h.handle).is_some()
+            && world.multibody_joints.get(h.shoulder_joint).is_some_and(|(mb, _)| {
+                mb.num_links() == h.n_links && mb.ndofs() == plant_ndofs(&self.cfg) - h.locked.is_some() as usize
+            })
+            && world.multibody_joints.get(h.elbow_joint).is_some()
+    }
+}
