@@ -87,7 +87,8 @@ impl ArmPlant {
             Ok(Err(e)) => return Err(ModelError::BadState(format!("undecodable state: {e}"))),
             Err(_) => return Err(bad("undecodable state")),
         };
-        if !plant.same_structure(&world) || !(extra.gaze.pan.is_finite() && extra.gaze.tilt.is_finite()) {
+        let ok = plant.same_structure(&world) && extra.gaze.pan.is_finite() && extra.gaze.tilt.is_finite();
+        if !ok {
             return Err(bad("the state does not describe this plant's bodies"));
         }
         plant.world = world;
