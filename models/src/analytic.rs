@@ -61,7 +61,7 @@
 use crate::eye::{Eye, Gaze};
 use crate::step::StepPlan;
 use crate::*;
-use rapier3d::na::{Matrix2, Vector2};
+use nalgebra::{Matrix2, Vector2};
 
 /// Mass properties of the two links about their proximal joints (rigid hand lumped into the
 /// forearm), from the solid-body formulas.

@@ -20,7 +20,7 @@
 //! gives no pixels and no eye movement.
 
 use crate::ArmConfig;
-use rapier3d::na::Vector3;
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 

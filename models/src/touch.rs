@@ -8,7 +8,7 @@
 //! every other pair (the palm cuboid). Measured on a recorded training run the touch tests
 //! were 7 % of the plant's instructions with GJK for every pair.
 
-use rapier3d::na::Vector3;
+use nalgebra::Vector3;
 use rapier3d::parry::query::intersection_test;
 use rapier3d::parry::shape::Shape;
 use rapier3d::prelude::Pose;
