@@ -5,7 +5,8 @@
 //! ArmPlant's rapier-specific `substeps` and `finger_joints`, so it can replace ArmPlant in
 //! any system.
 
-use fmi_export_layer::{export_fmu, Logger, Model, ModelInfo, Values};
+use fmi_export_layer::{export_fmu, ModelInfo, Values};
+use plant_contract::{contract, Binding, PlantFmu};
 use reach_models::{ArmConfig, ArmPlantAnalytic};
 use std::sync::OnceLock;
 
@@ -35,56 +36,26 @@ pub fn info() -> &'static ModelInfo {
                             collision response (the arm passes through the cup); handle_contact and cup_contact \
                             report whether a touch happened during the last communication step; reward is 1 when \
                             handle_contact.",
-            variables: plant_contract::variables(),
+            variables: contract::variables(),
         }
     })
 }
 
+/// ArmPlantAnalytic's mapping onto [`ArmPlantAnalytic`]: the contract's, with a rigid hand.
+pub struct ArmPlantAnalyticBinding;
+
 /// The FMU's model: the plant.
-#[derive(Clone)]
-pub struct ArmPlantAnalyticFmu {
-    plant: ArmPlantAnalytic,
-}
+pub type ArmPlantAnalyticFmu = PlantFmu<ArmPlantAnalyticBinding>;
 
-fn config(v: &Values) -> ArmConfig {
-    ArmConfig { finger_joints: 0, ..plant_contract::config(v) }
-}
+impl Binding for ArmPlantAnalyticBinding {
+    type Plant = ArmPlantAnalytic;
 
-impl ArmPlantAnalyticFmu {
-    fn write(&self, v: &mut Values) {
-        plant_contract::write_outputs(v, &self.plant.outputs());
-    }
-}
-
-impl Model for ArmPlantAnalyticFmu {
     fn info() -> &'static ModelInfo {
         info()
     }
 
-    fn initialize(values: &mut Values, _log: &Logger) -> Result<Self, String> {
-        let cfg = config(values);
-        cfg.validate().map_err(|e| e.to_string())?;
-        let plant = ArmPlantAnalytic::new(&cfg).map_err(|e| e.to_string())?;
-        let m = ArmPlantAnalyticFmu { plant };
-        m.write(values);
-        Ok(m)
-    }
-
-    fn do_step(&mut self, values: &mut Values, _time: f64, h: f64, log: &Logger) -> Result<(), String> {
-        self.plant.step(values.real(vr::EP_SHOULDER), values.real(vr::EP_ELBOW), h).map_err(|e| e.to_string())?;
-        let o = self.plant.outputs();
-        plant_contract::write_outputs(values, &o);
-        plant_contract::log_touches(log, &o);
-        Ok(())
-    }
-
-    fn serialize(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.plant.to_bytes());
-    }
-
-    fn deserialize(values: &Values, bytes: &[u8]) -> Result<Self, String> {
-        let plant = ArmPlantAnalytic::from_bytes(&config(values), bytes).map_err(|e| e.to_string())?;
-        Ok(ArmPlantAnalyticFmu { plant })
+    fn config(values: &Values) -> ArmConfig {
+        ArmConfig { finger_joints: 0, ..plant_contract::config(values) }
     }
 }
 
@@ -98,7 +69,7 @@ mod tests {
     fn value_references_match_the_table() {
         let i = info();
         i.check().unwrap();
-        plant_contract::check_table(&i.variables).unwrap();
-        assert_eq!(i.variables.len(), plant_contract::NAMES.len());
+        contract::check(&i.variables).unwrap();
+        assert_eq!(i.variables.len(), contract::END as usize);
     }
 }

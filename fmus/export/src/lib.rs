@@ -1,7 +1,8 @@
 //! # fmi-export-layer
 //!
 //! The one co-simulation export layer of this project, for FMI 2.0 and FMI 3.0 from the
-//! same model. A model crate describes its variables once ([`ModelInfo`], [`Variable`]),
+//! same model. A model crate describes its variables once ([`ModelInfo`], [`Variable`],
+//! best as one [`variable_table!`] row per variable),
 //! implements [`Model`] (build from parameters, one step, exact state encoding) and calls
 //! [`export_fmu!`]. This crate supplies everything else, written once for every FMU:
 //!
@@ -33,6 +34,7 @@ pub mod fmi2;
 pub mod fmi3;
 pub mod instance;
 pub mod state;
+pub mod table;
 pub mod testing;
 pub mod variables;
 

@@ -4,17 +4,21 @@
 //! `fmi2Terminated` true, FMI 3.0 `fmi3DoStep` sets `terminateSimulation`. The masters'
 //! tests (reach simulate and run, fmpy) use it.
 
-use fmi_export_layer::{export_fmu, Logger, Model, ModelInfo, Values, Variable};
+use fmi_export_layer::{export_fmu, variable_table, Logger, Model, ModelInfo, Values};
 use std::sync::OnceLock;
 
-/// Value references.
-pub mod vr {
-    #![allow(missing_docs)]
-    pub const U: u32 = 0;
-    pub const Y: u32 = 1;
-    pub const T: u32 = 2;
-    pub const END_TIME: u32 = 3;
+variable_table! {
+    /// The variables (no defaults but their start values).
+    pub mod table(first 0, defaults _d = (), parameters Countdown, outputs Countdown);
+    U = real_input("u", 1.0, None, "Rate");
+    Y = real_output("y", None, "Integral of u") => |m| m.y;
+    T = real_output("t", Some("s"), "Time") => |m| m.t;
+    END_TIME = real_parameter("end_time", 0.5, Some("s"), "The simulation ends at the first step reaching this time")
+        .with_range(0.0, 1e6) => |m, x| m.end = x;
 }
+
+/// Value references.
+pub use table::vr;
 
 /// The variable table.
 pub fn info() -> &'static ModelInfo {
@@ -28,18 +32,7 @@ pub fn info() -> &'static ModelInfo {
         documentation: "y' = u from y(0) = 0; t is the model's time. After the step that reaches end_time \
                         the FMU ends the simulation: FMI 2.0 fmi2DoStep returns fmi2Discard and \
                         fmi2GetBooleanStatus(fmi2Terminated) is true; FMI 3.0 fmi3DoStep sets terminateSimulation.",
-        variables: vec![
-            Variable::real_input("u", 1.0, None, "Rate"),
-            Variable::real_output("y", None, "Integral of u"),
-            Variable::real_output("t", Some("s"), "Time"),
-            Variable::real_parameter(
-                "end_time",
-                0.5,
-                Some("s"),
-                "The simulation ends at the first step reaching this time",
-            )
-            .with_range(0.0, 1e6),
-        ],
+        variables: table::variables(),
     })
 }
 
@@ -53,8 +46,7 @@ pub struct Countdown {
 
 impl Countdown {
     fn write(&self, v: &mut Values) {
-        v.set_real(vr::Y, self.y);
-        v.set_real(vr::T, self.t);
+        table::write_outputs(v, self);
     }
 }
 
@@ -64,7 +56,8 @@ impl Model for Countdown {
     }
 
     fn initialize(values: &mut Values, _log: &Logger) -> Result<Self, String> {
-        let m = Countdown { y: 0.0, t: 0.0, end: values.real(vr::END_TIME) };
+        let mut m = Countdown { y: 0.0, t: 0.0, end: 0.0 };
+        table::apply_parameters(&mut m, values);
         m.write(values);
         Ok(m)
     }
