@@ -23,6 +23,7 @@ use crate::description::{ModelInfo, LOG_CATEGORIES};
 use crate::fmi2::types::{fmi2CallbackLogger, fmi2Status};
 use crate::fmi3::types::{fmi3LogMessageCallback, fmi3Status};
 use crate::state;
+pub use crate::values::Values;
 use crate::variables::{BaseType, Causality, Kind};
 use std::ffi::CString;
 use std::os::raw::c_void;
@@ -68,58 +69,6 @@ pub enum Status {
     Error,
     /// The instance is unusable.
     Fatal,
-}
-
-/// Values of all scalar variables, indexed by value reference. Reals are stored as they
-/// are, Integers exactly, Booleans as 0.0 / 1.0.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Values {
-    v: Vec<f64>,
-}
-
-impl Values {
-    /// Start values of a table.
-    pub fn start(info: &ModelInfo) -> Self {
-        Values { v: info.variables.iter().map(|v| v.kind.start_value()).collect() }
-    }
-    /// Builds storage from raw values (used when restoring a serialized state).
-    pub(crate) fn from_raw(v: Vec<f64>) -> Self {
-        Values { v }
-    }
-    /// Raw storage.
-    pub(crate) fn raw(&self) -> &[f64] {
-        &self.v
-    }
-    /// A Real value.
-    #[inline]
-    pub fn real(&self, vr: u32) -> f64 {
-        self.v[vr as usize]
-    }
-    /// A Boolean value.
-    #[inline]
-    pub fn boolean(&self, vr: u32) -> bool {
-        self.v[vr as usize] != 0.0
-    }
-    /// An Integer value.
-    #[inline]
-    pub fn integer(&self, vr: u32) -> i32 {
-        self.v[vr as usize] as i32
-    }
-    /// Writes a Real (the model writes its outputs with this).
-    #[inline]
-    pub fn set_real(&mut self, vr: u32, x: f64) {
-        self.v[vr as usize] = x;
-    }
-    /// Writes a Boolean.
-    #[inline]
-    pub fn set_boolean(&mut self, vr: u32, b: bool) {
-        self.v[vr as usize] = if b { 1.0 } else { 0.0 };
-    }
-    /// Writes an Integer (exactly: every i32 is an f64).
-    #[inline]
-    pub fn set_integer(&mut self, vr: u32, i: i32) {
-        self.v[vr as usize] = f64::from(i);
-    }
 }
 
 /// Logging handle given to a model so it can report events cheaply.
@@ -616,7 +565,7 @@ impl<M: Model> Instance<M> {
         }
         for (k, &vr) in vrs.iter().enumerate() {
             match self.lookup(func, vr, ty)? {
-                Slot::Var(i) => out(k, self.values.v[i]),
+                Slot::Var(i) => out(k, self.values.get(i as u32).to_f64()),
                 Slot::Time => out(k, self.time),
             }
         }
@@ -659,7 +608,7 @@ impl<M: Model> Instance<M> {
             }
         }
         for (&vr, &x) in vrs.iter().zip(vals) {
-            self.values.v[vr as usize] = x;
+            self.values.set_f64(vr, x);
         }
         if !vrs.is_empty() && self.fsm != FsmState::StepComplete {
             self.dirty = true;

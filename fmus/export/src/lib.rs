@@ -36,10 +36,12 @@ pub mod instance;
 pub mod state;
 pub mod table;
 pub mod testing;
+pub mod values;
 pub mod variables;
 
 pub use description::ModelInfo;
 pub use instance::{FmiVersion, FsmState, Instance, Logger, Model, Status, Values};
+pub use values::Value;
 pub use variables::{BaseType, Causality, Kind, Variable};
 
 /// Exports a [`Model`] as both an FMI 2.0 and an FMI 3.0 co-simulation FMU from one

@@ -12,7 +12,7 @@
 //! | FSM state | u8 |
 //! | dirty flag | u8 |
 //! | time | f64 |
-//! | number of values + values | u32 + 8 n |
+//! | number of values + values (f64 each: [`crate::values::Value::to_f64`]) | u32 + 8 n |
 //! | model present | u8 |
 //! | model bytes length + bytes | u64 + n |
 //! | checksum: [`checksum`] (word-wise FNV-1a 64) of everything before | u64 |
@@ -65,7 +65,7 @@ impl<M: Model> Snapshot<M> {
         out.push(self.fsm as u8);
         out.push(self.dirty as u8);
         out.extend_from_slice(&self.time.to_le_bytes());
-        let raw = self.values.raw();
+        let raw = self.values.to_f64s();
         out.extend_from_slice(&(raw.len() as u32).to_le_bytes());
         for x in raw {
             out.extend_from_slice(&x.to_le_bytes());
@@ -120,7 +120,7 @@ impl<M: Model> Snapshot<M> {
         for _ in 0..n {
             v.push(r.f64()?);
         }
-        let values = Values::from_raw(v);
+        let values = Values::from_f64s(M::info(), &v).ok_or("serialized state has the wrong number of values")?;
         let model = match r.u8()? {
             0 => None,
             1 => {

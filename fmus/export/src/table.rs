@@ -178,3 +178,96 @@ macro_rules! variable_table {
     };
     (@write $ctor:ident, $($rest:tt)*) => {};
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::{Causality, Kind, ModelInfo, Value, Values};
+
+    #[derive(Debug, Default, PartialEq)]
+    pub struct Config {
+        gain: f64,
+        count: u32,
+        on: bool,
+    }
+    pub struct Outputs {
+        y: f64,
+        n: i32,
+        done: bool,
+    }
+
+    crate::variable_table! {
+        /// A table after two other variables.
+        pub mod table(first 2, defaults d = Config { gain: 0.5, count: 3, on: true }, parameters Config, outputs Outputs);
+        U = real_input("u", 1.0, Some("m"), "Input");
+        FLAG = bool_input("flag", true, "A Boolean input");
+        Y = real_output("y", None, "Output") => |o| 2.0 * o.y;
+        N = int_output("n", "Count") => |o| o.n;
+        DONE = bool_output("done", "Finished") => |o| o.done;
+        GAIN = real_parameter("gain", d.gain, None, "Gain").with_range(0.0, 10.0) => |c, x| c.gain = x;
+        COUNT = int_parameter("count", d.count as i32, "Count") => |c, x| c.count = x.max(0) as u32;
+        ON = bool_parameter("on", d.on, "Switch") => |c, x| c.on = !x;
+    }
+
+    fn info() -> ModelInfo {
+        let mut variables =
+            vec![crate::Variable::real_input("a", 0.0, None, ""), crate::Variable::real_input("b", 0.0, None, "")];
+        variables.extend(table::variables());
+        ModelInfo {
+            model_identifier: "Table",
+            description: "",
+            version: "0",
+            variables,
+            default_stop_time: 1.0,
+            default_step_size: 0.01,
+            documentation: "",
+        }
+    }
+
+    #[test]
+    fn rows_give_value_references_and_variables() {
+        use table::vr;
+        assert_eq!([vr::U, vr::FLAG, vr::Y, vr::N, vr::DONE, vr::GAIN, vr::COUNT, vr::ON], [2, 3, 4, 5, 6, 7, 8, 9]);
+        assert_eq!(table::END, 10);
+        assert_eq!(table::NAMES[0], (2, "u"));
+        assert_eq!(table::NAMES[7], (9, "on"));
+        let v = table::variables();
+        assert_eq!(v.len(), 8);
+        assert_eq!(v[0], crate::Variable::real_input("u", 1.0, Some("m"), "Input"));
+        assert_eq!(
+            (v[5].name, v[5].range, &v[5].kind),
+            ("gain", Some((0.0, 10.0)), &Kind::Real { start: 0.5, unit: None })
+        );
+        assert_eq!((v[6].causality, &v[6].kind), (Causality::Parameter, &Kind::Integer { start: 3 }));
+        assert_eq!(v[2].causality, Causality::Output);
+        let i = info();
+        i.check().unwrap();
+        table::check(&i.variables).unwrap();
+        assert_eq!(table::check(&i.variables[..9]).unwrap_err(), "value reference 9 (`on`) is missing");
+        assert_eq!(table::check(&i.variables[2..]).unwrap_err(), "value reference 2 is `y`, the table says `u`");
+    }
+
+    #[test]
+    fn parameters_and_outputs_are_mapped_with_their_types() {
+        use table::vr;
+        let i = info();
+        let mut v = Values::start(&i);
+        let mut c = Config::default();
+        table::apply_parameters(&mut c, &v);
+        assert_eq!(c, Config { gain: 0.5, count: 3, on: false });
+        v.set_real(vr::GAIN, 4.0);
+        v.set_integer(vr::COUNT, -2);
+        v.set_boolean(vr::ON, false);
+        table::apply_parameters(&mut c, &v);
+        assert_eq!(c, Config { gain: 4.0, count: 0, on: true });
+
+        let before = v.clone();
+        table::write_outputs(&mut v, &Outputs { y: 1.5, n: -4, done: true });
+        assert_eq!(
+            [v.get(vr::Y), v.get(vr::N), v.get(vr::DONE)],
+            [Value::Real(3.0), Value::Integer(-4), Value::Boolean(true)]
+        );
+        for r in [0, 1, vr::U, vr::FLAG, vr::GAIN, vr::COUNT, vr::ON] {
+            assert_eq!(v.get(r), before.get(r), "vr {r} is not an output");
+        }
+    }
+}

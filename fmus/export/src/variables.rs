@@ -155,22 +155,6 @@ impl Kind {
             Kind::Boolean { start } => start.to_string(),
         }
     }
-
-    /// The start value in the export layer's storage (all scalars are stored as `f64`;
-    /// Booleans as 0/1, Integers exactly).
-    pub fn start_value(&self) -> f64 {
-        match *self {
-            Kind::Real { start, .. } => start,
-            Kind::Integer { start } => f64::from(start),
-            Kind::Boolean { start } => {
-                if start {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
-        }
-    }
 }
 
 /// One scalar variable. Its value reference is its position in the table.
