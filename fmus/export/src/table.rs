@@ -68,7 +68,7 @@ macro_rules! variable_table {
 
             const __FIRST: u32 = $first;
 
-            #[allow(non_camel_case_types, dead_code)] // the rows' constant names; only their positions are used
+            #[allow(non_camel_case_types, clippy::upper_case_acronyms, dead_code)] // the rows' constant names; only their positions are used
             #[repr(u32)]
             enum __Row {
                 $($NAME),*
