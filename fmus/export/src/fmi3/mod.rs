@@ -1,5 +1,5 @@
 //! FMI 3.0 co-simulation: the C types, generic implementations of the `fmi3*` functions
-//! (thin wrappers over the shared [`crate::ffi`] core and [`Instance`], the same checks
+//! (thin wrappers over the shared [`crate::ffi`] core and [`Instance`](crate::Instance), the same checks
 //! as FMI 2.0), the 3.0 `modelDescription.xml`, and the
 //! [`export_fmi3!`](crate::export_fmi3) macro that exports all 75 functions of
 //! `fmi3Functions.h` for one model.
