@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::var::Causality;
 use anyhow::{bail, Result};
-use fmi::schema::fmi2::Causality;
 
 use ssp::{ConnectorType, Kind, SystemStructure, Value};
 
@@ -51,8 +51,8 @@ fn recorded(ss: &SystemStructure, sources: &Sources, logging_on: bool) -> Result
     }
     if !undeclared.is_empty() {
         let probe = System::build(ss.clone(), sources, &[], logging_on)?;
-        for (ci, f) in probe.comps.iter().enumerate() {
-            if undeclared.contains(&probe.structure.components[ci].name) {
+        for (ci, f) in probe.fmus().iter().enumerate() {
+            if undeclared.contains(&probe.structure().components[ci].name) {
                 for v in &f.vars {
                     if v.causality == Causality::Output && !matches!(v.ty, VarType::String | VarType::Other(_)) {
                         out.push((f.name.clone(), v.name.clone()));
@@ -68,7 +68,7 @@ fn recorded(ss: &SystemStructure, sources: &Sources, logging_on: bool) -> Result
 /// step, so unconnected inputs stay 0.
 fn zero_like_fmpy(sys: &mut System, t0: f64) -> Result<()> {
     sys.zero_store();
-    for (ci, comp) in sys.structure.components.clone().iter().enumerate() {
+    for (ci, comp) in sys.structure().components.clone().iter().enumerate() {
         for k in &comp.connectors {
             if k.kind == Kind::Input && sys.source_slot(ci, &k.name).is_none() {
                 let v = match k.ty {
@@ -76,7 +76,7 @@ fn zero_like_fmpy(sys: &mut System, t0: f64) -> Result<()> {
                     Some(ConnectorType::Integer) | Some(ConnectorType::Enumeration) => Value::Integer(0),
                     _ => Value::Real(0.0),
                 };
-                sys.comps[ci].set_value(&k.name, &v, t0)?;
+                sys.fmu_mut(ci).set_value(&k.name, &v, t0)?;
             }
         }
     }
@@ -87,17 +87,8 @@ fn zero_like_fmpy(sys: &mut System, t0: f64) -> Result<()> {
 fn row(sys: &System, cols: &[(String, Slot)], t: f64, out: &mut String) {
     let _ = write!(out, "{t:?}");
     for (_, s) in cols {
-        match s {
-            Slot::Real(i) => {
-                let _ = write!(out, ",{:?}", sys.real[*i]);
-            }
-            Slot::Integer(i) => {
-                let _ = write!(out, ",{}", sys.int[*i]);
-            }
-            Slot::Boolean(i) => {
-                let _ = write!(out, ",{}", sys.boolean[*i]);
-            }
-        }
+        out.push(',');
+        sys.fmt_slot(*s, out);
     }
     out.push('\n');
 }
@@ -114,7 +105,7 @@ pub struct Outcome {
 /// One communication step of every component; `Ok(Some(c))` when component `c` ended the
 /// simulation in it (the step is not recorded).
 fn step_all(sys: &mut System, jacobi: bool, t: f64, h: f64) -> Result<Option<usize>> {
-    let n = sys.comps.len();
+    let n = sys.fmus().len();
     if jacobi {
         for c in 0..n {
             sys.gather(c);
@@ -155,7 +146,7 @@ pub fn run(a: RunArgs) -> Result<Outcome> {
         })
         .collect();
     let jacobi = a.jacobi || a.fmpy_like;
-    let n = sys.comps.len();
+    let n = sys.fmus().len();
     for c in 0..n {
         sys.initialize(c, t0, &[])?;
     }
@@ -183,14 +174,14 @@ pub fn run(a: RunArgs) -> Result<Outcome> {
         }
         let t_next = t0 + (k + 1) as f64 * a.step;
         if let Some(c) = step_all(&mut sys, jacobi, t, t_next - t)? {
-            ended = Some((sys.structure.components[c].name.clone(), t));
+            ended = Some((sys.structure().components[c].name.clone(), t));
             break;
         }
         k += 1;
         row(&sys, &cols, if a.fmpy_like { t } else { t_next }, &mut out);
     }
     for c in 0..n {
-        sys.comps[c].terminate(t0 + k as f64 * a.step)?;
+        sys.fmu_mut(c).terminate(t0 + k as f64 * a.step)?;
     }
     write_atomic(&a.output, out.as_bytes())?;
     Ok(Outcome { rows: out.lines().count() - 1, ended })

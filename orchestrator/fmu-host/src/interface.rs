@@ -1,7 +1,7 @@
 //! Checking an FMU against the variables a master expects of it (an interface
 //! contract): every mismatch is reported, one line each, before anything is wired.
 
-use fmi::schema::fmi2::Causality;
+use crate::var::Causality;
 
 use crate::fmu::Fmu;
 use crate::var::{causality_str, VarType};

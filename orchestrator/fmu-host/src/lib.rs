@@ -41,5 +41,5 @@ pub mod var;
 mod wiring;
 
 pub use fmu::{Fmu, FmuCallError, LoadError};
-pub use system::{Slot, Sources, System};
-pub use var::{VarInfo, VarType};
+pub use system::{BoolSlot, RealSlot, Slot, Sources, System};
+pub use var::{Causality, Initial, VarInfo, VarType, Variability};

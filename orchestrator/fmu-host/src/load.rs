@@ -6,9 +6,10 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use crate::var::Causality;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::Common as _;
-use fmi::schema::fmi2::{Causality, ScalarVariableElement};
+use fmi::schema::fmi2::ScalarVariableElement;
 use fmi::traits::FmiImport;
 
 use crate::fmi3::{self, Instance3};
@@ -212,9 +213,9 @@ fn read_variables(md: &fmi::schema::fmi2::Fmi2ModelDescription) -> Vec<VarInfo> 
         vars.push(VarInfo {
             name: v.name.clone(),
             vr: v.value_reference,
-            causality: v.causality.clone(),
-            variability: v.variability.unwrap_or_default(),
-            initial: v.initial.clone(),
+            causality: v.causality.clone().into(),
+            variability: v.variability.unwrap_or_default().into(),
+            initial: v.initial.clone().map(Into::into),
             ty,
             start,
             min: None,

@@ -8,7 +8,7 @@
 
 use std::collections::HashMap;
 
-use fmi::schema::fmi2::{Causality, Initial, Variability};
+use crate::var::{Causality, Initial, Variability};
 use quick_xml::events::{BytesStart, Event};
 
 use crate::var::{VarInfo, VarType};

@@ -11,8 +11,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::var::{Causality, Variability};
 use anyhow::{anyhow, bail, Context, Result};
-use fmi::schema::fmi2::{Causality, Variability};
 
 use crate::files::write_atomic;
 use crate::fmu::{Fmu, VarInfo, VarType};

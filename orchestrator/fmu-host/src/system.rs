@@ -48,13 +48,24 @@ pub(crate) struct Plan {
 /// Resolved parameters of one component: (variable, value) after checks.
 pub type Params = Vec<(String, Value)>;
 
+/// A Real slot of the store, resolved once by name ([`System::real_slot`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RealSlot(usize);
+
+/// A Boolean slot of the store, resolved once by name ([`System::bool_slot`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BoolSlot(usize);
+
+/// The FMUs of a system, their resolved parameters and the value store. The store is
+/// read and written through slots resolved once ([`System::real_slot`],
+/// [`System::bool_slot`]); an FMU's own calls through [`System::fmu_mut`].
 pub struct System {
-    pub structure: SystemStructure,
-    pub comps: Vec<Fmu>,
-    pub params: Vec<Params>,
-    pub real: Vec<f64>,
-    pub int: Vec<i32>,
-    pub boolean: Vec<i32>,
+    structure: SystemStructure,
+    comps: Vec<Fmu>,
+    params: Vec<Params>,
+    real: Vec<f64>,
+    int: Vec<i32>,
+    boolean: Vec<i32>,
     plans: Vec<Plan>,
 }
 
@@ -132,6 +143,83 @@ impl System {
             boolean: vec![0; sizes.2],
             plans,
         })
+    }
+
+    /// The system structure the system was built from (after any overrides).
+    pub fn structure(&self) -> &SystemStructure {
+        &self.structure
+    }
+
+    /// The FMUs, in the order of the structure's components.
+    pub fn fmus(&self) -> &[Fmu] {
+        &self.comps
+    }
+
+    /// The FMU of component `c`.
+    pub fn fmu(&self, c: usize) -> &Fmu {
+        &self.comps[c]
+    }
+
+    /// The FMU of component `c`, for its own calls (states, values by reference).
+    pub fn fmu_mut(&mut self, c: usize) -> &mut Fmu {
+        &mut self.comps[c]
+    }
+
+    /// The parameters the structure binds for component `c`, resolved and checked
+    /// against its FMU: (variable, value).
+    pub fn params(&self, c: usize) -> &[(String, Value)] {
+        &self.params[c]
+    }
+
+    /// A parameter of component `c`: the structure's binding, else the FMU's start value.
+    pub fn parameter(&self, c: usize, name: &str) -> Option<Value> {
+        match self.params[c].iter().find(|(n, _)| n == name) {
+            Some((_, v)) => Some(v.clone()),
+            None => self.comps[c].var(name).and_then(|v| v.start.clone()),
+        }
+    }
+
+    /// The Real slot of a variable that is read (connected output or monitored).
+    pub fn real_slot(&self, comp: usize, var: &str) -> Result<RealSlot> {
+        match self.slot(comp, var) {
+            Some(Slot::Real(i)) => Ok(RealSlot(i)),
+            _ => Err(anyhow!("{} must be Real", self.describe(comp, var))),
+        }
+    }
+
+    /// The Boolean slot of a variable that is read (connected output or monitored).
+    pub fn bool_slot(&self, comp: usize, var: &str) -> Result<BoolSlot> {
+        match self.slot(comp, var) {
+            Some(Slot::Boolean(i)) => Ok(BoolSlot(i)),
+            _ => Err(anyhow!("{} must be Boolean", self.describe(comp, var))),
+        }
+    }
+
+    #[inline]
+    pub fn real(&self, s: RealSlot) -> f64 {
+        self.real[s.0]
+    }
+
+    /// Write a Real slot: the next step of a component whose input it feeds sees `x`.
+    #[inline]
+    pub fn set_real(&mut self, s: RealSlot, x: f64) {
+        self.real[s.0] = x;
+    }
+
+    #[inline]
+    pub fn boolean(&self, s: BoolSlot) -> bool {
+        self.boolean[s.0] != 0
+    }
+
+    /// A slot's value as text: Real as Rust's shortest round trip, Integer and
+    /// Boolean (0 or 1) as integers.
+    pub(crate) fn fmt_slot(&self, s: Slot, out: &mut String) {
+        use std::fmt::Write as _;
+        let _ = match s {
+            Slot::Real(i) => write!(out, "{:?}", self.real[i]),
+            Slot::Integer(i) => write!(out, "{}", self.int[i]),
+            Slot::Boolean(i) => write!(out, "{}", self.boolean[i]),
+        };
     }
 
     pub fn index(&self, comp: &str) -> Option<usize> {

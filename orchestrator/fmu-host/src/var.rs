@@ -1,8 +1,73 @@
-//! The variables of an FMI 2.0 model description, as the host uses them.
+//! The variables of a model description (FMI 2.0 or 3.0), as the host uses them.
 
-use fmi::schema::fmi2::{Causality, Initial, Variability};
+use fmi::schema::fmi2;
 
 use ssp::Value;
+
+/// A variable's causality, in FMI 2.0's names (FMI 3.0's `structuralParameter` is read as
+/// `Local`: it can only be set in configuration mode, which the host does not use).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+/// A variable's variability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// A variable's `initial` attribute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+impl From<fmi2::Causality> for Causality {
+    fn from(c: fmi2::Causality) -> Causality {
+        match c {
+            fmi2::Causality::Parameter => Causality::Parameter,
+            fmi2::Causality::CalculatedParameter => Causality::CalculatedParameter,
+            fmi2::Causality::Input => Causality::Input,
+            fmi2::Causality::Output => Causality::Output,
+            fmi2::Causality::Local => Causality::Local,
+            fmi2::Causality::Independent => Causality::Independent,
+        }
+    }
+}
+
+impl From<fmi2::Variability> for Variability {
+    fn from(v: fmi2::Variability) -> Variability {
+        match v {
+            fmi2::Variability::Constant => Variability::Constant,
+            fmi2::Variability::Fixed => Variability::Fixed,
+            fmi2::Variability::Tunable => Variability::Tunable,
+            fmi2::Variability::Discrete => Variability::Discrete,
+            fmi2::Variability::Continuous => Variability::Continuous,
+        }
+    }
+}
+
+impl From<fmi2::Initial> for Initial {
+    fn from(i: fmi2::Initial) -> Initial {
+        match i {
+            fmi2::Initial::Exact => Initial::Exact,
+            fmi2::Initial::Approx => Initial::Approx,
+            fmi2::Initial::Calculated => Initial::Calculated,
+        }
+    }
+}
 
 /// Variable type, in FMI 2.0's names (FMI 3.0: Float64 is Real, Int32 is Integer).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -62,8 +127,8 @@ pub enum Typed {
 impl VarInfo {
     /// The effective `initial` (FMI 2.0 table of defaults when absent).
     pub fn effective_initial(&self) -> Option<Initial> {
-        if let Some(i) = &self.initial {
-            return Some(i.clone());
+        if let Some(i) = self.initial {
+            return Some(i);
         }
         match (&self.causality, self.variability) {
             (Causality::Input, _) | (Causality::Independent, _) => None,

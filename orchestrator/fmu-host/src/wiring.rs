@@ -5,8 +5,8 @@
 
 use std::collections::BTreeMap;
 
+use crate::var::Causality;
 use anyhow::{anyhow, bail, Result};
-use fmi::schema::fmi2::Causality;
 
 use ssp::{ConnectorType, Kind, Parameter, SystemStructure};
 

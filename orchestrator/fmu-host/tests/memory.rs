@@ -44,7 +44,7 @@ fn init(f: &mut Fmu, params: &[(&str, f64)]) {
 
 /// Real outputs of an FMU, read after every step.
 fn outputs(f: &Fmu, ty: VarType) -> Vec<u32> {
-    f.vars.iter().filter(|v| v.causality == fmi::schema::fmi2::Causality::Output && v.ty == ty).map(|v| v.vr).collect()
+    f.vars.iter().filter(|v| v.causality == fmu_host::Causality::Output && v.ty == ty).map(|v| v.vr).collect()
 }
 
 struct Samples {

@@ -182,7 +182,7 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
     let l = rig.sys.index("learner").ok_or_else(|| anyhow!("the system has no component 'learner'"))?;
     let t_before = rig.learner_time();
     let steps_before = rig.learner_steps;
-    rig.sys.comps[l].save_state(2, t_before)?;
+    rig.sys.fmu_mut(l).save_state(2, t_before)?;
     let t = Instant::now();
     let (trials, records) = closed_loop(rig, cfg, cycles)?;
     let total = t.elapsed().as_secs_f64();
@@ -199,7 +199,7 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
     let plant_us = plant_replay(rig, &records, m)?;
     // The learner from where the loop started it, replaying the loop's inputs.
     let t_end = rig.learner_time();
-    rig.sys.comps[l].restore_state(2, t_end)?;
+    rig.sys.fmu_mut(l).restore_state(2, t_end)?;
     rig.learner_steps = steps_before;
     let learner_us = learner_replay(rig, cfg, &records, cycles, m)?;
     let loop_us = total * 1e6 / cycles as f64;

@@ -8,8 +8,8 @@
 //!   and arm drawing, the learner's seed, joint ranges and EP clamp); a missing one is a
 //!   warning naming what is left out, one of the wrong type is an error.
 
-use fmi::schema::fmi2::Causality::{self, Input, Output, Parameter};
 use fmu_host::interface::{expect, mismatches, Expect};
+use fmu_host::Causality::{self, Input, Output, Parameter};
 use fmu_host::VarType::{Boolean, Integer, Real};
 use fmu_host::{Fmu, VarType};
 

@@ -53,7 +53,7 @@ impl Rig {
     ) -> Result<Vec<EvalRun>> {
         let l = self.io.learner;
         let t = self.learner_time();
-        self.sys.comps[l].save_state(EVAL_SLOT, t)?;
+        self.sys.fmu_mut(l).save_state(EVAL_SLOT, t)?;
         let saved_steps = self.learner_steps;
         let mut runs = Vec::with_capacity(postures.len());
         for &(s, e) in postures {
@@ -69,7 +69,7 @@ impl Rig {
             });
         }
         let t_end = self.learner_time();
-        self.sys.comps[l].restore_state(EVAL_SLOT, t_end)?;
+        self.sys.fmu_mut(l).restore_state(EVAL_SLOT, t_end)?;
         self.learner_steps = saved_steps;
         Ok(runs)
     }

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use anyhow::{anyhow, bail, Result};
 
-use fmu_host::{Fmu, Slot, Sources, System, VarType};
+use fmu_host::{BoolSlot, Fmu, RealSlot, Sources, System, VarType};
 use ssp::{SystemStructure, Value};
 
 use super::config::RunConfig;
@@ -24,15 +24,15 @@ pub(crate) const CKPT_SLOT: usize = 1;
 pub(crate) struct Io {
     pub plant: usize,
     pub learner: usize,
-    pub reward: usize,
-    pub handle: usize,
-    pub cup: usize,
-    pub shoulder: usize,
-    pub elbow: usize,
-    pub gaze: [usize; 2],
-    pub tip: [usize; 3],
-    pub ep: [usize; 2],
-    pub ep_desired: [usize; 2],
+    pub reward: RealSlot,
+    pub handle: BoolSlot,
+    pub cup: BoolSlot,
+    pub shoulder: RealSlot,
+    pub elbow: RealSlot,
+    pub gaze: [RealSlot; 2],
+    pub tip: [RealSlot; 3],
+    pub ep: [RealSlot; 2],
+    pub ep_desired: [RealSlot; 2],
     pub l_ability: u32,
     /// trial_start, learning
     pub l_flags: [u32; 2],
@@ -50,7 +50,7 @@ pub struct StepSplit {
 
 /// The FMUs wired for the protocol.
 pub struct Rig {
-    pub sys: System,
+    pub(crate) sys: System,
     pub(crate) io: Io,
     pub ranges: Ranges,
     plant_initialized: bool,
@@ -88,32 +88,10 @@ const MONITOR: [(&str, &str); 14] = [
 /// The learner inputs the protocol sets itself.
 const PROTOCOL_INPUTS: [&str; 3] = ["trial_start", "ability", "learning"];
 
-fn real_slot(sys: &System, c: usize, v: &str) -> Result<usize> {
-    match sys.slot(c, v) {
-        Some(Slot::Real(i)) => Ok(i),
-        _ => Err(anyhow!("{} must be Real", sys.describe(c, v))),
-    }
-}
-
-fn bool_slot(sys: &System, c: usize, v: &str) -> Result<usize> {
-    match sys.slot(c, v) {
-        Some(Slot::Boolean(i)) => Ok(i),
-        _ => Err(anyhow!("{} must be Boolean", sys.describe(c, v))),
-    }
-}
-
 /// A learner range parameter: the system's binding, else the FMU's start value, else
 /// the paper's range.
 fn range_param(sys: &System, l: usize, name: &str, default: f64) -> f64 {
-    if let Some((_, v)) = sys.params[l].iter().find(|(n, _)| n == name) {
-        if let Some(x) = v.as_f64() {
-            return x;
-        }
-    }
-    match sys.comps[l].var(name).and_then(|v| v.start.clone()) {
-        Some(Value::Real(x)) => x,
-        _ => default,
-    }
+    sys.parameter(l, name).and_then(|v| v.as_f64()).unwrap_or(default)
 }
 
 /// The system of a run: its .ssd with the run's `--set` overrides, checked to have the
@@ -164,9 +142,9 @@ impl Io {
     fn resolve(sys: &System) -> Result<Io> {
         let p = sys.index("plant").expect("checked by read_system");
         let l = sys.index("learner").expect("checked by read_system");
-        let lf = &sys.comps[l];
+        let lf = sys.fmu(l);
         let vr = |n: &str| lf.var(n).map(|v| v.vr).expect("checked by the contract");
-        let pf = &sys.comps[p];
+        let pf = sys.fmu(p);
         let touch = match (pf.var("handle_touch_part"), pf.var("handle_touch_fingertip")) {
             (Some(a), Some(b)) => Some([a.vr, b.vr]),
             _ => None,
@@ -174,19 +152,15 @@ impl Io {
         Ok(Io {
             plant: p,
             learner: l,
-            reward: real_slot(sys, p, "reward")?,
-            handle: bool_slot(sys, p, "handle_contact")?,
-            cup: bool_slot(sys, p, "cup_contact")?,
-            shoulder: real_slot(sys, p, "shoulder")?,
-            elbow: real_slot(sys, p, "elbow")?,
-            gaze: [real_slot(sys, p, "gaze_pan")?, real_slot(sys, p, "gaze_tilt")?],
-            tip: [
-                real_slot(sys, p, "fingertip_x")?,
-                real_slot(sys, p, "fingertip_y")?,
-                real_slot(sys, p, "fingertip_z")?,
-            ],
-            ep: [real_slot(sys, l, "ep_shoulder")?, real_slot(sys, l, "ep_elbow")?],
-            ep_desired: [real_slot(sys, l, "ep_desired_shoulder")?, real_slot(sys, l, "ep_desired_elbow")?],
+            reward: sys.real_slot(p, "reward")?,
+            handle: sys.bool_slot(p, "handle_contact")?,
+            cup: sys.bool_slot(p, "cup_contact")?,
+            shoulder: sys.real_slot(p, "shoulder")?,
+            elbow: sys.real_slot(p, "elbow")?,
+            gaze: [sys.real_slot(p, "gaze_pan")?, sys.real_slot(p, "gaze_tilt")?],
+            tip: [sys.real_slot(p, "fingertip_x")?, sys.real_slot(p, "fingertip_y")?, sys.real_slot(p, "fingertip_z")?],
+            ep: [sys.real_slot(l, "ep_shoulder")?, sys.real_slot(l, "ep_elbow")?],
+            ep_desired: [sys.real_slot(l, "ep_desired_shoulder")?, sys.real_slot(l, "ep_desired_elbow")?],
             l_ability: vr("ability"),
             l_flags: [vr("trial_start"), vr("learning")],
             touch,
@@ -267,11 +241,11 @@ impl Rig {
     }
 
     pub fn plant(&self) -> &Fmu {
-        &self.sys.comps[self.io.plant]
+        self.sys.fmu(self.io.plant)
     }
 
     pub fn learner(&self) -> &Fmu {
-        &self.sys.comps[self.io.learner]
+        self.sys.fmu(self.io.learner)
     }
 
     /// The learner's communication point.
@@ -290,9 +264,7 @@ impl Rig {
             self.sys.initialize(p, 0.0, &extra)?;
             self.plant_initialized = true;
         }
-        Ok(self.sys.boolean[self.io.cup] == 0
-            && self.sys.boolean[self.io.handle] == 0
-            && self.sys.real[self.io.reward] < 0.5)
+        Ok(!self.sys.boolean(self.io.cup) && !self.sys.boolean(self.io.handle) && self.sys.real(self.io.reward) < 0.5)
     }
 
     /// Start the plant at the next valid posture of `source`, counting the invalid ones
@@ -324,15 +296,15 @@ impl Rig {
         let io = &self.io;
         TrajRow {
             time: k as f64 * DT,
-            shoulder: s.real[io.shoulder],
-            elbow: s.real[io.elbow],
-            tip: [s.real[io.tip[0]], s.real[io.tip[1]], s.real[io.tip[2]]],
-            gaze: [s.real[io.gaze[0]], s.real[io.gaze[1]]],
+            shoulder: s.real(io.shoulder),
+            elbow: s.real(io.elbow),
+            tip: [s.real(io.tip[0]), s.real(io.tip[1]), s.real(io.tip[2])],
+            gaze: [s.real(io.gaze[0]), s.real(io.gaze[1])],
             ep: [f64::NAN; 2],
             ep_desired: [f64::NAN; 2],
-            cup_contact: s.boolean[io.cup] != 0,
-            handle_contact: s.boolean[io.handle] != 0,
-            reward: s.real[io.reward],
+            cup_contact: s.boolean(io.cup),
+            handle_contact: s.boolean(io.handle),
+            reward: s.real(io.reward),
         }
     }
 
@@ -356,13 +328,13 @@ impl Rig {
     pub fn step_learner_with(&mut self, row: &TrajRow, trial_start: bool, ability: f64) -> Result<()> {
         let io = &self.io;
         let s = &mut self.sys;
-        s.real[io.shoulder] = row.shoulder;
-        s.real[io.elbow] = row.elbow;
-        s.real[io.gaze[0]] = row.gaze[0];
-        s.real[io.gaze[1]] = row.gaze[1];
-        s.real[io.reward] = row.reward;
+        s.set_real(io.shoulder, row.shoulder);
+        s.set_real(io.elbow, row.elbow);
+        s.set_real(io.gaze[0], row.gaze[0]);
+        s.set_real(io.gaze[1], row.gaze[1]);
+        s.set_real(io.reward, row.reward);
         let tl = self.learner_steps as f64 * DT;
-        let f = &mut self.sys.comps[self.io.learner];
+        let f = self.sys.fmu_mut(self.io.learner);
         f.set_real(&[self.io.l_ability], &[ability], tl)?;
         f.set_boolean(&self.io.l_flags, &[trial_start as i32, 1], tl)?;
         self.sys.step(self.io.learner, tl, DT)?;
@@ -379,20 +351,20 @@ impl Rig {
     pub fn probe_learner(&mut self, posture: (f64, f64), gaze: [f64; 2], ability: f64) -> Result<([f64; 2], f64)> {
         let io = &self.io;
         let s = &mut self.sys;
-        s.real[io.shoulder] = posture.0;
-        s.real[io.elbow] = posture.1;
-        s.real[io.gaze[0]] = gaze[0];
-        s.real[io.gaze[1]] = gaze[1];
-        s.real[io.reward] = 0.0;
+        s.set_real(io.shoulder, posture.0);
+        s.set_real(io.elbow, posture.1);
+        s.set_real(io.gaze[0], gaze[0]);
+        s.set_real(io.gaze[1], gaze[1]);
+        s.set_real(io.reward, 0.0);
         let tl = self.learner_steps as f64 * DT;
-        let f = &mut self.sys.comps[self.io.learner];
+        let f = self.sys.fmu_mut(self.io.learner);
         f.set_real(&[self.io.l_ability], &[ability], tl)?;
         f.set_boolean(&self.io.l_flags, &[0, 0], tl)?;
         self.sys.step(self.io.learner, tl, DT)?;
         self.learner_steps += 1;
-        let ep = [self.sys.real[self.io.ep_desired[0]], self.sys.real[self.io.ep_desired[1]]];
+        let ep = [self.sys.real(self.io.ep_desired[0]), self.sys.real(self.io.ep_desired[1])];
         let t = self.learner_time();
-        match self.sys.comps[self.io.learner].get_value("value", t)? {
+        match self.sys.fmu_mut(self.io.learner).get_value("value", t)? {
             Value::Real(v) => Ok((ep, v)),
             v => Err(anyhow!("learner.value is not Real ({v})")),
         }
@@ -403,7 +375,7 @@ impl Rig {
     /// report it or nothing touched. `k` is the plant's step count in the trial.
     pub fn handle_touch(&mut self, k: u32) -> Result<Option<Touch>> {
         let Some([part, tip]) = self.io.touch else { return Ok(None) };
-        let f = &mut self.sys.comps[self.io.plant];
+        let f = self.sys.fmu_mut(self.io.plant);
         let t = k as f64 * DT;
         let (mut code, mut fingertip) = ([0i32], [0i32]);
         f.get_integer(&[part], &mut code, t)?;
@@ -413,14 +385,14 @@ impl Rig {
 
     /// The plant's contact flags (cup, handle) as they are now (after a start or a step).
     pub fn plant_contacts(&self) -> (bool, bool) {
-        (self.sys.boolean[self.io.cup] != 0, self.sys.boolean[self.io.handle] != 0)
+        (self.sys.boolean(self.io.cup), self.sys.boolean(self.io.handle))
     }
 
     /// One plant step at cycle `k` of a trial with these EPs in the learner's output
     /// slots (which the plant's inputs are connected to), the learner not stepped.
     pub fn step_plant_with(&mut self, k: u32, ep: [f64; 2]) -> Result<()> {
-        self.sys.real[self.io.ep[0]] = ep[0];
-        self.sys.real[self.io.ep[1]] = ep[1];
+        self.sys.set_real(self.io.ep[0], ep[0]);
+        self.sys.set_real(self.io.ep[1], ep[1]);
         self.sys.step(self.io.plant, k as f64 * DT, DT)?;
         Ok(())
     }
@@ -428,7 +400,7 @@ impl Rig {
     /// A plant variable through fmi2Get* of its type (e.g. a declared parameter).
     pub fn plant_value(&mut self, name: &str) -> Result<Value> {
         let p = self.io.plant;
-        self.sys.comps[p].get_value(name, 0.0)
+        self.sys.fmu_mut(p).get_value(name, 0.0)
     }
 
     /// A Real plant variable through fmi2GetReal (e.g. a geometry parameter).
@@ -443,15 +415,15 @@ impl Rig {
     pub fn learner_state(&mut self) -> Result<Vec<u8>> {
         let l = self.io.learner;
         let t = self.learner_time();
-        self.sys.comps[l].save_state(CKPT_SLOT, t)?;
-        Ok(self.sys.comps[l].serialize_state(CKPT_SLOT, t)?)
+        self.sys.fmu_mut(l).save_state(CKPT_SLOT, t)?;
+        Ok(self.sys.fmu_mut(l).serialize_state(CKPT_SLOT, t)?)
     }
 
     /// Replace the learner's state by serialized bytes.
     pub fn set_learner_state(&mut self, bytes: &[u8]) -> Result<()> {
         let l = self.io.learner;
         let t = self.learner_time();
-        Ok(self.sys.comps[l].load_serialized_state(bytes, t)?)
+        Ok(self.sys.fmu_mut(l).load_serialized_state(bytes, t)?)
     }
 
     /// A saved learner state and the learner's step count at it.
@@ -464,9 +436,9 @@ impl Rig {
     pub fn terminate(&mut self) -> Result<()> {
         let t = self.learner_time();
         if self.plant_initialized {
-            self.sys.comps[self.io.plant].terminate(0.0)?;
+            self.sys.fmu_mut(self.io.plant).terminate(0.0)?;
         }
-        self.sys.comps[self.io.learner].terminate(t)?;
+        self.sys.fmu_mut(self.io.learner).terminate(t)?;
         Ok(())
     }
 }

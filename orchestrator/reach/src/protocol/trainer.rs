@@ -46,7 +46,7 @@ fn run_file(cfg: &RunConfig, rig: &Rig) -> RunFile {
     RunFile {
         format: RUN_FORMAT,
         config: cfg.clone(),
-        system: rig.sys.structure.path.clone(),
+        system: rig.sys.structure().path.clone(),
         plant: fmu_record(rig.plant()),
         learner: fmu_record(rig.learner()),
         ranges_rad: rig.ranges,
@@ -61,11 +61,12 @@ fn bound_parameters(
     rig: &Rig,
 ) -> std::collections::BTreeMap<String, std::collections::BTreeMap<String, serde_json::Value>> {
     let sys = &rig.sys;
-    sys.structure
+    sys.structure()
         .components
         .iter()
-        .zip(&sys.params)
-        .map(|(c, params)| {
+        .enumerate()
+        .map(|(ci, c)| {
+            let params = sys.params(ci);
             let values = params
                 .iter()
                 .map(|(name, v)| {

@@ -95,7 +95,7 @@ impl Rig {
             };
             let tl = self.learner_steps as f64 * DT;
             {
-                let f = &mut self.sys.comps[l];
+                let f = self.sys.fmu_mut(l);
                 f.set_real(&[self.io.l_ability], &[ability], tl)?;
                 f.set_boolean(&self.io.l_flags, &[(cycles == 0) as i32, learning as i32], tl)?;
             }
@@ -108,8 +108,8 @@ impl Rig {
             if spec.record {
                 let s = &self.sys;
                 if let Some(last) = self.traj.last_mut() {
-                    last.ep = [s.real[self.io.ep[0]], s.real[self.io.ep[1]]];
-                    last.ep_desired = [s.real[self.io.ep_desired[0]], s.real[self.io.ep_desired[1]]];
+                    last.ep = [s.real(self.io.ep[0]), s.real(self.io.ep[1])];
+                    last.ep_desired = [s.real(self.io.ep_desired[0]), s.real(self.io.ep_desired[1])];
                 }
             }
             if reached {
@@ -124,9 +124,9 @@ impl Rig {
             if let Drive::Training { cycles_done, .. } = &mut spec.drive {
                 **cycles_done += 1;
             }
-            let reward = self.sys.real[self.io.reward] > 0.5;
-            let handle = self.sys.boolean[self.io.handle] != 0;
-            let cup = self.sys.boolean[self.io.cup] != 0;
+            let reward = self.sys.real(self.io.reward) > 0.5;
+            let handle = self.sys.boolean(self.io.handle);
+            let cup = self.sys.boolean(self.io.cup);
             if reward != handle {
                 self.reward_mismatch += 1;
             }
@@ -141,11 +141,11 @@ impl Rig {
                     done,
                     trial,
                     ability,
-                    self.sys.real[self.io.reward],
+                    self.sys.real(self.io.reward),
                     handle as u8,
                     cup as u8,
-                    self.sys.real[self.io.ep[0]],
-                    self.sys.real[self.io.ep[1]]
+                    self.sys.real(self.io.ep[0]),
+                    self.sys.real(self.io.ep[1])
                 )?;
             }
             if spec.record {

@@ -48,11 +48,11 @@ fn check_against_fmus(spec: &SweepSpec, plan: &Plan) -> Result<()> {
         let c = rig.sys.index(&comp).ok_or_else(|| {
             anyhow!("--grid {}: the system has no component '{comp}' (it has: plant, learner)", axis.name)
         })?;
-        let f = &rig.sys.comps[c];
+        let f = rig.sys.fmu(c);
         let v = f
             .var(&name)
             .ok_or_else(|| anyhow!("--grid {}: {} ({}) has no variable '{name}'", axis.name, comp, f.file))?;
-        if !v.settable_in_instantiated() || v.causality != fmi::schema::fmi2::Causality::Parameter {
+        if !v.settable_in_instantiated() || v.causality != fmu_host::Causality::Parameter {
             bail!("--grid {}: {comp}.{name} is {}, not a parameter that can be set", axis.name, v.describe());
         }
         for value in &axis.values {
