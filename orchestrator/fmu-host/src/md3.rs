@@ -278,7 +278,7 @@ mod tests {
         );
         let x = &md.variables[1];
         assert_eq!(
-            (x.causality.clone(), x.variability, x.min, x.max),
+            (x.causality, x.variability, x.min, x.max),
             (Causality::Output, Variability::Continuous, Some(-1.0), Some(1.0))
         );
         assert_eq!(md.variables[2].start, Some(Value::Integer(4)));

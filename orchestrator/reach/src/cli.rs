@@ -137,8 +137,10 @@ pub struct TrainArgs {
     #[arg(long)]
     pub trace: bool,
     /// Run N seeds (--seed, --seed + 1, ...) in parallel, one per core, each into
-    /// OUT/seed-<s>/, and report the mean and 95% confidence interval per condition
-    #[arg(long, value_name = "N")]
+    /// OUT/seed-<s>/: a sweep without a grid (`reach sweep --seeds N`), its sweep.csv,
+    /// summary.csv and sweep.md with the mean and 95% confidence interval of each measure;
+    /// the same command again resumes it
+    #[arg(long, value_name = "N", conflicts_with_all = ["postures", "trace", "checkpoint_every"])]
     pub seeds: Option<u64>,
     /// With --seeds: at most this many seeds at a time [default: one per core]
     #[arg(long, value_name = "N", requires = "seeds")]
@@ -252,14 +254,15 @@ pub struct BenchArgs {
     /// the repository's .venv/bin/python, else python3)
     #[arg(long, value_name = "PYTHON")]
     pub python: Option<PathBuf>,
-    /// Also measure multi-seed scaling: --seeds seeds of --cycles cycles each (the closed
+    /// Also measure multi-seed scaling: --scaling-runs seeds of --cycles cycles each (the closed
     /// training loop with its own FMU instances per seed, no evaluations), with 1 thread
     /// and then with every core
     #[arg(long)]
     pub scaling: bool,
-    /// Seeds per thread count for --scaling (implies it) [default: one per core, at least 2]
-    #[arg(long, value_name = "N")]
-    pub seeds: Option<u64>,
+    /// Runs (seeds) per thread count for --scaling (implies it) [default: one per core, at
+    /// least 2]; `--seeds` is an old name
+    #[arg(long, value_name = "N", alias = "seeds")]
+    pub scaling_runs: Option<u64>,
 }
 
 #[derive(Args, Debug)]

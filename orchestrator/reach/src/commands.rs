@@ -18,11 +18,9 @@ use crate::protocol::trainer::evaluate_state;
 use crate::protocol::{RunConfig, Trainer};
 use crate::report;
 use crate::runfolder::Summary;
-use crate::seeds;
 use crate::sweep::{self, spec::SweepSpec};
 
-/// The paper's training cycles.
-pub const PAPER_CYCLES: u64 = 400_000;
+pub use crate::protocol::PAPER_CYCLES;
 /// `reach bench`'s closed-loop cycles.
 pub const BENCH_CYCLES: u64 = 20_000;
 
@@ -159,10 +157,29 @@ fn train(a: TrainArgs, quiet: bool, fmu_log: bool) -> Result<()> {
     cfg.checkpoint_every = a.checkpoint_every;
     cfg.trace = a.trace;
     if let Some(n) = a.seeds {
+        // N seeds are a sweep without a grid: one setting, its runs in OUT/seed-<s>/.
+        let spec = SweepSpec {
+            format: sweep::spec::SPEC_FORMAT,
+            seeds: n,
+            seed: cfg.seed,
+            cycles: cfg.cycles,
+            system: cfg.system,
+            plant: cfg.plant,
+            learner: cfg.learner,
+            set: cfg.set,
+            report: !a.no_report,
+            grid: Vec::new(),
+            eval_grid: cfg.eval_grid,
+            backend: sweep::spec::Backend { threads: a.threads.unwrap_or(0), ..Default::default() },
+        };
         let out = default_out(&a.out, "seeds");
-        let r = seeds::run(&cfg, n, &out, a.threads.unwrap_or(0), quiet)?;
-        print_report(&r.markdown, &r.html, quiet);
-        return Ok(());
+        return match sweep::run(spec, &out, false, quiet)? {
+            sweep::Outcome::Collected(c) => {
+                print_report(&c.markdown, &c.markdown.with_extension("html"), quiet);
+                Ok(())
+            }
+            sweep::Outcome::Slurm { .. } => unreachable!("train --seeds runs on this machine"),
+        };
     }
     let out = default_out(&a.out, "train");
     if !quiet {
@@ -252,8 +269,8 @@ fn bench_run(a: BenchArgs, quiet: bool, fmu_log: bool) -> Result<()> {
     let cycles = a.cycles.unwrap_or(BENCH_CYCLES);
     let cfg = config(&a.system, cycles, a.seed.unwrap_or(1), fmu_log);
     let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
-    let scaling = (a.scaling || a.seeds.is_some()).then(|| bench::ScalingOptions {
-        seeds: a.seeds.unwrap_or(cores.max(2) as u64),
+    let scaling = (a.scaling || a.scaling_runs.is_some()).then(|| bench::ScalingOptions {
+        seeds: a.scaling_runs.unwrap_or(cores.max(2) as u64),
         threads: bench::default_thread_counts(cores),
     });
     let opts = bench::Options {

@@ -13,8 +13,7 @@
 //! | [`figures`] | drawing figures with plotters (PNG and SVG) |
 //! | [`analysis`] | leads, spreads, confidence intervals, planar kinematics |
 //! | [`bench`] | `reach bench` |
-//! | [`seeds`] | `reach train --seeds N` |
-//! | [`sweep`] | `reach sweep`: parameter grids x seeds, locally or on Slurm |
+//! | [`sweep`] | `reach sweep`: parameter grids x seeds, locally or on Slurm (`reach train --seeds N` is a sweep without a grid) |
 //! | [`cli`], [`commands`] | the command line and one function per subcommand |
 //! | [`locate`] | finding the repository's default system and built FMUs |
 //! | [`objective`] | the calibration objective and targets (docs/calibration.md) |
@@ -29,6 +28,5 @@ pub mod objective;
 pub mod protocol;
 pub mod report;
 pub mod runfolder;
-pub mod seeds;
 pub mod sweep;
 pub mod world;

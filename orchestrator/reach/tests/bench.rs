@@ -170,7 +170,7 @@ fn bench_without_python_reports_why_and_prints_null() {
 
 #[test]
 fn bench_scaling_reports_every_thread_count() {
-    let (v, _) = bench(&["--cycles", "300", "--json", "--no-reference", "--seeds", "2"], None);
+    let (v, _) = bench(&["--cycles", "300", "--json", "--no-reference", "--scaling-runs", "2"], None);
     check_common(&v, 300);
     assert!(v["reference_us"].is_null() && v["speedup"].is_null());
     assert!(v["reference_missing"].as_str().unwrap().contains("--no-reference"));

@@ -179,40 +179,38 @@ fn short_run_writes_every_figure_its_data_and_the_report() {
 
 #[test]
 fn seed_sweep_of_two_short_seeds_gives_a_ci_table() {
+    // `train --seeds N` is a sweep without a grid: its runs in OUT/seed-<s>/, sweep.csv
+    // (one row per run) and summary.csv (the mean and 95% CI over the seeds).
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("sweep");
     let o = train_ok(&out, &["--cycles", "1500", "--seed", "5", "--seeds", "2"]);
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.trim().ends_with("report.md"), "stdout: {stdout}");
+    assert!(stdout.trim().ends_with("sweep.md"), "stdout: {stdout}");
     for s in ["seed-5", "seed-6"] {
         assert!(out.join(s).join("eval.json").is_file());
         assert!(out.join(s).join("report.md").is_file());
     }
-    let (h, rows) = csv_rows(&out.join("sweep_ci.csv"));
-    let names: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
-    assert_eq!(names, ["before", "after_3_contacts", "trained"]);
-    for r in &rows {
-        if r[0] == "after_3_contacts" {
-            continue; // a short run may have no third contact
-        }
-        let n: usize = r[col(&h, "seeds")].parse().unwrap();
-        let m: f64 = r[col(&h, "mean_time_s")].parse().unwrap();
-        let lo: f64 = r[col(&h, "ci95_lo_s")].parse().unwrap();
-        let hi: f64 = r[col(&h, "ci95_hi_s")].parse().unwrap();
-        assert_eq!(n, 2);
-        assert!(lo <= m && m <= hi, "{r:?}");
+    let (h, rows) = csv_rows(&out.join("sweep.csv"));
+    assert_eq!(rows.iter().map(|r| r[col(&h, "seed")].as_str()).collect::<Vec<_>>(), ["5", "6"]);
+    assert!(rows.iter().all(|r| r[col(&h, "status")] == "ok"), "{rows:?}");
+    let (hs, sums) = csv_rows(&out.join("summary.csv"));
+    assert_eq!(sums.len(), 1);
+    assert_eq!(sums[0][col(&hs, "n")], "2");
+    for (cond, m) in [("before", "before_s"), ("trained", "trained_s")] {
+        let mean = num(&hs, &sums[0], &format!("{m}_mean"));
+        let (lo, hi) = (num(&hs, &sums[0], &format!("{m}_ci95_lo")), num(&hs, &sums[0], &format!("{m}_ci95_hi")));
+        assert!(lo <= mean && mean <= hi, "{m}: {lo} {mean} {hi}");
         // the mean is the mean of the two seeds' eval.json
         let per: Vec<f64> = ["seed-5", "seed-6"]
             .iter()
-            .map(|s| json(&out.join(s).join("eval.json"))["conditions"][&r[0]]["mean_time_s"].as_f64().unwrap())
+            .map(|s| json(&out.join(s).join("eval.json"))["conditions"][cond]["mean_time_s"].as_f64().unwrap())
             .collect();
-        assert!((m - (per[0] + per[1]) / 2.0).abs() < 1e-9);
+        assert!((mean - (per[0] + per[1]) / 2.0).abs() < 1e-9);
+        assert_eq!(rows.iter().map(|r| num(&h, r, m)).collect::<Vec<_>>(), per);
     }
-    let (_, rows) = csv_rows(&out.join("sweep.csv"));
-    assert!(rows.len() >= 4);
-    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("95%") && md.contains("mean time [95% CI]"), "{md}");
-    assert!(out.join("sweep_fig3a.png").is_file() && out.join("report.html").is_file());
+    let md = std::fs::read_to_string(out.join("sweep.md")).unwrap();
+    assert!(md.contains("1 settings x 2 seeds") && md.contains("`seed-<s>/`"), "{md}");
+    assert!(out.join("sweep.html").is_file() && out.join("sweep.toml").is_file());
 }
 
 /// (header, rows) of a CSV as numbers by column name.

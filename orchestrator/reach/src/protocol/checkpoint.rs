@@ -10,8 +10,10 @@
 //! ([`load_checkpoint`]).
 
 use std::fs::File;
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::{Path, PathBuf};
+
+use fmu_host::files;
 
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -27,8 +29,8 @@ pub const CHECKPOINT: &str = "checkpoint.bin";
 pub const CHECKPOINT_PREV: &str = "checkpoint.prev.bin";
 
 /// Test hook (for `orchestrator/reach/tests/kill.rs`, not a user setting): with
-/// `REACH_TEST_CHECKPOINT_DELAY_MS=N`, [`write_checkpoint`] writes the temp file in 4
-/// chunks with an N ms sleep after each, and sleeps N ms between keeping the previous
+/// `REACH_TEST_CHECKPOINT_DELAY_MS=N`, [`write_checkpoint`] sleeps 4 N ms after writing the
+/// temp file, and N ms between keeping the previous
 /// checkpoint and renaming the new one into place, so that a test can kill the process
 /// inside every phase of a checkpoint write.
 pub const TEST_CHECKPOINT_DELAY_ENV: &str = "REACH_TEST_CHECKPOINT_DELAY_MS";
@@ -129,29 +131,6 @@ fn test_delay() -> Option<std::time::Duration> {
     (ms > 0).then(|| std::time::Duration::from_millis(ms))
 }
 
-fn sync_dir(dir: &Path) {
-    if let Ok(d) = File::open(dir) {
-        let _ = d.sync_all();
-    }
-}
-
-/// Write `bytes` to `path` and fsync it; with the test delay, in 4 slow chunks.
-fn write_synced(path: &Path, bytes: &[u8], delay: Option<std::time::Duration>) -> Result<()> {
-    let ctx = || format!("cannot write {}", path.display());
-    let mut f = File::create(path).with_context(ctx)?;
-    match delay {
-        None => f.write_all(bytes).with_context(ctx)?,
-        Some(d) => {
-            for chunk in bytes.chunks(bytes.len().div_ceil(4).max(1)) {
-                f.write_all(chunk).with_context(ctx)?;
-                f.flush().with_context(ctx)?;
-                std::thread::sleep(d);
-            }
-        }
-    }
-    f.sync_all().with_context(ctx)
-}
-
 /// Write a checkpoint into run folder `dir`, keeping the previous good one.
 ///
 /// 1. the new bytes go to `.checkpoint.bin.tmp`, fsynced;
@@ -174,42 +153,45 @@ pub fn write_checkpoint(dir: &Path, bytes: &[u8]) -> Result<()> {
 pub fn write_checkpoint_after(dir: &Path, bytes: &[u8], current_good: Option<bool>) -> Result<()> {
     let cur = dir.join(CHECKPOINT);
     let prev = dir.join(CHECKPOINT_PREV);
-    let tmp = dir.join(format!(".{CHECKPOINT}.tmp"));
     let delay = test_delay();
-    write_synced(&tmp, bytes, delay)?;
-    let keep = match current_good {
-        Some(good) => good.then_some(None),
-        None => match std::fs::read(&cur) {
-            Ok(old) => match decode_checkpoint_bytes(&cur, &old) {
-                Ok(_) => Some(Some(old)),
-                Err(e) => {
-                    log::warn!("{e:#}: not kept as the previous checkpoint");
-                    None
-                }
-            },
-            Err(_) => None,
-        },
-    };
-    if let Some(old) = keep {
-        let ptmp = dir.join(format!(".{CHECKPOINT_PREV}.tmp"));
-        let _ = std::fs::remove_file(&ptmp);
-        if std::fs::hard_link(&cur, &ptmp).is_err() {
-            let old = match old {
-                Some(b) => b,
-                None => std::fs::read(&cur).with_context(|| format!("cannot read {}", cur.display()))?,
-            };
-            write_synced(&ptmp, &old, None)?;
+    let mut keep_previous = || -> Result<()> {
+        if let Some(d) = delay {
+            // the temp file written slowly (the kill tests stop the process in this phase)
+            std::thread::sleep(d * 4);
         }
-        std::fs::rename(&ptmp, &prev)
-            .with_context(|| format!("cannot rename {} to {}", ptmp.display(), prev.display()))?;
-        sync_dir(dir);
-    }
-    if let Some(d) = delay {
-        std::thread::sleep(d);
-    }
-    std::fs::rename(&tmp, &cur).with_context(|| format!("cannot rename {} to {}", tmp.display(), cur.display()))?;
-    sync_dir(dir);
-    Ok(())
+        let keep = match current_good {
+            Some(good) => good.then_some(None),
+            None => match std::fs::read(&cur) {
+                Ok(old) => match decode_checkpoint_bytes(&cur, &old) {
+                    Ok(_) => Some(Some(old)),
+                    Err(e) => {
+                        log::warn!("{e:#}: not kept as the previous checkpoint");
+                        None
+                    }
+                },
+                Err(_) => None,
+            },
+        };
+        if let Some(old) = keep {
+            let ptmp = files::temp_path(&prev);
+            let _ = std::fs::remove_file(&ptmp);
+            if std::fs::hard_link(&cur, &ptmp).is_err() {
+                let old = match old {
+                    Some(b) => b,
+                    None => std::fs::read(&cur).with_context(|| format!("cannot read {}", cur.display()))?,
+                };
+                files::write_synced(&ptmp, &old)?;
+            }
+            std::fs::rename(&ptmp, &prev)
+                .with_context(|| format!("cannot rename {} to {}", ptmp.display(), prev.display()))?;
+            files::sync_dir(dir);
+        }
+        if let Some(d) = delay {
+            std::thread::sleep(d);
+        }
+        Ok(())
+    };
+    files::write_atomic_then(&cur, bytes, &mut keep_previous)
 }
 
 /// Counters and evaluation results carried by checkpoints.

@@ -29,6 +29,8 @@ pub use schedule::Schedule;
 pub use trainer::Trainer;
 pub use trial::{Drive, TrialOut, TrialSpec};
 
+/// The paper's training cycles.
+pub const PAPER_CYCLES: u64 = 400_000;
 /// Master step, s (the paper's 0.01 s).
 pub const DT: f64 = 0.01;
 /// The evaluation grid is GRID x GRID cell centres of the joint ranges (the paper's 8 x 8).

@@ -200,7 +200,7 @@ fn v2_table(d: &mut Doc, plan: &Plan, dir: &Path, rows: &[RunRow]) {
         table,
     );
     d.p(&format!(
-        "Ranked lexicographically: C1 to C5 in order, then the numbers met (untrained 1.25-2.33 s, after 3 contacts 0.98-1.82 s, trained 0.33-0.61 s), then J, then fewer departures from the printed protocol (`eval_noise_scale` 1, `noise_buffer` 0, no torque limit or joint friction, `cup_contact_parts` 0, the plant's link lengths, no `mirror`; read from each setting's run.json). C1 is the world check of each setting (`runs/<setting>/world.json`, `reach world`); C2 at most 20 of 64 trained cup hits, at most 2 at forced starts and 30 % of the starts that need a curve; C3 both inversion leads within 0.03-0.15 s and the 90/90 trial south of the cup in 80 % of the seeds; C4 at least 75 % of the 441 arm-map cells at A = 0.1 and the spread at 0.9 below half of 0.1's; C5 after 3 contacts below untrained in 80 % of the seeds. Folder: {}.",
+        "Ranked lexicographically: C1 to C5 in order, then the numbers met (untrained 1.25-2.33 s, after 3 contacts 0.98-1.82 s, trained 0.33-0.61 s), then J, then fewer departures from the printed protocol (`eval_noise_scale` 1, `noise_buffer` 0, no torque limit or joint friction, `cup_contact_parts` 0, the plant's link lengths, no `mirror`; read from each setting's run.json). C1 is the world check of each setting (`world.json` in its folder, `reach world`); C2 at most 20 of 64 trained cup hits, at most 2 at forced starts and 30 % of the starts that need a curve; C3 both inversion leads within 0.03-0.15 s and the 90/90 trial south of the cup in 80 % of the seeds; C4 at least 75 % of the 441 arm-map cells at A = 0.1 and the spread at 0.9 below half of 0.1's; C5 after 3 contacts below untrained in 80 % of the seeds. Folder: {}.",
         dir.display()
     ));
 }
@@ -217,12 +217,13 @@ pub fn write(
     d.h(1, &format!("Sweep: {} settings x {} seeds", plan.settings.len(), spec.seeds));
     let ok = rows.iter().filter(|r| r.status == "ok").count();
     d.p(&format!(
-        "{ok} of {} runs finished; {} cycles per run, seeds {}..{}; fixed overrides: {}. The runs are in `runs/<setting>/seed-<s>/`; `sweep.csv` has one row per run, `summary.csv` the mean and 95 % confidence interval over the seeds (Student's t) of every measure. Regenerate this page with `reach sweep --collect {}`.",
+        "{ok} of {} runs finished; {} cycles per run, seeds {}..{}; fixed overrides: {}. The runs are in `{}`; `sweep.csv` has one row per run, `summary.csv` the mean and 95 % confidence interval over the seeds (Student's t) of every measure. Regenerate this page with `reach sweep --collect {}`.",
         rows.len(),
         spec.cycles,
         spec.seed,
         spec.seed + spec.seeds - 1,
         if spec.set.is_empty() { "none".to_owned() } else { spec.set.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ") },
+        plan.layout(),
         dir.display()
     ));
     let mut rows_md = vec![{

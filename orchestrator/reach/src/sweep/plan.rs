@@ -1,6 +1,8 @@
 //! The runs of a sweep: every setting of the grid (the cartesian product of its axes,
 //! the first axis slowest) for every seed, in a fixed order, each with its run folder
-//! `DIR/runs/<setting>/seed-<s>/`; and the chunks of a Slurm job array.
+//! `DIR/runs/<setting>/seed-<s>/` (a sweep without a grid has one setting, the sweep's
+//! folder itself: `DIR/seed-<s>/`, as `reach train --seeds` writes); and the chunks of a
+//! Slurm job array.
 
 use std::path::{Path, PathBuf};
 
@@ -54,6 +56,8 @@ pub struct Run {
 /// The sweep laid out.
 pub struct Plan {
     pub dir: PathBuf,
+    /// No grid: the one setting's folder is `dir`.
+    flat: bool,
     pub settings: Vec<Setting>,
     pub runs: Vec<Run>,
 }
@@ -84,12 +88,25 @@ impl Plan {
                 runs.push(Run { index: runs.len(), setting: s, seed: spec.seed + k });
             }
         }
-        Plan { dir: dir.to_owned(), settings, runs }
+        Plan { dir: dir.to_owned(), flat: spec.grid.is_empty(), settings, runs }
     }
 
-    /// `DIR/runs/<setting>/`.
+    /// `DIR/runs/<setting>/`; `DIR` without a grid.
     pub fn setting_dir(&self, setting: usize) -> PathBuf {
-        self.dir.join("runs").join(self.settings[setting].dir_name())
+        if self.flat {
+            self.dir.clone()
+        } else {
+            self.dir.join("runs").join(self.settings[setting].dir_name())
+        }
+    }
+
+    /// Where the runs are, for the report: `runs/<setting>/seed-<s>/` or `seed-<s>/`.
+    pub fn layout(&self) -> &'static str {
+        if self.flat {
+            "seed-<s>/"
+        } else {
+            "runs/<setting>/seed-<s>/"
+        }
     }
 
     /// `DIR/runs/<setting>/seed-<s>/`.
@@ -166,7 +183,9 @@ mod tests {
         assert_eq!(cfg.seed, 6);
         assert_eq!(cfg.set, ["learner.eta=0.05", "plant.kp=700", "learner.eta=0.06"]);
         assert_eq!(p.run_dir(&p.runs[3]), Path::new("D/runs/plant.kp=700,learner.eta=0.06/seed-6"));
-        assert_eq!(Plan::new(&spec(&[], 3), Path::new("D")).settings[0].label(), "base");
+        let flat = Plan::new(&spec(&[], 3), Path::new("D"));
+        assert_eq!(flat.settings[0].label(), "base");
+        assert_eq!(flat.run_dir(&flat.runs[1]), Path::new("D/seed-6"));
     }
 
     #[test]

@@ -159,7 +159,7 @@ fn one_u64() -> u64 {
     1
 }
 fn paper_cycles() -> u64 {
-    crate::commands::PAPER_CYCLES
+    crate::protocol::PAPER_CYCLES
 }
 
 /// One `--grid COMPONENT.NAME=V1,V2,...` argument.
