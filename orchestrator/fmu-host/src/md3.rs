@@ -8,7 +8,7 @@
 
 use std::collections::HashMap;
 
-use fmi::schema::fmi2::{Causality, Initial, Variability};
+use crate::var::{Causality, Initial, Variability};
 use quick_xml::events::{BytesStart, Event};
 
 use crate::var::{VarInfo, VarType};
@@ -278,7 +278,7 @@ mod tests {
         );
         let x = &md.variables[1];
         assert_eq!(
-            (x.causality.clone(), x.variability, x.min, x.max),
+            (x.causality, x.variability, x.min, x.max),
             (Causality::Output, Variability::Continuous, Some(-1.0), Some(1.0))
         );
         assert_eq!(md.variables[2].start, Some(Value::Integer(4)));
