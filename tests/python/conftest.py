@@ -13,8 +13,9 @@ from fmpy.fmi3 import FMU3Slave
 
 ROOT = Path(__file__).resolve().parents[2]
 # The system with only the values the paper states: every open choice at the FMUs' start values.
-# The default system (systems/paper) adds a calibrated parameter only ArmPlant has
-# (handle_angle); substitute plants and checks against the FMUs' own defaults use this one.
+# The default system (systems/paper) adds calibrated parameters only ArmPlant has
+# (handle_angle, cup_friction, cup_restitution); substitute plants and checks against the FMUs'
+# own defaults use this one.
 STATED_SYSTEM = ROOT / "systems" / "paper-stated" / "SystemStructure.ssd"
 FMU_DIR = Path(os.environ.get("REACH_FMU_DIR", ROOT / "target" / "fmu"))
 FMU3_DIR = FMU_DIR / "fmi3"

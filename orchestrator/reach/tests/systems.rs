@@ -10,8 +10,12 @@ use ssp::{SystemStructure, Value};
 
 /// The calibrated choices the default system adds, as docs/calibration.md (v2) names them
 /// (written out here, not read from the files under test).
-const CALIBRATED: [(&str, &str, Value); 2] =
-    [("plant", "handle_angle", Value::Real(0.6)), ("plant", "handle_radius", Value::Real(0.03))];
+const CALIBRATED: [(&str, &str, Value); 4] = [
+    ("plant", "handle_angle", Value::Real(0.6)),
+    ("plant", "handle_radius", Value::Real(0.03)),
+    ("plant", "cup_friction", Value::Real(2.0)),
+    ("plant", "cup_restitution", Value::Real(0.7)),
+];
 
 /// The choices of `systems/mirrored` (docs/calibration.md, v1's F1).
 const MIRRORED: [(&str, &str, Value); 4] = [
