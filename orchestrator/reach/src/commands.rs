@@ -13,6 +13,7 @@ use crate::cli::{
     SystemArgs, TrainArgs, WorldArgs,
 };
 use crate::locate::{self, absolute};
+use crate::output::{Ctx, Output};
 use crate::protocol::rig;
 use crate::protocol::trainer::evaluate_state;
 use crate::protocol::{RunConfig, Trainer};
@@ -26,25 +27,26 @@ pub const BENCH_CYCLES: u64 = 20_000;
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
-    let (quiet, fmu_log) = (cli.quiet, cli.fmu_log);
+    // The one place the output sink is chosen.
+    let ctx = Ctx::from_cli(&cli);
     match cli.command {
-        Command::Train(a) => train(a, quiet, fmu_log),
-        Command::Evaluate(a) => evaluate(a, quiet, fmu_log),
-        Command::Simulate(a) => simulate_one(a, quiet, fmu_log),
-        Command::Run(a) => run_system(a, quiet, fmu_log),
-        Command::Bench(a) => bench_run(a, quiet, fmu_log),
-        Command::ExportSsp(a) => export_ssp(a, quiet),
-        Command::Report(a) => report_run(a, quiet),
-        Command::Sweep(a) => sweep_run(a, quiet),
-        Command::World(a) => world_check(a, quiet, fmu_log),
+        Command::Train(a) => train(a, ctx),
+        Command::Evaluate(a) => evaluate(a, ctx),
+        Command::Simulate(a) => simulate_one(a, ctx),
+        Command::Run(a) => run_system(a, ctx),
+        Command::Bench(a) => bench_run(a, ctx),
+        Command::ExportSsp(a) => export_ssp(a, ctx.out),
+        Command::Report(a) => report_run(a, ctx.out),
+        Command::Sweep(a) => sweep_run(a, ctx.out),
+        Command::World(a) => world_check(a, ctx),
     }
 }
 
-fn world_check(a: WorldArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+fn world_check(a: WorldArgs, ctx: Ctx) -> Result<()> {
     if !(a.resolution.is_finite() && a.resolution >= 0.1 && a.resolution <= 20.0) {
         return Err(anyhow!("--resolution {}: must lie in 0.1..20 deg", a.resolution));
     }
-    let mut cfg = config(&a.system, 0, 1, fmu_log);
+    let mut cfg = config(&a.system, 0, 1, ctx.fmu_log);
     cfg.eval_grid = a.eval_grid.unwrap_or_default();
     let mut rig = crate::protocol::Rig::new(&cfg)?;
     let out = default_out(&a.out, "world");
@@ -52,15 +54,9 @@ fn world_check(a: WorldArgs, quiet: bool, fmu_log: bool) -> Result<()> {
     rig.terminate()?;
     w.write(&out)?;
     for l in w.summary() {
-        if quiet {
-            println!("{l}");
-        } else {
-            eprintln!("{l}");
-        }
+        ctx.out.result(&l, &l);
     }
-    if !quiet {
-        eprintln!("world.json and world.png in {}", out.display());
-    }
+    ctx.out.say(format_args!("world.json and world.png in {}", out.display()));
     Ok(())
 }
 
@@ -121,37 +117,29 @@ fn print_summary(s: &Summary, out: &Path) {
     eprintln!("results in {}", out.display());
 }
 
-fn print_report(md: &Path, html: &Path, quiet: bool) {
-    if quiet {
-        // The one line a quiet run prints: where the report is.
-        println!("{}", md.display());
-    } else {
-        eprintln!("report: {} (and {})", md.display(), html.display());
-    }
+fn print_report(md: &Path, html: &Path, out: Output) {
+    // The one line a quiet run prints: where the report is.
+    out.result(format_args!("report: {} (and {})", md.display(), html.display()), md.display());
 }
 
-fn report_of(dir: &Path, quiet: bool) -> Result<()> {
-    if !quiet {
-        eprintln!("drawing the figures (and the Fig. 7/8 co-simulations) ...");
-    }
+fn report_of(dir: &Path, out: Output) -> Result<()> {
+    out.say("drawing the figures (and the Fig. 7/8 co-simulations) ...");
     let r = report::write_report(dir)?;
-    print_report(&r.markdown, &r.html, quiet);
+    print_report(&r.markdown, &r.html, out);
     Ok(())
 }
 
-fn train(a: TrainArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+fn train(a: TrainArgs, ctx: Ctx) -> Result<()> {
     if let Some(dir) = &a.resume {
-        let trainer = Trainer::resume(dir, quiet)?;
-        if !quiet {
-            eprintln!("resuming {}", dir.display());
-        }
+        let trainer = Trainer::resume(dir, ctx.out)?;
+        ctx.out.say(format_args!("resuming {}", dir.display()));
         let s = trainer.run()?;
-        if !quiet {
+        if !ctx.out.is_quiet() {
             print_summary(&s, dir);
         }
-        return if a.no_report { Ok(()) } else { report_of(dir, quiet) };
+        return if a.no_report { Ok(()) } else { report_of(dir, ctx.out) };
     }
-    let mut cfg = config(&a.system, a.cycles.unwrap_or(PAPER_CYCLES), a.seed.unwrap_or(1), fmu_log);
+    let mut cfg = config(&a.system, a.cycles.unwrap_or(PAPER_CYCLES), a.seed.unwrap_or(1), ctx.fmu_log);
     cfg.eval_grid = a.eval_grid.unwrap_or_default();
     cfg.postures = a.postures.as_deref().map(absolute);
     cfg.checkpoint_every = a.checkpoint_every;
@@ -173,49 +161,45 @@ fn train(a: TrainArgs, quiet: bool, fmu_log: bool) -> Result<()> {
             backend: sweep::spec::Backend { threads: a.threads.unwrap_or(0), ..Default::default() },
         };
         let out = default_out(&a.out, "seeds");
-        return match sweep::run(spec, &out, false, quiet)? {
+        return match sweep::run(spec, &out, false, ctx.out)? {
             sweep::Outcome::Collected(c) => {
-                print_report(&c.markdown, &c.markdown.with_extension("html"), quiet);
+                print_report(&c.markdown, &c.markdown.with_extension("html"), ctx.out);
                 Ok(())
             }
             sweep::Outcome::Slurm { .. } => unreachable!("train --seeds runs on this machine"),
         };
     }
     let out = default_out(&a.out, "train");
-    if !quiet {
-        eprintln!("reach train: {} cycles, seed {}, into {}", cfg.cycles, cfg.seed, out.display());
-    }
-    let s = Trainer::start(cfg, &out, quiet)?.run()?;
-    if !quiet {
+    ctx.out.say(format_args!("reach train: {} cycles, seed {}, into {}", cfg.cycles, cfg.seed, out.display()));
+    let s = Trainer::start(cfg, &out, ctx.out)?.run()?;
+    if !ctx.out.is_quiet() {
         print_summary(&s, &out);
     }
     if a.no_report {
         Ok(())
     } else {
-        report_of(&out, quiet)
+        report_of(&out, ctx.out)
     }
 }
 
-fn evaluate(a: EvaluateArgs, quiet: bool, fmu_log: bool) -> Result<()> {
-    let mut cfg = config(&a.system, PAPER_CYCLES, 1, fmu_log);
+fn evaluate(a: EvaluateArgs, ctx: Ctx) -> Result<()> {
+    let mut cfg = config(&a.system, PAPER_CYCLES, 1, ctx.fmu_log);
     cfg.eval_grid = a.eval_grid.unwrap_or_default();
     let out = default_out(&a.out, "evaluate");
     let c = evaluate_state(&cfg, &a.state, &out, a.ability, &a.name)?;
-    if !quiet {
-        eprintln!(
-            "evaluation '{}' (ability {}): mean time to reach {:.2} s, {} cup hits, {} valid postures; results in {}",
-            a.name,
-            a.ability,
-            c.mean_time_s,
-            c.cup_hits,
-            c.valid_postures,
-            out.display()
-        );
-    }
+    ctx.out.say(format_args!(
+        "evaluation '{}' (ability {}): mean time to reach {:.2} s, {} cup hits, {} valid postures; results in {}",
+        a.name,
+        a.ability,
+        c.mean_time_s,
+        c.cup_hits,
+        c.valid_postures,
+        out.display()
+    ));
     Ok(())
 }
 
-fn simulate_one(a: SimulateArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+fn simulate_one(a: SimulateArgs, ctx: Ctx) -> Result<()> {
     let mut starts = Vec::new();
     for kv in &a.start {
         let (k, v) = kv.split_once('=').ok_or_else(|| anyhow!("--start {kv}: expected NAME=VALUE"))?;
@@ -230,18 +214,16 @@ fn simulate_one(a: SimulateArgs, quiet: bool, fmu_log: bool) -> Result<()> {
         start_time: a.start_time,
         start_values: starts,
         record: a.record,
-        logging_on: fmu_log,
+        logging_on: ctx.fmu_log,
     })?;
     if let Some(t) = r.ended_at {
         eprintln!("note: {} ended the simulation at t = {t} s (before the stop time)", a.fmu.display());
     }
-    if !quiet {
-        eprintln!("wrote {} rows to {}", r.rows, a.output.display());
-    }
+    ctx.out.say(format_args!("wrote {} rows to {}", r.rows, a.output.display()));
     Ok(())
 }
 
-fn run_system(a: RunArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+fn run_system(a: RunArgs, ctx: Ctx) -> Result<()> {
     let opened = ssp::archive::open(&a.system_file)?;
     let mut structure = opened.structure.clone();
     structure.apply_set_args(&a.set.set)?;
@@ -253,21 +235,19 @@ fn run_system(a: RunArgs, quiet: bool, fmu_log: bool) -> Result<()> {
         output: a.output.clone(),
         jacobi: a.jacobi,
         fmpy_like: a.fmpy_like,
-        logging_on: fmu_log,
+        logging_on: ctx.fmu_log,
     })?;
     drop(opened);
     if let Some((c, t)) = &r.ended {
         eprintln!("note: component '{c}' ended the simulation in the step from t = {t} s; the rows up to t = {t} s are written");
     }
-    if !quiet {
-        eprintln!("wrote {} rows to {}", r.rows, a.output.display());
-    }
+    ctx.out.say(format_args!("wrote {} rows to {}", r.rows, a.output.display()));
     Ok(())
 }
 
-fn bench_run(a: BenchArgs, quiet: bool, fmu_log: bool) -> Result<()> {
+fn bench_run(a: BenchArgs, ctx: Ctx) -> Result<()> {
     let cycles = a.cycles.unwrap_or(BENCH_CYCLES);
-    let cfg = config(&a.system, cycles, a.seed.unwrap_or(1), fmu_log);
+    let cfg = config(&a.system, cycles, a.seed.unwrap_or(1), ctx.fmu_log);
     let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
     let scaling = (a.scaling || a.scaling_runs.is_some()).then(|| bench::ScalingOptions {
         seeds: a.scaling_runs.unwrap_or(cores.max(2) as u64),
@@ -278,12 +258,12 @@ fn bench_run(a: BenchArgs, quiet: bool, fmu_log: bool) -> Result<()> {
         reference: (!a.no_reference)
             .then(|| bench::ReferenceOptions { cycles: a.reference_cycles, python: a.python.clone() }),
         scaling,
-        verbose: !quiet,
+        out: ctx.out,
     };
     let r = bench::run(&cfg, &opts)?;
     if let Some(why) = &r.reference_missing {
-        if !quiet && !a.no_reference {
-            eprintln!("reference loop not measured: {why}");
+        if !a.no_reference {
+            ctx.out.say(format_args!("reference loop not measured: {why}"));
         }
     }
     if a.json {
@@ -294,7 +274,7 @@ fn bench_run(a: BenchArgs, quiet: bool, fmu_log: bool) -> Result<()> {
     Ok(())
 }
 
-fn export_ssp(a: ExportArgs, quiet: bool) -> Result<()> {
+fn export_ssp(a: ExportArgs, out: Output) -> Result<()> {
     let system = match &a.system.system {
         Some(p) => p.clone(),
         None => locate::default_system()?,
@@ -305,15 +285,13 @@ fn export_ssp(a: ExportArgs, quiet: bool) -> Result<()> {
     if let Some(ssv) = &a.ssv {
         cosim::write_ssv(&ss, ssv)?;
     }
-    if !quiet {
-        eprintln!("wrote {}", a.output.display());
-    }
+    out.say(format_args!("wrote {}", a.output.display()));
     Ok(())
 }
 
-fn report_run(a: ReportArgs, quiet: bool) -> Result<()> {
+fn report_run(a: ReportArgs, out: Output) -> Result<()> {
     let r = report::write_report(&a.dir)?;
-    print_report(&r.markdown, &r.html, quiet);
+    print_report(&r.markdown, &r.html, out);
     Ok(())
 }
 
@@ -367,14 +345,14 @@ fn sweep_spec(a: &SweepArgs) -> Result<SweepSpec> {
     Ok(spec)
 }
 
-fn sweep_run(a: SweepArgs, quiet: bool) -> Result<()> {
+fn sweep_run(a: SweepArgs, out: Output) -> Result<()> {
     if let Some(dir) = &a.collect {
         let c = sweep::collect_dir(dir)?;
-        print_report(&c.markdown, &c.markdown.with_extension("html"), quiet);
+        print_report(&c.markdown, &c.markdown.with_extension("html"), out);
         return Ok(());
     }
     if let (Some(k), Some(dir)) = (a.task, &a.dir) {
-        return sweep::task(dir, k, quiet);
+        return sweep::task(dir, k, out);
     }
     if a.dir.is_some() {
         anyhow::bail!("a sweep folder is given with --out DIR (a positional DIR goes with --task K)");
@@ -383,20 +361,20 @@ fn sweep_run(a: SweepArgs, quiet: bool) -> Result<()> {
     if a.submit && spec.backend.kind != sweep::spec::BackendKind::Slurm {
         anyhow::bail!("--submit goes with --backend slurm");
     }
-    let out = default_out(&a.out, "sweep");
-    match sweep::run(spec, &out, a.submit, quiet)? {
-        sweep::Outcome::Collected(c) => print_report(&c.markdown, &c.markdown.with_extension("html"), quiet),
+    let dir = default_out(&a.out, "sweep");
+    match sweep::run(spec, &dir, a.submit, out)? {
+        sweep::Outcome::Collected(c) => print_report(&c.markdown, &c.markdown.with_extension("html"), out),
         sweep::Outcome::Slurm { script, job } => match job {
             Some(id) => println!(
                 "submitted job {id} ({}); when it is done: reach sweep --collect {}",
                 script.display(),
-                out.display()
+                dir.display()
             ),
             None => println!(
                 "wrote {}; submit it with `sbatch {}`, then `reach sweep --collect {}`",
                 script.display(),
                 script.display(),
-                out.display()
+                dir.display()
             ),
         },
     }

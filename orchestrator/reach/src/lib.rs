@@ -17,6 +17,7 @@
 //! | [`cli`], [`commands`] | the command line and one function per subcommand |
 //! | [`locate`] | finding the repository's default system and built FMUs |
 //! | [`objective`] | the calibration objective and targets (docs/calibration.md) |
+//! | [`output`] | the output sink (progress bar, log, quiet) and the context every command gets |
 
 pub mod analysis;
 pub mod bench;
@@ -25,6 +26,7 @@ pub mod commands;
 pub mod figures;
 pub mod locate;
 pub mod objective;
+pub mod output;
 pub mod protocol;
 pub mod report;
 pub mod runfolder;

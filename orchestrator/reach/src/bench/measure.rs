@@ -9,7 +9,9 @@ use serde::Serialize;
 use ssp::Value;
 
 use super::ScalingOptions;
+use crate::output::Output;
 use crate::protocol::postures::PostureSource;
+use crate::protocol::trial::{Recorder, Timer, TrialObserver};
 use crate::protocol::{Drive, Rig, RunConfig, TrialSpec, DT};
 
 /// The closed loop and the two FMUs alone, in one process.
@@ -76,8 +78,14 @@ struct TrialRecord {
 /// Run the closed training loop (the protocol of `reach train`: random start postures,
 /// trials of up to `timeout_cycles`, ability schedule over `cycles`; no evaluations, no
 /// files) for `cycles` cycles on an initialized rig. Returns the number of trials and
-/// the record of each (the per-cycle record costs a push per cycle, well under 1 %).
-fn closed_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<(u64, Vec<TrialRecord>)> {
+/// the record of each (the per-cycle record costs a push per cycle, well under 1 %), with `obs` beside
+/// the loop.
+fn closed_loop(
+    rig: &mut Rig,
+    cfg: &RunConfig,
+    cycles: u64,
+    obs: &mut impl TrialObserver,
+) -> Result<(u64, Vec<TrialRecord>)> {
     let mut postures = PostureSource::random(cfg.seed, rig.ranges);
     let schedule = crate::protocol::Schedule::new(cfg.ability_start, cfg.ability_end, cycles);
     let mut done = 0u64;
@@ -89,14 +97,16 @@ fn closed_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<(u64, Vec<
             break;
         };
         let first_cycle = done;
-        rig.run_trial(TrialSpec {
-            drive: Drive::Training { schedule, cycles_done: &mut done },
-            timeout: cfg.timeout_cycles,
-            stop_on_reward: true,
-            record: true,
-            trace: None,
-        })?;
-        records.push(TrialRecord { start, eps: rig.recorded_eps(), rows: rig.trajectory().to_vec(), first_cycle });
+        let mut rec = Recorder::with_capacity(cfg.timeout_cycles as usize + 2);
+        rig.run_trial(
+            TrialSpec {
+                drive: Drive::Training { schedule, cycles_done: &mut done },
+                timeout: cfg.timeout_cycles,
+                stop_on_reward: true,
+            },
+            (&mut *obs, &mut rec),
+        )?;
+        records.push(TrialRecord { start, eps: rec.eps(), rows: rec.rows, first_cycle });
         trials += 1;
     }
     Ok((trials, records))
@@ -178,15 +188,15 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
     if cycles == 0 {
         bail!("--cycles must be at least 1");
     }
-    rig.split = Some(Default::default());
     let l = rig.sys.index("learner").ok_or_else(|| anyhow!("the system has no component 'learner'"))?;
     let t_before = rig.learner_time();
     let steps_before = rig.learner_steps;
     rig.sys.fmu_mut(l).save_state(2, t_before)?;
     let t = Instant::now();
-    let (trials, records) = closed_loop(rig, cfg, cycles)?;
+    let mut timer = Timer::default();
+    let (trials, records) = closed_loop(rig, cfg, cycles, &mut timer)?;
     let total = t.elapsed().as_secs_f64();
-    let split = rig.split.take().unwrap_or_default();
+    let split = timer.split;
     let m = cycles.clamp(100, 20_000);
     let mid = rig.ranges.centre();
     let tr = Instant::now();
@@ -237,7 +247,7 @@ pub fn measure_dense(cfg: &RunConfig, steps: u64) -> Result<std::result::Result<
         return Ok(Err("the learner FMU has no Boolean parameter dense_updates".into()));
     }
     let mut rig = Rig::new_with(cfg, &[("dense_updates", Value::Boolean(true))])?;
-    closed_loop(&mut rig, cfg, 100)?;
+    closed_loop(&mut rig, cfg, 100, &mut ())?;
     let us = learner_alone(&mut rig, steps)?;
     rig.terminate()?;
     Ok(Ok(DenseNumbers { steps, learner_dense_us: us }))
@@ -261,14 +271,14 @@ pub fn default_thread_counts(cores: usize) -> Vec<usize> {
 /// initialize, the closed training loop, terminate), without the evaluations and files.
 fn one_seed(cfg: &RunConfig, cycles: u64) -> Result<()> {
     let mut rig = Rig::new(cfg)?;
-    closed_loop(&mut rig, cfg, cycles)?;
+    closed_loop(&mut rig, cfg, cycles, &mut ())?;
     rig.terminate()?;
     Ok(())
 }
 
 /// `seeds` seeds of `cycles` cycles with each thread count in a rayon pool (as
 /// `reach train --seeds --threads T`).
-pub fn measure_scaling(cfg: &RunConfig, cycles: u64, opts: &ScalingOptions, verbose: bool) -> Result<Vec<ScalingRow>> {
+pub fn measure_scaling(cfg: &RunConfig, cycles: u64, opts: &ScalingOptions, out: Output) -> Result<Vec<ScalingRow>> {
     if opts.seeds == 0 {
         bail!("--seeds must be at least 1");
     }
@@ -276,7 +286,7 @@ pub fn measure_scaling(cfg: &RunConfig, cycles: u64, opts: &ScalingOptions, verb
     let mut rows: Vec<ScalingRow> = Vec::new();
     for &threads in &opts.threads {
         let threads = threads.max(1);
-        if verbose {
+        if !out.is_quiet() {
             eprintln!(
                 "scaling: {} seeds x {cycles} cycles on {threads} thread{} ...",
                 opts.seeds,

@@ -24,6 +24,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use serde::Serialize;
 
+use crate::output::Output;
 use crate::protocol::{Rig, RunConfig};
 
 pub use machine::{kernels_simd, machine, peak_rss_mb, Machine};
@@ -42,8 +43,8 @@ pub struct Options {
     pub reference: Option<ReferenceOptions>,
     /// `None`: no scaling measurement.
     pub scaling: Option<ScalingOptions>,
-    /// Progress messages on stderr.
-    pub verbose: bool,
+    /// Where the progress messages go.
+    pub out: Output,
 }
 
 #[derive(Debug, Clone)]
@@ -112,7 +113,7 @@ pub struct Report {
 
 /// The whole bench.
 pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
-    let verbose = opts.verbose;
+    let out = opts.out;
     let mut rig = Rig::new(cfg)?;
     let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_owned());
     let plant_path = canonical(&rig.plant().path);
@@ -123,14 +124,14 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
             guid: rig.learner().guid.clone(),
         },
     };
-    if verbose {
+    if !out.is_quiet() {
         eprintln!("closed loop: {} cycles ...", opts.cycles);
     }
     let run = measure_loop(&mut rig, cfg, opts.cycles)?;
     rig.terminate()?;
     drop(rig);
     let steps = dense_steps(opts.cycles);
-    if verbose {
+    if !out.is_quiet() {
         eprintln!("dense learner (dense_updates=true): {steps} steps ...");
     }
     let (dense_us, dense_steps_done, dense_missing) = match measure_dense(cfg, steps)? {
@@ -138,7 +139,7 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
         Err(why) => (None, None, Some(why)),
     };
     let scaling = match &opts.scaling {
-        Some(s) => Some(measure_scaling(cfg, opts.cycles, s, verbose)?),
+        Some(s) => Some(measure_scaling(cfg, opts.cycles, s, out)?),
         None => None,
     };
     let peak = peak_rss_mb();
@@ -153,7 +154,7 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
                 cfg.set.join(" --set ")
             )),
         ),
-        Some(r) => match run_reference(r, &plant_path, cfg.seed, verbose) {
+        Some(r) => match run_reference(r, &plant_path, cfg.seed, out) {
             Ok(x) => (Some(x), None),
             Err(why) => (None, Some(why)),
         },

@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::ReferenceOptions;
 use crate::locate;
+use crate::output::Output;
 
 /// The reference loop, relative to the repository root.
 pub const REFERENCE_SCRIPT: &str = "benches/reference/numpy_loop.py";
@@ -61,7 +62,7 @@ pub fn run_reference(
     opts: &ReferenceOptions,
     plant: &Path,
     seed: u64,
-    verbose: bool,
+    out: Output,
 ) -> std::result::Result<Reference, String> {
     if opts.cycles == 0 {
         return Err("--reference-cycles is 0".into());
@@ -70,7 +71,7 @@ pub fn run_reference(
         .ok_or_else(|| format!("{REFERENCE_SCRIPT} not found above the current folder or the reach executable"))?;
     let repo = script.ancestors().nth(3).map(Path::to_owned);
     let py = python(opts.python.as_deref(), repo.as_deref());
-    if verbose {
+    if !out.is_quiet() {
         eprintln!(
             "reference: {} {} cycles with {} (a few ms per cycle) ...",
             REFERENCE_SCRIPT,

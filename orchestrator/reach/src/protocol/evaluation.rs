@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::Result;
 
 use super::rig::{Rig, EVAL_SLOT};
-use super::trial::{TrialOut, TrialSpec};
+use super::trial::{Recorder, TrialOut, TrialSpec};
 use super::{DT, GRID};
 use crate::runfolder::{self, Condition, EvalTrial, TrajRow};
 
@@ -56,16 +56,17 @@ impl Rig {
         self.sys.fmu_mut(l).save_state(EVAL_SLOT, t)?;
         let saved_steps = self.learner_steps;
         let mut runs = Vec::with_capacity(postures.len());
+        let mut rec = record.then(|| Recorder::with_capacity(timeout as usize + 2));
         for &(s, e) in postures {
             if !self.start_plant(s, e)? {
                 runs.push(EvalRun { start: (s, e), out: None, rows: Vec::new() });
                 continue;
             }
-            let out = self.run_trial(TrialSpec::frozen(ability, timeout, record))?;
+            let out = self.run_trial(TrialSpec::frozen(ability, timeout), rec.as_mut())?;
             runs.push(EvalRun {
                 start: (s, e),
                 out: Some(out),
-                rows: if record { self.traj.clone() } else { Vec::new() },
+                rows: rec.as_ref().map_or_else(Vec::new, |r| r.rows.clone()),
             });
         }
         let t_end = self.learner_time();

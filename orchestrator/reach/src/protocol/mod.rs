@@ -5,7 +5,7 @@
 //! | [`config`] | [`RunConfig`]: everything that determines a run |
 //! | [`contract`] | what the protocol and the report need of each FMU |
 //! | [`rig`] | [`Rig`]: the two FMUs wired, the plant started at a posture, the learner's state |
-//! | [`trial`] | the one trial loop; training, evaluation, the report's co-simulations and the bench differ only in the [`TrialSpec`] handed to it |
+//! | [`trial`] | the one trial loop; training, evaluation, the report's co-simulations and the bench differ only in the [`TrialSpec`] and the [`trial::TrialObserver`] (timing, trace rows, recording) handed to it |
 //! | [`schedule`] | the ability schedule A(c) |
 //! | [`postures`] | start postures: random draws with the invalid-posture guard, a postures file, the grids of cell centres |
 //! | [`evaluation`] | the 64-posture evaluation (and any list of postures) with learning off |

@@ -58,11 +58,6 @@ pub struct Rig {
     pub learner_steps: u64,
     /// Plant steps whose `reward` disagreed with `handle_contact`.
     pub reward_mismatch: u64,
-    /// The samples of the last trial run with `record` (see [`Rig::trajectory`]).
-    pub(crate) traj: Vec<TrajRow>,
-    /// When set (by `reach bench`), the trial loop adds the wall time of each learner and
-    /// each plant step (set + doStep + get) here.
-    pub split: Option<StepSplit>,
     /// Where the evaluations start.
     pub eval_grid: super::config::EvalGrid,
 }
@@ -226,8 +221,6 @@ impl Rig {
             plant_initialized: false,
             learner_steps: 0,
             reward_mismatch: 0,
-            traj: Vec::with_capacity(cfg.timeout_cycles as usize + 2),
-            split: None,
             eval_grid: cfg.eval_grid,
         };
         // The learner: instantiated and initialized once, never reset.
@@ -308,18 +301,11 @@ impl Rig {
         }
     }
 
-    /// The samples of the last trial run with `record`: one per plant output, the first
-    /// at the start posture; each row carries the EPs the learner issued at it (the last
-    /// one none, NaN, unless the trial ended on a reward).
-    pub fn trajectory(&self) -> &[TrajRow] {
-        &self.traj
-    }
-
-    /// The EPs the plant was stepped with in the last trial run with `record` (one per
-    /// plant step, in order): for replaying the plant alone (`reach bench`).
-    pub fn recorded_eps(&self) -> Vec<[f64; 2]> {
-        let n = self.traj.len().saturating_sub(1);
-        self.traj[..n].iter().map(|r| r.ep).collect()
+    /// The learner's last outputs: the EPs it issued and its desired EPs (EP_d).
+    #[inline]
+    pub fn eps(&self) -> ([f64; 2], [f64; 2]) {
+        let (s, io) = (&self.sys, &self.io);
+        ([s.real(io.ep[0]), s.real(io.ep[1])], [s.real(io.ep_desired[0]), s.real(io.ep_desired[1])])
     }
 
     /// One learner step with these plant outputs in the store (the slots the learner's

@@ -4,19 +4,20 @@
 //! and checkpoints, and resuming a killed run.
 
 use std::fs::{File, OpenOptions};
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 use super::checkpoint::{self, CheckpointHeader, Progress, HEADER_FORMAT};
 use super::config::RunConfig;
 use super::postures::{read_postures, PostureSource};
 use super::rig::Rig;
-use super::trial::{Drive, TrialSpec};
+use super::trial::{Drive, Tracer, TrialSpec};
 use super::DT;
+use crate::output::Output;
 use crate::runfolder::{
     self, Condition, EvalFile, EvalMoment, FmuRecord, LearnerMoment, RunFile, Summary, RUN_FORMAT, TRACE_HEADER,
     TRIALS_HEADER,
@@ -31,7 +32,8 @@ pub struct Trainer {
     prog: Progress,
     trials_csv: BufWriter<File>,
     trace: Option<BufWriter<File>>,
-    quiet: bool,
+    /// Where messages and the progress bar go.
+    sink: Output,
     eval_time: f64,
     /// This process wrote the current checkpoint.bin (it need not be read to be kept).
     wrote_checkpoint: bool,
@@ -113,7 +115,7 @@ impl Trainer {
         postures: PostureSource,
         prog: Progress,
         files: (BufWriter<File>, Option<BufWriter<File>>),
-        quiet: bool,
+        sink: Output,
     ) -> Trainer {
         Trainer {
             rig,
@@ -123,20 +125,20 @@ impl Trainer {
             prog,
             trials_csv: files.0,
             trace: files.1,
-            quiet,
+            sink,
             eval_time: 0.0,
             wrote_checkpoint: false,
         }
     }
 
     /// A fresh run into `out` (created; must be empty or absent).
-    pub fn start(cfg: RunConfig, out: &Path, quiet: bool) -> Result<Trainer> {
-        Self::start_in(cfg, out, quiet, false)
+    pub fn start(cfg: RunConfig, out: &Path, sink: Output) -> Result<Trainer> {
+        Self::start_in(cfg, out, sink, false)
     }
 
     /// [`Self::start`]; with `restart`, in a run folder that exists already (a run killed
     /// before its first checkpoint: its files are rewritten from cycle 0).
-    fn start_in(cfg: RunConfig, out: &Path, quiet: bool, restart: bool) -> Result<Trainer> {
+    fn start_in(cfg: RunConfig, out: &Path, sink: Output, restart: bool) -> Result<Trainer> {
         if cfg.cycles == 0 {
             bail!("--cycles must be at least 1");
         }
@@ -178,7 +180,7 @@ impl Trainer {
             after_3_contacts: None,
             evaluations: Vec::new(),
         };
-        let mut t = Trainer::with(rig, cfg, out, postures, prog, (trials_csv, trace), quiet);
+        let mut t = Trainer::with(rig, cfg, out, postures, prog, (trials_csv, trace), sink);
         // A checkpoint at cycle 0, so that a run killed during its first evaluation
         // can be resumed too.
         t.checkpoint()?;
@@ -186,7 +188,7 @@ impl Trainer {
     }
 
     /// Continue the run in `dir` from its checkpoint.
-    pub fn resume(dir: &Path, quiet: bool) -> Result<Trainer> {
+    pub fn resume(dir: &Path, sink: Output) -> Result<Trainer> {
         if !dir.join(checkpoint::CHECKPOINT).exists()
             && !dir.join(checkpoint::CHECKPOINT_PREV).exists()
             && dir.join("run.json").is_file()
@@ -198,7 +200,7 @@ impl Trainer {
                 "warning: {} has no checkpoint (the run stopped before its first one): starting it again from cycle 0",
                 dir.display()
             );
-            return Self::start_in(cfg, dir, quiet, true);
+            return Self::start_in(cfg, dir, sink, true);
         }
         let (ck, header, state) = checkpoint::load_checkpoint(dir)?;
         let cfg = header.config.clone();
@@ -227,7 +229,7 @@ impl Trainer {
         };
         let trials_csv = reopen("trials.csv", prog.trials_csv_len)?;
         let trace = if cfg.trace { Some(reopen("trace.csv", prog.trace_len)?) } else { None };
-        Ok(Trainer::with(rig, cfg, dir, postures, prog, (trials_csv, trace), quiet))
+        Ok(Trainer::with(rig, cfg, dir, postures, prog, (trials_csv, trace), sink))
     }
 
     fn checkpoint(&mut self) -> Result<()> {
@@ -272,12 +274,10 @@ impl Trainer {
             self.save_learner(&format!("learner_{name}.bin"))?;
         }
         self.prog.evaluations.push((name.to_owned(), ability, self.prog.cycles_done));
-        if !self.quiet {
-            eprintln!(
-                "evaluation '{name}' (ability {ability:.3}, cycle {}): mean time {:.2} s, {} cup hits, {} valid postures",
-                self.prog.cycles_done, c.mean_time_s, c.cup_hits, c.valid_postures
-            );
-        }
+        self.sink.say(format_args!(
+            "evaluation '{name}' (ability {ability:.3}, cycle {}): mean time {:.2} s, {} cup hits, {} valid postures",
+            self.prog.cycles_done, c.mean_time_s, c.cup_hits, c.valid_postures
+        ));
         Ok(c)
     }
 
@@ -293,20 +293,20 @@ impl Trainer {
     fn train_one(&mut self) -> Result<bool> {
         let Some((s, e)) = self.rig.start_next(&mut self.postures, &mut self.prog.invalid_draws)? else {
             log::warn!("postures file exhausted after {} postures", self.postures.position().1);
-            if !self.quiet {
-                eprintln!("the postures file is exhausted: training stops at cycle {}", self.prog.cycles_done);
-            }
+            self.sink
+                .say(format_args!("the postures file is exhausted: training stops at cycle {}", self.prog.cycles_done));
             return Ok(false);
         };
         let trial_no = self.prog.trials_done + 1;
         let schedule = self.cfg.schedule();
-        let out = self.rig.run_trial(TrialSpec {
-            drive: Drive::Training { schedule, cycles_done: &mut self.prog.cycles_done },
-            timeout: self.cfg.timeout_cycles,
-            stop_on_reward: true,
-            record: false,
-            trace: self.trace.as_mut().map(|w| (w as &mut dyn Write, trial_no)),
-        })?;
+        let out = self.rig.run_trial(
+            TrialSpec {
+                drive: Drive::Training { schedule, cycles_done: &mut self.prog.cycles_done },
+                timeout: self.cfg.timeout_cycles,
+                stop_on_reward: true,
+            },
+            self.trace.as_mut().map(|w| Tracer { out: w as &mut dyn Write, trial: trial_no }),
+        )?;
         self.prog.trials_done = trial_no;
         writeln!(
             self.trials_csv,
@@ -333,7 +333,7 @@ impl Trainer {
             self.prog.before = Some(c);
             self.checkpoint()?;
         }
-        let mut bar = Bar::new(self.cfg.cycles, self.prog.cycles_done, self.eval_time, self.quiet);
+        let mut bar = Bar::new(self.cfg.cycles, self.prog.cycles_done, self.eval_time, self.sink);
         let n = self.cfg.cycles;
         while self.prog.cycles_done < n {
             let contacts = self.prog.contacts;
@@ -424,19 +424,9 @@ struct Bar {
 }
 
 impl Bar {
-    fn new(total: u64, done: u64, eval_time: f64, quiet: bool) -> Bar {
-        let pb = if quiet || !std::io::stderr().is_terminal() {
-            ProgressBar::hidden()
-        } else {
-            let pb = ProgressBar::new(total);
-            pb.set_style(
-                ProgressStyle::with_template(
-                    "{spinner} [{elapsed_precise}] {bar:30} {human_pos}/{human_len} cycles · ETA {eta} · {msg}",
-                )
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-            );
-            pb
-        };
+    fn new(total: u64, done: u64, eval_time: f64, sink: Output) -> Bar {
+        let pb = sink
+            .bar(total, "{spinner} [{elapsed_precise}] {bar:30} {human_pos}/{human_len} cycles · ETA {eta} · {msg}");
         pb.set_position(done);
         pb.reset_eta();
         Bar { pb, t0: Instant::now(), c0: done, e0: eval_time, recent: Default::default() }

@@ -18,6 +18,7 @@ use crate::analysis::Kinematics;
 use crate::figures::Geometry;
 use crate::protocol::contract;
 use crate::protocol::evaluation::EvalRun;
+use crate::protocol::trial::Recorder;
 use crate::protocol::{Drive, Ranges, Rig, RunConfig, TrialSpec};
 use crate::runfolder::{LearnerMoment, TrajRow};
 
@@ -150,14 +151,12 @@ pub(crate) fn fig7(cfg: &RunConfig) -> Result<Vec<(f64, Vec<TrajRow>)>> {
         if !rig.start_plant(s, e)? {
             bail!("the Fig. 7 start posture 90/90 deg touches the cup: check the plant geometry");
         }
-        rig.run_trial(TrialSpec {
-            drive: Drive::Frozen { ability: a },
-            timeout: FIG7_CYCLES,
-            stop_on_reward: false,
-            record: true,
-            trace: None,
-        })?;
-        out.push((a, rig.trajectory().to_vec()));
+        let mut rec = Recorder::default();
+        rig.run_trial(
+            TrialSpec { drive: Drive::Frozen { ability: a }, timeout: FIG7_CYCLES, stop_on_reward: false },
+            &mut rec,
+        )?;
+        out.push((a, rec.rows));
     }
     rig.terminate()?;
     Ok(out)

@@ -9,6 +9,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Result;
+
+use crate::output::Output;
 use serde::{Deserialize, Serialize};
 
 use super::plan::{Plan, Run};
@@ -109,13 +111,13 @@ fn world_of(cfg: &RunConfig, setting_dir: &Path) -> Result<()> {
 fn train(cfg: RunConfig, dir: &Path) -> Result<()> {
     let started = dir.join("run.json").is_file() || dir.join(CHECKPOINT).exists() || dir.join(CHECKPOINT_PREV).exists();
     let trainer = if started {
-        Trainer::resume(dir, true)?
+        Trainer::resume(dir, Output::Quiet)?
     } else {
         // A failed attempt may have left an empty or partial folder without run.json.
         if dir.exists() {
             std::fs::remove_dir_all(dir)?;
         }
-        Trainer::start(cfg, dir, true)?
+        Trainer::start(cfg, dir, Output::Quiet)?
     };
     trainer.run()?;
     Ok(())

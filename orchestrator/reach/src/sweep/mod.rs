@@ -28,6 +28,7 @@ use plan::Plan;
 use spec::{BackendKind, SweepSpec};
 
 use crate::locate::{self, absolute};
+use crate::output::Output;
 use crate::protocol::Rig;
 use crate::runfolder::{write_atomic, write_json};
 
@@ -116,21 +117,19 @@ pub enum Outcome {
 }
 
 /// Run a sweep with its backend.
-pub fn run(spec: SweepSpec, dir: &Path, submit: bool, quiet: bool) -> Result<Outcome> {
+pub fn run(spec: SweepSpec, dir: &Path, submit: bool, out: Output) -> Result<Outcome> {
     let (spec, plan) = prepare(spec, dir, submit)?;
     match spec.backend.kind {
         BackendKind::Local => {
-            if !quiet {
-                eprintln!(
-                    "reach sweep: {} settings x {} seeds = {} runs of {} cycles into {}",
-                    plan.settings.len(),
-                    spec.seeds,
-                    plan.runs.len(),
-                    spec.cycles,
-                    dir.display()
-                );
-            }
-            local::run(&spec, &plan, &plan.runs, spec.backend.threads, quiet)?;
+            out.say(format_args!(
+                "reach sweep: {} settings x {} seeds = {} runs of {} cycles into {}",
+                plan.settings.len(),
+                spec.seeds,
+                plan.runs.len(),
+                spec.cycles,
+                dir.display()
+            ));
+            local::run(&spec, &plan, &plan.runs, spec.backend.threads, out)?;
             let c = collect::collect(&spec, &plan, dir)?;
             check_collected(&spec, &plan, dir, &c)?;
             Ok(Outcome::Collected(c))
@@ -161,7 +160,7 @@ fn check_collected(spec: &SweepSpec, plan: &Plan, dir: &Path, c: &collect::Colle
 
 /// `reach sweep --task K DIR`: the runs of array task `k` of the sweep in `dir`, with
 /// `$SLURM_CPUS_PER_TASK` (else the spec's cpus_per_task) of them at a time.
-pub fn task(dir: &Path, k: usize, quiet: bool) -> Result<()> {
+pub fn task(dir: &Path, k: usize, out: Output) -> Result<()> {
     let spec = SweepSpec::read(&dir.join(SPEC_FILE))?;
     let plan = Plan::new(&spec, dir);
     let (tasks, _) = plan.chunks(spec.backend.max_array);
@@ -171,7 +170,7 @@ pub fn task(dir: &Path, k: usize, quiet: bool) -> Result<()> {
     let threads =
         std::env::var("SLURM_CPUS_PER_TASK").ok().and_then(|s| s.parse().ok()).unwrap_or(spec.backend.cpus_per_task);
     let runs = plan.task_runs(spec.backend.max_array, k);
-    let records = local::run(&spec, &plan, runs, threads, quiet)?;
+    let records = local::run(&spec, &plan, runs, threads, out)?;
     let failed: Vec<String> = runs
         .iter()
         .zip(&records)
