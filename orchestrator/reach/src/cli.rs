@@ -99,13 +99,9 @@ pub struct SetArgs {
     /// Override a parameter of the system, e.g. `--set learner.eta=0.05` or
     /// `--set plant.finger_joints=4` (repeatable; after the system's own parameter
     /// bindings; recorded in run.json)
-    #[arg(long = "set", value_name = "COMPONENT.NAME=VALUE", value_parser = parse_set_arg)]
-    pub set: Vec<String>,
-}
-
-/// Checks a `--set` argument's shape at parse time (clap reports the error with usage).
-fn parse_set_arg(s: &str) -> Result<String, String> {
-    ssp::parse_set(s).map(|_| s.to_owned())
+    // Parsed once, here: clap reports a malformed one with the usage.
+    #[arg(long = "set", value_name = "COMPONENT.NAME=VALUE", value_parser = ssp::SetArg::parse)]
+    pub set: Vec<ssp::SetArg>,
 }
 
 #[derive(Args, Debug)]

@@ -226,7 +226,7 @@ fn simulate_one(a: SimulateArgs, ctx: Ctx) -> Result<()> {
 fn run_system(a: RunArgs, ctx: Ctx) -> Result<()> {
     let opened = ssp::archive::open(&a.system_file)?;
     let mut structure = opened.structure.clone();
-    structure.apply_set_args(&a.set.set)?;
+    structure.apply_set(&a.set.set)?;
     let r = cosim::run(cosim::RunArgs {
         structure,
         sources: sources(&a.fmus),
@@ -280,7 +280,7 @@ fn export_ssp(a: ExportArgs, out: Output) -> Result<()> {
         None => locate::default_system()?,
     };
     let mut ss = ssp::SystemStructure::read(&system)?;
-    ss.apply_set_args(&a.system.set.set)?;
+    ss.apply_set(&a.system.set.set)?;
     cosim::export_ssp(&ss, &sources(&a.system.fmus), &a.output)?;
     if let Some(ssv) = &a.ssv {
         cosim::write_ssv(&ss, ssv)?;

@@ -32,5 +32,5 @@ pub use model::{
     ParameterBinding, SystemStructure,
 };
 pub use read::{parse_ssv, read_ssv};
-pub use value::{parse_set, Value};
+pub use value::{parse_set, SetArg, Value};
 pub use write::{ssv_xml, Bindings};

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{invalid, SspError};
-use crate::value::{parse_set, Value};
+use crate::value::{parse_set, SetArg, Value};
 
 /// Connector kind (SSP 1.0 `kind` attribute).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -210,6 +210,14 @@ impl SystemStructure {
         for arg in args {
             let (component, name, value) = parse_set(arg).map_err(|m| invalid(&self.path, m))?;
             self.set_parameter(&component, &name, value)?;
+        }
+        Ok(())
+    }
+
+    /// Apply parsed `--set` arguments in order (see [`SystemStructure::set_parameter`]).
+    pub fn apply_set(&mut self, args: &[SetArg]) -> Result<(), SspError> {
+        for a in args {
+            self.set_parameter(&a.component, &a.name, a.value.clone())?;
         }
         Ok(())
     }

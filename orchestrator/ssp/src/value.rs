@@ -70,3 +70,39 @@ pub fn parse_set(arg: &str) -> Result<(String, String, Value), String> {
     };
     Ok((component.to_owned(), name.to_owned(), value))
 }
+
+/// A `--set COMPONENT.NAME=VALUE` argument parsed once ([`parse_set`]): the component,
+/// the variable, the typed value, and the argument as written, which is what is recorded
+/// (run.json, sweep.toml) and shown.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetArg {
+    pub component: String,
+    pub name: String,
+    pub value: Value,
+    written: String,
+}
+
+impl SetArg {
+    pub fn parse(arg: &str) -> Result<SetArg, String> {
+        let (component, name, value) = parse_set(arg)?;
+        Ok(SetArg { component, name, value, written: arg.to_owned() })
+    }
+
+    /// The argument as written.
+    pub fn as_str(&self) -> &str {
+        &self.written
+    }
+}
+
+impl std::str::FromStr for SetArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<SetArg, String> {
+        SetArg::parse(s)
+    }
+}
+
+impl std::fmt::Display for SetArg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.written)
+    }
+}

@@ -151,7 +151,7 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
             None,
             Some(format!(
                 "not comparable: --set {} changes parameters the reference loop has built in",
-                cfg.set.join(" --set ")
+                cfg.set.iter().map(ssp::SetArg::as_str).collect::<Vec<_>>().join(" --set ")
             )),
         ),
         Some(r) => match run_reference(r, &plant_path, cfg.seed, out) {
@@ -179,6 +179,6 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
         machine: machine(),
         kernels_simd: kernels_simd(),
         fmus,
-        set: cfg.set.clone(),
+        set: cfg.set.iter().map(ToString::to_string).collect(),
     })
 }

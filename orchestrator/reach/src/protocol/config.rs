@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
+use ssp::SetArg;
 
 /// The settings of a training run, saved in run.json and in every checkpoint, so that
 /// `--resume` continues it with exactly these.
@@ -34,8 +35,8 @@ pub struct RunConfig {
     pub fmu_logging: bool,
     /// Parameter overrides `COMPONENT.NAME=VALUE` (`--set`), applied after the system's
     /// own parameter bindings, in order.
-    #[serde(default)]
-    pub set: Vec<String>,
+    #[serde(default, with = "set_args")]
+    pub set: Vec<SetArg>,
     /// The 64 evaluation starts: the 8 x 8 grid's cell centres (the default) or its vertices
     /// (`--eval-grid`; absent in older run.json files: centres).
     #[serde(default, skip_serializing_if = "EvalGrid::is_centres")]
@@ -84,5 +85,22 @@ impl RunConfig {
     /// The ability schedule of this run.
     pub fn schedule(&self) -> super::Schedule {
         super::Schedule::new(self.ability_start, self.ability_end, self.cycles)
+    }
+}
+
+/// `--set` arguments in files (run.json, checkpoints, sweep.toml): each the string the
+/// user wrote, parsed when read.
+pub mod set_args {
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer, Serializer};
+    use ssp::SetArg;
+
+    pub fn serialize<S: Serializer>(v: &[SetArg], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(SetArg::as_str))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<SetArg>, D::Error> {
+        let v: Vec<String> = Vec::deserialize(d)?;
+        v.iter().map(|s| SetArg::parse(s).map_err(D::Error::custom)).collect()
     }
 }

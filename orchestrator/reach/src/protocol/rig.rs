@@ -100,7 +100,7 @@ pub fn read_system(cfg: &RunConfig) -> Result<SystemStructure> {
         bail!("{}: training reads a .ssd; unpack the .ssp or use `reach run` for archives", ssd.display());
     }
     let mut ss = SystemStructure::read(&ssd)?;
-    ss.apply_set_args(&cfg.set)?;
+    ss.apply_set(&cfg.set)?;
     let names: Vec<&str> = ss.components.iter().map(|c| c.name.as_str()).collect();
     if ss.components.len() != 2 || ss.component("plant").is_none() || ss.component("learner").is_none() {
         bail!(

@@ -134,8 +134,8 @@ pub fn execute(plan: &Plan, spec: &SweepSpec, run: &Run) -> Result<RunRecord> {
         std::fs::remove_file(dir.join(RECORD))?;
     }
     let t0 = Instant::now();
-    let cfg = plan.config(spec, run);
     let result = (|| -> Result<Measures> {
+        let cfg = plan.config(spec, run).map_err(anyhow::Error::msg)?;
         world_of(&cfg, &plan.setting_dir(run.setting))?;
         train(cfg.clone(), &dir)?;
         let m = measures(&cfg, &dir)?;

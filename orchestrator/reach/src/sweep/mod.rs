@@ -40,7 +40,7 @@ pub const SPEC_FILE: &str = "sweep.toml";
 /// the variable is a parameter that can be set, and the value has its type and lies
 /// within its declared min/max.
 fn check_against_fmus(spec: &SweepSpec, plan: &Plan) -> Result<()> {
-    let cfg = plan.config(spec, &plan.runs[0]);
+    let cfg = plan.config(spec, &plan.runs[0]).map_err(anyhow::Error::msg)?;
     let mut base = cfg.clone();
     base.set = spec.set.clone();
     let mut rig = Rig::new(&base)?;
@@ -102,7 +102,7 @@ pub fn prepare(mut spec: SweepSpec, dir: &Path, submit: bool) -> Result<(SweepSp
         std::fs::create_dir_all(&sd).with_context(|| format!("cannot create {}", sd.display()))?;
         write_json(
             &sd.join("settings.json"),
-            &serde_json::json!({"label": s.label(), "values": s.values, "set": spec.set}),
+            &serde_json::json!({"label": s.label(), "values": s.values, "set": spec.set.iter().map(ssp::SetArg::as_str).collect::<Vec<_>>()}),
         )?;
     }
     Ok((spec, plan))

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::spec::SweepSpec;
 use crate::protocol::RunConfig;
+use ssp::SetArg;
 
 /// Setting folder names longer than this become a hash (with settings.json beside).
 const MAX_NAME: usize = 100;
@@ -115,15 +116,17 @@ impl Plan {
     }
 
     /// The settings of a run: the spec's system and fixed overrides, then the grid's.
-    pub fn config(&self, spec: &SweepSpec, run: &Run) -> RunConfig {
+    pub fn config(&self, spec: &SweepSpec, run: &Run) -> Result<RunConfig, String> {
         let mut cfg = RunConfig::paper(spec.cycles, run.seed);
         cfg.system = spec.system.clone();
         cfg.plant = spec.plant.clone();
         cfg.learner = spec.learner.clone();
         cfg.eval_grid = spec.eval_grid;
         cfg.set = spec.set.clone();
-        cfg.set.extend(self.settings[run.setting].values.iter().map(|(n, v)| format!("{n}={v}")));
-        cfg
+        for (n, v) in &self.settings[run.setting].values {
+            cfg.set.push(SetArg::parse(&format!("{n}={v}"))?);
+        }
+        Ok(cfg)
     }
 
     /// The number of array tasks and the runs of task `k`: consecutive chunks of equal
@@ -162,7 +165,7 @@ mod tests {
             system: None,
             plant: None,
             learner: None,
-            set: vec!["learner.eta=0.05".into()],
+            set: vec![ssp::SetArg::parse("learner.eta=0.05").unwrap()],
             report: false,
             grid: grids.iter().map(|g| parse_grid_arg(g).unwrap()).collect(),
             eval_grid: Default::default(),
@@ -179,9 +182,10 @@ mod tests {
         assert_eq!(p.settings[3].label(), "plant.kp=800,learner.eta=0.03");
         assert_eq!(p.runs.len(), 12);
         assert_eq!((p.runs[1].setting, p.runs[1].seed), (0, 6));
-        let cfg = p.config(&s, &p.runs[3]);
+        let cfg = p.config(&s, &p.runs[3]).unwrap();
         assert_eq!(cfg.seed, 6);
-        assert_eq!(cfg.set, ["learner.eta=0.05", "plant.kp=700", "learner.eta=0.06"]);
+        let written: Vec<&str> = cfg.set.iter().map(SetArg::as_str).collect();
+        assert_eq!(written, ["learner.eta=0.05", "plant.kp=700", "learner.eta=0.06"]);
         assert_eq!(p.run_dir(&p.runs[3]), Path::new("D/runs/plant.kp=700,learner.eta=0.06/seed-6"));
         let flat = Plan::new(&spec(&[], 3), Path::new("D"));
         assert_eq!(flat.settings[0].label(), "base");

@@ -134,8 +134,8 @@ pub struct SweepSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub learner: Option<PathBuf>,
     /// Fixed overrides `COMPONENT.NAME=VALUE`, applied before the grid's.
-    #[serde(default)]
-    pub set: Vec<String>,
+    #[serde(default, with = "crate::protocol::config::set_args")]
+    pub set: Vec<ssp::SetArg>,
     /// Figures and report in every run folder.
     #[serde(default)]
     pub report: bool,
@@ -205,9 +205,6 @@ impl SweepSpec {
         if self.cycles == 0 {
             bail!("--cycles must be at least 1");
         }
-        for s in &self.set {
-            ssp::parse_set(s).map_err(anyhow::Error::msg)?;
-        }
         for (i, a) in self.grid.iter().enumerate() {
             if a.values.is_empty() {
                 bail!("--grid {}: no values", a.name);
@@ -244,7 +241,8 @@ impl SweepSpec {
         cmp("system", format!("{:?}", self.system), format!("{:?}", other.system));
         cmp("plant", format!("{:?}", self.plant), format!("{:?}", other.plant));
         cmp("learner", format!("{:?}", self.learner), format!("{:?}", other.learner));
-        cmp("set", format!("{:?}", self.set), format!("{:?}", other.set));
+        let written = |v: &[ssp::SetArg]| format!("{:?}", v.iter().map(ssp::SetArg::as_str).collect::<Vec<_>>());
+        cmp("set", written(&self.set), written(&other.set));
         cmp("eval_grid", format!("{:?}", self.eval_grid), format!("{:?}", other.eval_grid));
         let grid = |s: &SweepSpec| {
             s.grid
@@ -273,7 +271,7 @@ mod tests {
             system: None,
             plant: None,
             learner: None,
-            set: vec!["learner.eta=0.05".into()],
+            set: vec![ssp::SetArg::parse("learner.eta=0.05").unwrap()],
             report: false,
             grid: vec![parse_grid_arg("plant.kp=700,800").unwrap()],
             eval_grid: Default::default(),
