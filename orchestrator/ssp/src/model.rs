@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{invalid, SspError};
-use crate::value::{parse_set, SetArg, Value};
+use crate::value::{SetArg, Value};
 
 /// Connector kind (SSP 1.0 `kind` attribute).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -204,14 +204,13 @@ impl SystemStructure {
         map
     }
 
-    /// Apply `--set COMPONENT.NAME=VALUE` arguments in order (see [`parse_set`] and
-    /// [`SystemStructure::set_parameter`]).
+    /// [`SystemStructure::apply_set`] for arguments as written (`COMPONENT.NAME=VALUE`, see
+    /// [`parse_set`](crate::parse_set)): every argument is parsed before any is applied, and a malformed one
+    /// is named with this system's file.
     pub fn apply_set_args(&mut self, args: &[String]) -> Result<(), SspError> {
-        for arg in args {
-            let (component, name, value) = parse_set(arg).map_err(|m| invalid(&self.path, m))?;
-            self.set_parameter(&component, &name, value)?;
-        }
-        Ok(())
+        let parsed: Vec<SetArg> =
+            args.iter().map(|a| SetArg::parse(a).map_err(|m| invalid(&self.path, m))).collect::<Result<_, _>>()?;
+        self.apply_set(&parsed)
     }
 
     /// Apply parsed `--set` arguments in order (see [`SystemStructure::set_parameter`]).
