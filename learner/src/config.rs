@@ -65,6 +65,11 @@ pub struct LearnerConfig {
     /// rate is set to zero for its tests. Default 1: the evaluation explores as training does
     /// at the same ability; 0: EP_n = J + A (EP_d - J), no noise.
     pub eval_noise_scale: f64,
+    /// Whether the actor reads the gaze map (the paper's second input map, Sect. II-B).
+    /// Default true; false encodes the gaze map as all zeros, so the actor reads the arm's
+    /// posture alone (the control of the gaze claim, docs/generalization.md; a departure
+    /// from the paper's architecture).
+    pub gaze_input: bool,
 }
 
 impl Default for LearnerConfig {
@@ -94,6 +99,7 @@ impl Default for LearnerConfig {
             input_cutoff: 1e-3,
             noise_buffer: 0,
             eval_noise_scale: 1.0,
+            gaze_input: true,
         }
     }
 }

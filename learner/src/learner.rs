@@ -240,7 +240,11 @@ impl Learner {
         let floor = cfg.input_cutoff.max(X_FLOOR);
         self.active.clear();
         encode(j_grid[0], j_grid[1], floor, &mut self.x[..UNITS], 0, &mut self.active);
-        encode(gaze_grid[0], gaze_grid[1], floor, &mut self.x[UNITS..], UNITS, &mut self.active);
+        if cfg.gaze_input {
+            encode(gaze_grid[0], gaze_grid[1], floor, &mut self.x[UNITS..], UNITS, &mut self.active);
+        } else {
+            self.x[UNITS..].fill(0.0);
+        }
         // Steps with learning off leave weights and traces as they are (docs/design.md
         // 2.2): no trace zeroing, no updates, and the actor's clock `t` stands still.
         let learn = input.learning;

@@ -6,7 +6,7 @@
 //! | bytes | content |
 //! | --- | --- |
 //! | 8 | magic `b"REACHLRN"` |
-//! | 4 | format version (u32, currently 3; version 2 had no `noise_buffer` / `eval_noise_scale` (reserved zeros in their places), version 1 a byte-wise checksum) |
+//! | 4 | format version (u32, currently 4; version 3 had no `gaze_input` byte, version 2 no `noise_buffer` / `eval_noise_scale` (reserved zeros in their places), version 1 a byte-wise checksum) |
 //! | 1 | implementation: 0 dense, 1 sparse (must agree with `dense_updates`) |
 //! | ... | configuration (fixed field order), step counter, previous value, last outputs, noise buffer, RNG state, critic weights and traces, actor weights and traces (882 x 441 f32 each, input-major), then the implementation's bookkeeping (dense: the pending trace update; sparse: per-row step and dirty flag, and the coefficient ring) |
 //! | 8 | [`checksum`] (word-wise FNV-1a 64) of everything before it |
@@ -28,9 +28,9 @@ use crate::{LearnerConfig, LearnerError};
 /// Magic header of a saved learner state.
 pub const MAGIC: &[u8; 8] = b"REACHLRN";
 /// Format version written by this build (and the only one it reads).
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
-const CONFIG_BYTES: usize = 20 * 8 + 8 + 3;
+const CONFIG_BYTES: usize = 20 * 8 + 8 + 4;
 const COMMON_BYTES: usize = 8 + 4 + 1 + CONFIG_BYTES
     + 8 + 8 + 6 * 8 + 2 * 8 + 4 * 8   // t, prev value, outputs, buffer, rng
     + 2 * UNITS * 8                  // critic
@@ -162,6 +162,7 @@ fn write_config(w: &mut W, c: &LearnerConfig) {
     w.b(c.clamp_desired);
     w.b(c.dense_updates);
     w.u8(c.noise_buffer as u8);
+    w.b(c.gaze_input);
 }
 
 fn read_config(r: &mut R) -> Result<LearnerConfig, LearnerError> {
@@ -173,6 +174,7 @@ fn read_config(r: &mut R) -> Result<LearnerConfig, LearnerError> {
     let clamp_desired = r.b("clamp_desired")?;
     let dense_updates = r.b("dense_updates")?;
     let noise_buffer = r.u8()? as u32;
+    let gaze_input = r.b("gaze_input")?;
     if f[19] != 0.0 {
         return Err(LearnerError::Corrupt("reserved configuration bytes are not zero".into()));
     }
@@ -200,6 +202,7 @@ fn read_config(r: &mut R) -> Result<LearnerConfig, LearnerError> {
         input_cutoff: f[17],
         noise_buffer,
         eval_noise_scale: f[18],
+        gaze_input,
     };
     cfg.validate().map_err(|e| LearnerError::Corrupt(format!("stored configuration: {e}")))?;
     Ok(cfg)

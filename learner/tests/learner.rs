@@ -371,8 +371,10 @@ fn corrupt_states_are_rejected() {
     assert!(matches!(Learner::from_bytes(&[]), Err(LearnerError::BadMagic)));
     assert!(matches!(Learner::from_bytes(b"garbage garbage garbage"), Err(LearnerError::BadMagic)));
     let mut v = good.clone();
-    v[8] = 4; // format version 4
-    assert!(matches!(Learner::from_bytes(&v), Err(LearnerError::UnsupportedVersion { found: 4, .. })));
+    v[8] = 5; // format version 5
+    assert!(matches!(Learner::from_bytes(&v), Err(LearnerError::UnsupportedVersion { found: 5, .. })));
+    v[8] = 3; // format version 3 (before gaze_input)
+    assert!(matches!(Learner::from_bytes(&v), Err(LearnerError::UnsupportedVersion { found: 3, .. })));
     v[8] = 2; // format version 2 (before noise_buffer and eval_noise_scale)
     assert!(matches!(Learner::from_bytes(&v), Err(LearnerError::UnsupportedVersion { found: 2, .. })));
     for cut in [13, 100, good.len() / 2, good.len() - 1] {

@@ -164,7 +164,7 @@ fn eval_noise_scale_acts_on_frozen_steps_only() {
 
 #[test]
 fn the_new_parameters_survive_the_state_round_trip() {
-    let cfg = LearnerConfig { noise_buffer: 3, eval_noise_scale: 0.25, ..LearnerConfig::default() };
+    let cfg = LearnerConfig { noise_buffer: 3, eval_noise_scale: 0.25, gaze_input: false, ..LearnerConfig::default() };
     let mut l = Learner::new(cfg.clone()).unwrap();
     for k in 0..50 {
         l.step(&input(k, true)).unwrap();
@@ -174,4 +174,30 @@ fn the_new_parameters_survive_the_state_round_trip() {
     for k in 50..100 {
         assert_eq!(l.step(&input(k, false)).unwrap(), r.step(&input(k, false)).unwrap());
     }
+}
+
+/// `gaze_input` false: the gaze map's 441 inputs are zero, so the learner's steps do not
+/// depend on the gaze at all (and equal those of a learner whose gaze lies far outside its
+/// map, the earlier trick); true: the gaze moves the actor's EP_d.
+#[test]
+fn gaze_input_off_removes_the_gaze_map() {
+    let run = |gaze_input: bool, tilt: f64, tilt_range: (f64, f64)| {
+        let cfg = LearnerConfig { gaze_input, tilt_min: tilt_range.0, tilt_max: tilt_range.1, ..LearnerConfig::default() };
+        let mut l = Learner::new(cfg).unwrap();
+        let mut out = Vec::new();
+        for k in 0..400 {
+            let o = l.step(&StepInput { gaze_tilt: tilt, ..input(k, true) }).unwrap();
+            assert!(gaze_input || l.inputs()[441..].iter().all(|&x| x == 0.0), "step {k}: a gaze input is not zero");
+            out.push((o.ep_desired_shoulder, o.ep_desired_elbow, o.value));
+        }
+        out
+    };
+    let paper = (-std::f64::consts::FRAC_PI_2, 0.0);
+    let off = run(false, -0.8, paper);
+    assert_eq!(off, run(false, -0.2, paper), "gaze off: the gaze changes nothing");
+    // the trick of moving the gaze off its map gives the same steps
+    assert_eq!(off, run(true, -0.8, (0.5, 1.0)));
+    let on = run(true, -0.8, paper);
+    let diff = on.iter().zip(&off).map(|(a, b)| (a.0 - b.0).abs().max((a.1 - b.1).abs())).fold(0.0, f64::max);
+    assert!(diff > 1e-3, "gaze on: EP_d differs from gaze off by {diff} rad only");
 }

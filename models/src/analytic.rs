@@ -288,6 +288,7 @@ impl ArmPlantAnalytic {
             ("joint_friction", cfg.joint_friction, d.joint_friction),
             ("mirror", cfg.mirror as u8 as f64, 0.0),
             ("cup_contact_parts", cfg.cup_contact_parts as f64, 0.0),
+            ("cup_contact_reward", cfg.cup_contact_reward, d.cup_contact_reward),
         ] {
             if value != default {
                 return Err(ModelError::InvalidConfig {

@@ -163,6 +163,12 @@ pub struct ArmConfig {
     /// cup"). The start posture's test (at construction) always uses every part, so a
     /// start with the forearm in the cup stays invalid.
     pub cup_contact_parts: u32,
+    /// The reward the plant reports on a step with `cup_contact` and no `handle_contact`
+    /// (the reward is 1 on a step with `handle_contact`, else 0 or this). Default 0: the
+    /// paper's reward ("a reward of one, otherwise it does not get any reward"); a negative
+    /// value is the detour experiment's penalty (docs/calibration.md v3), a departure from
+    /// the paper. Lies in -10..10. The physics does not read it.
+    pub cup_contact_reward: f64,
 }
 
 /// The hand's dimensions for a configuration (the constants above times `hand_scale`), m.
@@ -228,6 +234,7 @@ impl Default for ArmConfig {
             muscle_torque_max: 0.0,
             joint_friction: 0.0,
             cup_contact_parts: 0,
+            cup_contact_reward: 0.0,
         }
     }
 }
@@ -251,7 +258,7 @@ impl ArmConfig {
 
     /// Every real-valued field is finite.
     fn check_finite(&self) -> Result<(), ModelError> {
-        let finite: [(&'static str, f64); 27] = [
+        let finite: [(&'static str, f64); 28] = [
             ("kp", self.kp),
             ("kd", self.kd),
             ("upper_arm_length", self.upper_arm_length),
@@ -279,6 +286,7 @@ impl ArmConfig {
             ("handle_restitution", self.handle_restitution),
             ("muscle_torque_max", self.muscle_torque_max),
             ("joint_friction", self.joint_friction),
+            ("cup_contact_reward", self.cup_contact_reward),
         ];
         let gaze_xy =
             [("gaze_start_target[0]", self.gaze_start_target[0]), ("gaze_start_target[1]", self.gaze_start_target[1])];
@@ -291,7 +299,8 @@ impl ArmConfig {
     }
 
     /// Gains, damping, friction and torque limits are not negative; restitutions lie in
-    /// 0..1 and the hand's scale in 0.25..3; `cup_contact_parts` is 0 or 1.
+    /// 0..1, the hand's scale in 0.25..3 and the cup-contact reward in -10..10;
+    /// `cup_contact_parts` is 0 or 1.
     fn check_signs(&self) -> Result<(), ModelError> {
         for (f, v) in [
             ("kp", self.kp),
@@ -313,6 +322,9 @@ impl ArmConfig {
         }
         if !(0.25..=3.0).contains(&self.hand_scale) {
             return Err(bad("hand_scale", self.hand_scale, "must lie in 0.25..3"));
+        }
+        if !(-10.0..=10.0).contains(&self.cup_contact_reward) {
+            return Err(bad("cup_contact_reward", self.cup_contact_reward, "must lie in -10..10"));
         }
         if self.cup_contact_parts > 1 {
             return Err(bad(

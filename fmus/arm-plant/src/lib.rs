@@ -112,6 +112,12 @@ variable_table! {
         "handle_touch_fingertip",
         "The first touch of the handle during the last step was made with the distal third of a finger (paper Fig. 6)"
     ) => |o| o.handle_touch.is_some_and(|t| t.fingertip);
+    CUP_CONTACT_REWARD = real_parameter(
+        "cup_contact_reward",
+        d.cup_contact_reward,
+        None,
+        "Reward on a step with cup_contact and no handle_contact; 0 = the paper's reward, negative = a penalty (a departure)"
+    ).with_range(-10.0, 10.0) => |c, x| c.cup_contact_reward = x;
 }
 
 /// Value references: the contract's ([`plant_contract::vr`]), then ArmPlant's own ([`own`]).
@@ -170,10 +176,15 @@ impl Binding for ArmPlantBinding {
         }
     }
 
-    /// The contract's outputs and ArmPlant's own (which hand part touched the handle).
+    /// The contract's outputs and ArmPlant's own (which hand part touched the handle); on a
+    /// step with a cup contact and no handle contact the reward is `cup_contact_reward`.
     fn write_outputs(values: &mut Values, outputs: &ArmOutputs) {
         contract::write_outputs(values, outputs);
         own::write_outputs(values, outputs);
+        if outputs.cup_contact && !outputs.handle_contact {
+            let r = values.real(vr::CUP_CONTACT_REWARD);
+            values.set_real(vr::REWARD, r);
+        }
     }
 
     /// Same structural parameters (everything but the start posture): the plant is reset to
@@ -198,7 +209,7 @@ mod tests {
         i.check().unwrap();
         contract::check(&i.variables).unwrap();
         own::check(&i.variables).unwrap();
-        assert_eq!((vr::SUBSTEPS, vr::MAX_SUBSTEPS, vr::HANDLE_TOUCH_FINGERTIP), (24, 41, 43));
+        assert_eq!((vr::SUBSTEPS, vr::MAX_SUBSTEPS, vr::HANDLE_TOUCH_FINGERTIP, vr::CUP_CONTACT_REWARD), (24, 41, 43, 44));
         assert_eq!(i.variables.len(), own::END as usize);
     }
 
@@ -294,5 +305,35 @@ mod tests {
         ArmPlantBinding::write_outputs(&mut v, &o);
         assert_eq!(v.integer(vr::HANDLE_TOUCH_PART), 0);
         assert!(!v.boolean(vr::HANDLE_TOUCH_FINGERTIP));
+    }
+
+    /// The reward: 1 on a handle contact (with or without a cup contact), else 0, or
+    /// `cup_contact_reward` on a step with a cup contact only.
+    #[test]
+    fn the_reward_of_a_cup_contact_is_the_parameter() {
+        let mut v = Values::start(info());
+        let o = |handle_contact, cup_contact| ArmOutputs {
+            shoulder: 0.0,
+            elbow: 0.0,
+            shoulder_velocity: 0.0,
+            elbow_velocity: 0.0,
+            gaze_pan: 0.0,
+            gaze_tilt: 0.0,
+            fingertip: [0.0; 3],
+            handle_contact,
+            cup_contact,
+            handle_touch: None,
+        };
+        let reward = |v: &mut Values, h, c| {
+            ArmPlantBinding::write_outputs(v, &o(h, c));
+            v.real(vr::REWARD)
+        };
+        assert_eq!([reward(&mut v, false, true), reward(&mut v, false, false)], [0.0, 0.0], "the paper's reward");
+        v.set_real(vr::CUP_CONTACT_REWARD, -0.05);
+        assert_eq!(config(&v).cup_contact_reward, -0.05);
+        assert_eq!(
+            [reward(&mut v, false, true), reward(&mut v, true, true), reward(&mut v, true, false), reward(&mut v, false, false)],
+            [-0.05, 1.0, 1.0, 0.0]
+        );
     }
 }

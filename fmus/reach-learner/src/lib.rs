@@ -80,6 +80,11 @@ variable_table! {
         None,
         "Factor on the noise of eq. 3 in steps with learning off (evaluations; not with clamp_desired); 1 = as in training"
     ).with_range(0.0, 1e3) => |c, x| c.eval_noise_scale = x;
+    GAZE_INPUT = bool_parameter(
+        "gaze_input",
+        d.gaze_input,
+        "The actor reads the gaze map (default); false: the gaze map is all zeros, the actor reads the posture alone"
+    ) => |c, x| c.gaze_input = x;
 }
 
 /// Value references, in table order.
