@@ -52,6 +52,11 @@ pub enum Command {
     /// cup or the handle), the evaluation starts that are forced or need a curve, and
     /// whether the world is the paper's (docs/calibration.md, C1); world.json, world.png
     World(WorldArgs),
+    /// What the learner knows and does over a training run, from the learner states saved
+    /// by `reach train --snapshot-every N`: the critic's value and the actor's EP_d over the
+    /// arm map and the 64-start evaluation at A = 0.9, per state; dynamics.csv and
+    /// dynamics.png in the run folder
+    Dynamics(DynamicsArgs),
 }
 
 #[derive(Args, Debug)]
@@ -120,7 +125,7 @@ pub struct TrainArgs {
     pub out: Option<PathBuf>,
     /// Continue the run in DIR from its last checkpoint, with the settings of its
     /// run.json (so it takes none of the run options)
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["system", "plant", "learner", "set", "cycles", "seed", "out", "postures", "checkpoint_every", "trace", "seeds", "threads", "eval_grid"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["system", "plant", "learner", "set", "cycles", "seed", "out", "postures", "checkpoint_every", "trace", "seeds", "threads", "eval_grid", "ability_start", "ability_end", "init_learner", "snapshot_every"])]
     pub resume: Option<PathBuf>,
     /// Fixed start postures instead of random ones: CSV with start_shoulder,start_elbow
     /// (or shoulder,elbow) in degrees, used in order; training stops when they run out
@@ -136,7 +141,7 @@ pub struct TrainArgs {
     /// OUT/seed-<s>/: a sweep without a grid (`reach sweep --seeds N`), its sweep.csv,
     /// summary.csv and sweep.md with the mean and 95% confidence interval of each measure;
     /// the same command again resumes it
-    #[arg(long, value_name = "N", conflicts_with_all = ["postures", "trace", "checkpoint_every"])]
+    #[arg(long, value_name = "N", conflicts_with_all = ["postures", "trace", "checkpoint_every", "ability_start", "ability_end", "init_learner"])]
     pub seeds: Option<u64>,
     /// With --seeds: at most this many seeds at a time [default: one per core]
     #[arg(long, value_name = "N", requires = "seeds")]
@@ -148,6 +153,20 @@ pub struct TrainArgs {
     /// end to end of the joint ranges)
     #[arg(long, value_enum, value_name = "GRID")]
     pub eval_grid: Option<crate::protocol::EvalGrid>,
+    /// The ability A at cycle 0 [default: 0.1, the paper's]
+    #[arg(long, value_name = "A")]
+    pub ability_start: Option<f64>,
+    /// The ability A at the last cycle (A rises linearly in between) [default: 0.9]
+    #[arg(long, value_name = "A")]
+    pub ability_end: Option<f64>,
+    /// Start from this saved learner instead of a fresh one: a run's learner_state.bin
+    /// (with its .json) or checkpoint.bin (continuing training past the schedule; the
+    /// "before" evaluation then evaluates it)
+    #[arg(long, value_name = "FILE")]
+    pub init_learner: Option<PathBuf>,
+    /// Also save the learner every N cycles into snapshots/ (for `reach dynamics`)
+    #[arg(long, value_name = "N", conflicts_with = "seeds")]
+    pub snapshot_every: Option<u64>,
 }
 
 #[derive(Args, Debug)]
@@ -275,6 +294,13 @@ pub struct ExportArgs {
 }
 
 #[derive(Args, Debug)]
+pub struct DynamicsArgs {
+    /// The run folder (of `reach train --snapshot-every N`)
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+}
+
+#[derive(Args, Debug)]
 pub struct ReportArgs {
     /// The run folder (written by `reach train`)
     pub dir: PathBuf,
@@ -309,6 +335,11 @@ pub struct SweepArgs {
     /// Also draw each run's figures and report
     #[arg(long)]
     pub report: bool,
+    /// Screen instead of training: per setting and seed the world check, the untrained
+    /// evaluation and Fig. 7, in a few seconds, no training (docs/calibration.md v3.2;
+    /// `mode = "screen"` in a spec file); the folder gains ranking.csv
+    #[arg(long, conflicts_with = "spec")]
+    pub screen: bool,
     /// Where the 64 evaluations start: the 8 x 8 grid's cell centres or its vertices (from
     /// end to end of the joint ranges)
     #[arg(long, value_enum, value_name = "GRID")]

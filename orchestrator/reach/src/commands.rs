@@ -9,8 +9,8 @@ use fmu_host::{cosim, simulate, Sources};
 
 use crate::bench;
 use crate::cli::{
-    BenchArgs, Cli, Command, EvaluateArgs, ExportArgs, FmuArgs, ReportArgs, RunArgs, SimulateArgs, SweepArgs,
-    SystemArgs, TrainArgs, WorldArgs,
+    BenchArgs, Cli, Command, DynamicsArgs, EvaluateArgs, ExportArgs, FmuArgs, ReportArgs, RunArgs, SimulateArgs,
+    SweepArgs, SystemArgs, TrainArgs, WorldArgs,
 };
 use crate::locate::{self, absolute};
 use crate::output::{Ctx, Output};
@@ -39,6 +39,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Report(a) => report_run(a, ctx.out),
         Command::Sweep(a) => sweep_run(a, ctx.out),
         Command::World(a) => world_check(a, ctx),
+        Command::Dynamics(a) => dynamics(a, ctx.out),
     }
 }
 
@@ -144,6 +145,10 @@ fn train(a: TrainArgs, ctx: Ctx) -> Result<()> {
     cfg.postures = a.postures.as_deref().map(absolute);
     cfg.checkpoint_every = a.checkpoint_every;
     cfg.trace = a.trace;
+    cfg.ability_start = a.ability_start.unwrap_or(cfg.ability_start);
+    cfg.ability_end = a.ability_end.unwrap_or(cfg.ability_end);
+    cfg.init_learner = a.init_learner.as_deref().map(absolute);
+    cfg.snapshot_every = a.snapshot_every.unwrap_or(0);
     if let Some(n) = a.seeds {
         // N seeds are a sweep without a grid: one setting, its runs in OUT/seed-<s>/.
         let spec = SweepSpec {
@@ -157,6 +162,8 @@ fn train(a: TrainArgs, ctx: Ctx) -> Result<()> {
             set: cfg.set,
             report: !a.no_report,
             grid: Vec::new(),
+            points: Vec::new(),
+            mode: Default::default(),
             eval_grid: cfg.eval_grid,
             backend: sweep::spec::Backend { threads: a.threads.unwrap_or(0), ..Default::default() },
         };
@@ -289,6 +296,31 @@ fn export_ssp(a: ExportArgs, out: Output) -> Result<()> {
     Ok(())
 }
 
+fn dynamics(a: DynamicsArgs, out: Output) -> Result<()> {
+    out.say(format_args!("measuring the saved learners of {} ...", a.dir.display()));
+    let rows = report::dynamics::measure(&a.dir)?;
+    report::dynamics::write(&a.dir, &rows)?;
+    for r in &rows {
+        out.say(format_args!(
+            "cycle {:>8}: evaluation at A = {} {:.2} s, {} cup hits, {} timeouts; value mean {:.3}, max {:.3}; EP_d spread {:.1} / {:.1} deg",
+            r.cycle,
+            report::dynamics::EVAL_ABILITY,
+            r.eval_time_s,
+            r.eval_cup_hits,
+            r.eval_timeouts,
+            r.value_mean,
+            r.value_max,
+            r.ep_sd_deg[0],
+            r.ep_sd_deg[1]
+        ));
+    }
+    out.result(
+        format_args!("dynamics: {}", a.dir.join("dynamics.csv").display()),
+        a.dir.join("dynamics.csv").display(),
+    );
+    Ok(())
+}
+
 fn report_run(a: ReportArgs, out: Output) -> Result<()> {
     let r = report::write_report(&a.dir)?;
     print_report(&r.markdown, &r.html, out);
@@ -320,6 +352,8 @@ fn sweep_spec(a: &SweepArgs) -> Result<SweepSpec> {
             set: a.system.set.set.clone(),
             report: a.report,
             grid: a.grid.clone(),
+            points: Vec::new(),
+            mode: if a.screen { sweep::spec::Mode::Screen } else { sweep::spec::Mode::Train },
             eval_grid: a.eval_grid.unwrap_or_default(),
             backend: Default::default(),
         },

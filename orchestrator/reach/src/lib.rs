@@ -16,19 +16,22 @@
 //! | [`sweep`] | `reach sweep`: parameter grids x seeds, locally or on Slurm (`reach train --seeds N` is a sweep without a grid) |
 //! | [`cli`], [`commands`] | the command line and one function per subcommand |
 //! | [`locate`] | finding the repository's default system and built FMUs |
-//! | [`objective`] | the calibration objective and targets (docs/calibration.md) |
+//! | [`claims`] | the paper's claims, one definition each: thresholds, measures, verdicts, objective v3 (docs/calibration.md) |
+//! | [`screen`] | the training-free screen of a world (`reach sweep --screen`) |
+//! | [`world`] | the world check (`reach world`) |
 //! | [`output`] | the output sink (progress bar, log, quiet) and the context every command gets |
 
 pub mod analysis;
 pub mod bench;
+pub mod claims;
 pub mod cli;
 pub mod commands;
 pub mod figures;
 pub mod locate;
-pub mod objective;
 pub mod output;
 pub mod protocol;
 pub mod report;
 pub mod runfolder;
+pub mod screen;
 pub mod sweep;
 pub mod world;

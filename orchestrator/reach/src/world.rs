@@ -1,4 +1,4 @@
-//! The world check (docs/calibration.md, objective v2, C1): whether a plant's world is the
+//! The world check (docs/calibration.md, objective v3, C1): whether a plant's world is the
 //! paper's, computed through FMI without training. The plant is initialized at every posture
 //! of a grid over the joint space and its `cup_contact` / `handle_contact` read right after
 //! initialization; from that map:
@@ -10,8 +10,12 @@
 //! - starts that *need a curve*: no straight joint-space line from them to any handle posture
 //!   stays off the cup (the line sampled every half cell);
 //! - the hand (ring-finger tip) at 90/90 deg left of the cup's left edge, the handle's centre
-//!   right of the cup's axis; from 90/90 deg the straight lines cross the cup and a cup-free
-//!   path exists.
+//!   right of the cup's axis, the straight segment in the plane between them across the cup
+//!   (the paper: the hand "cannot reach the handle along a straight line"); 90/90 deg a valid
+//!   start with a cup-free path;
+//! - the straight joint-space line from 90/90 deg to the *aim*, the handle posture nearest the
+//!   handle postures' mean (what a learner that reaches straight to about one posture does,
+//!   docs/calibration.md v3.0): whether it stays off the cup and passes south of it.
 //!
 //! `reach world` prints it and writes `world.json` and `world.png`; `reach sweep` writes one
 //! per setting and adds its counts to every row.
@@ -35,6 +39,8 @@ pub const RESOLUTION_DEG: f64 = 1.0;
 pub const MAX_FORCED: u32 = 2;
 /// C1's preferred number of valid evaluation starts (of 64).
 pub const PREFERRED_VALID: u32 = 60;
+/// Samples of the straight joint-space line from 90/90 deg to the aim.
+const AIM_SAMPLES: usize = 64;
 
 /// One evaluation start, classified.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -47,6 +53,18 @@ pub struct Start {
     pub forced: bool,
     /// No cup-free straight line to a handle posture.
     pub needs_curve: bool,
+}
+
+/// The straight joint-space line from 90/90 deg to the aim (see the module's doc).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AimLine {
+    /// The aim: the handle posture nearest the handle postures' mean, deg.
+    pub aim_deg: [f64; 2],
+    /// No posture of the line touches the cup (sampled every half cell, as `needs_curve`).
+    pub cup_free: bool,
+    /// The ring-finger tip along the line passes south of the cup (below its lowest point
+    /// while within its x-range), as Fig. 8's trial must.
+    pub south: bool,
 }
 
 /// world.json.
@@ -63,6 +81,14 @@ pub struct WorldFile {
     pub tip_90_90: [f64; 2],
     pub hand_left_of_cup: bool,
     pub handle_right_of_cup: bool,
+    /// The straight segment in the plane from the hand at 90/90 deg to the handle's centre
+    /// crosses the cup (absent in world files before objective v3).
+    #[serde(default)]
+    pub segment_crosses_cup: bool,
+    /// The straight joint-space line from 90/90 deg to the aim (`None`: no handle posture,
+    /// or a world file before objective v3).
+    #[serde(default)]
+    pub aim_line: Option<AimLine>,
     /// The 64 evaluation starts, in grid order.
     pub starts: Vec<Start>,
     pub valid_starts: u32,
@@ -70,7 +96,7 @@ pub struct WorldFile {
     pub need_curve_starts: u32,
     /// 90/90 deg as a start.
     pub start_90_90: Start,
-    /// C1 holds.
+    /// C1 (objective v3: docs/calibration.md v3.1) holds.
     pub c1: bool,
     /// What fails, when it does not.
     pub c1_fails: Vec<String>,
@@ -185,6 +211,18 @@ impl Map {
         })
     }
 
+    /// The aim: the handle posture (goal cell) nearest the goal cells' mean, in grid
+    /// distance (ties: the first in shoulder-major order). `None` without goal cells.
+    fn aim(&self, goals: &[(usize, usize)]) -> Option<(usize, usize)> {
+        if goals.is_empty() {
+            return None;
+        }
+        let n = goals.len() as f64;
+        let m = goals.iter().fold((0.0, 0.0), |a, g| (a.0 + g.0 as f64 / n, a.1 + g.1 as f64 / n));
+        let d = |g: &(usize, usize)| (g.0 as f64 - m.0).powi(2) + (g.1 as f64 - m.1).powi(2);
+        goals.iter().copied().min_by(|a, b| d(a).total_cmp(&d(b)))
+    }
+
     /// Classify a start (rad) that is `valid`.
     fn classify(&self, posture: (f64, f64), valid: bool, reachable: &[bool], goals: &[(usize, usize)]) -> Start {
         let from = self.coords(posture);
@@ -199,6 +237,33 @@ impl Map {
         let needs_curve = valid && !goals.iter().any(|&g| self.straight_free(from, g));
         Start { shoulder_deg: posture.0.to_degrees(), elbow_deg: posture.1.to_degrees(), valid, forced, needs_curve }
     }
+}
+
+/// The segment from `a` to `b` (m) comes within `r` of the centre `c`.
+fn segment_meets_disc(a: (f64, f64), b: (f64, f64), c: (f64, f64), r: f64) -> bool {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 { (((c.0 - a.0) * dx + (c.1 - a.1) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let (px, py) = (a.0 + t * dx - c.0, a.1 + t * dy - c.1);
+    px * px + py * py < r * r
+}
+
+/// The straight joint-space line from `from` (rad) to the goal cell `aim`: cup-free on the
+/// map, and where the ring-finger tip goes along it (the plant initialized at each sample).
+fn aim_line(rig: &mut Rig, map: &Map, from: (f64, f64), aim: (usize, usize), g: &Geometry) -> Result<AimLine> {
+    let a = map.posture(aim.0 as f64, aim.1 as f64);
+    let mut south = false;
+    for k in 0..=AIM_SAMPLES {
+        let t = k as f64 / AIM_SAMPLES as f64;
+        rig.start_plant(from.0 + t * (a.0 - from.0), from.1 + t * (a.1 - from.1))?;
+        let tip = rig.sample(0).tip;
+        south |= tip[1] < g.cup_y - g.cup_radius && (tip[0] - g.cup_x).abs() <= g.cup_radius;
+    }
+    Ok(AimLine {
+        aim_deg: [a.0.to_degrees(), a.1.to_degrees()],
+        cup_free: map.straight_free(map.coords(from), aim),
+        south,
+    })
 }
 
 /// The world check of the rig's plant (with the rig's system parameters).
@@ -219,9 +284,17 @@ pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
     let valid_9090 = rig.start_plant(p9090.0, p9090.1)?;
     let tip = rig.sample(0).tip;
     let start_90_90 = map.classify(p9090, valid_9090, &reachable, &goals);
-    let (hand_left_of_cup, handle_right_of_cup) = match geometry {
-        Some(g) => (tip[0] < g.cup_x - g.cup_radius, g.handle_centre().0 > g.cup_x),
-        None => (false, false),
+    let (hand_left_of_cup, handle_right_of_cup, segment_crosses_cup) = match geometry {
+        Some(g) => (
+            tip[0] < g.cup_x - g.cup_radius,
+            g.handle_centre().0 > g.cup_x,
+            segment_meets_disc((tip[0], tip[1]), g.handle_centre(), (g.cup_x, g.cup_y), g.cup_radius),
+        ),
+        None => (false, false, false),
+    };
+    let aim_line = match (geometry, map.aim(&goals)) {
+        (Some(g), Some(aim)) => Some(aim_line(rig, &map, p9090, aim, &g)?),
+        _ => None,
     };
     let count = |f: &dyn Fn(&Start) -> bool| starts.iter().filter(|s| f(s)).count() as u32;
     let (valid, forced, curve) = (count(&|s| s.valid), count(&|s| s.forced), count(&|s| s.needs_curve));
@@ -235,21 +308,19 @@ pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
     if !handle_right_of_cup {
         fails.push("the handle is not on the cup's right".to_owned());
     }
+    if geometry.is_some() && !segment_crosses_cup {
+        fails.push("the straight segment from the hand at 90/90 deg to the handle misses the cup".to_owned());
+    }
     if forced > MAX_FORCED {
         fails.push(format!("{forced} forced starts (at most {MAX_FORCED})"));
     }
-    if 2 * curve < valid {
-        fails.push(format!("{curve} of {valid} valid starts need a curve (at least half)"));
-    }
-    if !start_90_90.valid || !start_90_90.needs_curve || start_90_90.forced {
+    if !start_90_90.valid || start_90_90.forced {
         fails.push(format!(
             "from 90/90 deg: {}",
             if !start_90_90.valid {
                 "the posture touches the cup or the handle"
-            } else if start_90_90.forced {
-                "no cup-free path to the handle"
             } else {
-                "a straight line reaches the handle"
+                "no cup-free path to the handle"
             }
         ));
     }
@@ -262,6 +333,8 @@ pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
         tip_90_90: [tip[0], tip[1]],
         hand_left_of_cup,
         handle_right_of_cup,
+        segment_crosses_cup,
+        aim_line,
         valid_starts: valid,
         forced_starts: forced,
         need_curve_starts: curve,
@@ -290,15 +363,26 @@ impl WorldFile {
                 yes(self.handle_right_of_cup)
             ),
             format!(
-                "evaluation starts: {} of 64 valid (preferred: at least {PREFERRED_VALID}), {} forced (at most {MAX_FORCED}), {} need a curve (at least half of the valid)",
+                "evaluation starts: {} of 64 valid (preferred: at least {PREFERRED_VALID}), {} forced (at most {MAX_FORCED}), {} need a curve",
                 self.valid_starts, self.forced_starts, self.need_curve_starts
             ),
             format!(
-                "from 90/90 deg: valid {}, needs a curve {}, a cup-free path exists {}",
+                "from 90/90 deg: valid {}, a cup-free path exists {}, needs a curve {}; the straight segment to the handle crosses the cup {}",
                 yes(self.start_90_90.valid),
+                yes(self.start_90_90.valid && !self.start_90_90.forced),
                 yes(self.start_90_90.needs_curve),
-                yes(self.start_90_90.valid && !self.start_90_90.forced)
+                yes(self.segment_crosses_cup)
             ),
+            match &self.aim_line {
+                Some(l) => format!(
+                    "the straight joint-space line from 90/90 deg to the aim ({:.0}, {:.0}) deg: cup-free {}, passes south of the cup {}",
+                    l.aim_deg[0],
+                    l.aim_deg[1],
+                    yes(l.cup_free),
+                    yes(l.south)
+                ),
+                None => "no handle posture: no aim".to_owned(),
+            },
             if self.c1 {
                 "C1 (the paper's geometry) holds".to_owned()
             } else {
@@ -417,6 +501,29 @@ mod tests {
         // (3, 4) -> (4, 2) stays right of the wall
         let s = m.classify(m.posture(3.0, 4.0), true, &r, &goals);
         assert!(!s.forced && !s.needs_curve);
+    }
+
+    #[test]
+    fn the_segment_test_is_the_distance_to_the_disc() {
+        // a horizontal segment at y = 0.3 from x = -0.3 to 0.1, a disc of radius 0.04 at (0, r)
+        let (a, b) = ((-0.3, 0.3), (0.1, 0.3));
+        assert!(segment_meets_disc(a, b, (0.0, 0.3), 0.04));
+        assert!(segment_meets_disc(a, b, (0.0, 0.339), 0.04), "0.039 from the segment");
+        assert!(!segment_meets_disc(a, b, (0.0, 0.341), 0.04), "0.041 from the segment");
+        // beyond the end: the distance to the end point (0.1, 0.3) is 0.05
+        assert!(!segment_meets_disc(a, b, (0.15, 0.3), 0.04));
+        assert!(segment_meets_disc(a, b, (0.13, 0.3), 0.04));
+        // a segment of length zero is its point
+        assert!(segment_meets_disc(a, a, (-0.28, 0.3), 0.04) && !segment_meets_disc(a, a, (-0.2, 0.3), 0.04));
+    }
+
+    #[test]
+    fn the_aim_is_the_goal_nearest_the_goals_mean() {
+        let m = wall(None);
+        assert_eq!(m.aim(&[]), None);
+        // mean (2, 2): the nearest of these is (2, 1) at distance 1 ((4, 2) is at 2)
+        assert_eq!(m.aim(&[(0, 0), (4, 2), (2, 1), (2, 5)]), Some((2, 1)));
+        assert_eq!(m.aim(&[(4, 2)]), Some((4, 2)));
     }
 
     #[test]

@@ -53,8 +53,9 @@ fn local_sweep_writes_its_folder_and_equals_train() {
     }
     let t = table(&out);
     assert_eq!(t.len(), 5, "{t:?}");
-    assert_eq!(&t[0][..2], ["plant.kp", "seed"]);
-    let rows: Vec<(String, String)> = t[1..].iter().map(|r| (r[0].clone(), r[1].clone())).collect();
+    assert_eq!(&t[0][..3], ["setting", "plant.kp", "seed"]);
+    assert_eq!(t[1][0], "plant.kp=700");
+    let rows: Vec<(String, String)> = t[1..].iter().map(|r| (r[1].clone(), r[2].clone())).collect();
     assert_eq!(
         rows,
         [("700", "1"), ("700", "2"), ("800", "1"), ("800", "2")].map(|(a, b)| (a.to_owned(), b.to_owned()))
@@ -76,7 +77,7 @@ fn local_sweep_writes_its_folder_and_equals_train() {
     let m = lines[0].iter().position(|h| *h == "before_s_mean").unwrap();
     let want = (t[3][col(&t, "before_s")].parse::<f64>().unwrap() + before) / 2.0;
     assert!((lines[2][m].parse::<f64>().unwrap() - want).abs() < 1e-12, "{s}");
-    assert_eq!(lines[2][1], "2");
+    assert_eq!((lines[0][2], lines[2][2]), ("n", "2"));
     // The same command again has nothing to do; another grid in the folder is refused.
     let t0 = Instant::now();
     let o = reach().args(sweep_args(&out, &GRID)).output().unwrap();
@@ -176,4 +177,48 @@ fn a_failing_run_is_recorded_and_the_others_go_on() {
     assert_eq!(t[1][st], "ok");
     assert_eq!(t[2][st], "failed");
     assert!(t[2][er].contains("finger_joints"), "{:?}", t[2]);
+}
+
+/// The screen (`reach sweep --screen`) measures what the full pipeline measures for the same
+/// world and seed, without training: the untrained evaluation equals `reach train`'s
+/// "before", Fig. 7 and the world check equal the training sweep's; it ranks the settings.
+#[test]
+fn the_screen_equals_the_pipeline_without_training() {
+    let d = tempfile::tempdir().unwrap();
+    let (scr, tr) = (d.path().join("screen"), d.path().join("train"));
+    let grid = ["--grid", "plant.cup_x=0.0,-0.05", "--seeds", "2"];
+    let o = reach().args(sweep_args(&scr, &[&grid[..], &["--screen"]].concat())).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = reach().args(sweep_args(&tr, &[&grid[..], &["--cycles", "1000"]].concat())).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (s, t) = (table(&scr), table(&tr));
+    assert_eq!(s.len(), 5);
+    for name in [
+        "before_s",
+        "before_timeouts",
+        "valid_postures",
+        "c1",
+        "forced_starts",
+        "need_curve_starts",
+        "segment_crosses_cup",
+        "aim_cup_free",
+        "aim_south",
+        "fig7_cells_a01",
+        "fig7_spread_ratio",
+    ] {
+        for k in 1..5 {
+            assert_eq!(s[k][col(&s, name)], t[k][col(&t, name)], "{name}, row {k}");
+            assert!(!s[k][col(&s, name)].is_empty(), "{name} measured");
+        }
+    }
+    // not measured without training
+    assert!(!s[0].contains(&"trained_s".to_owned()) && t[0].contains(&"trained_s".to_owned()));
+    assert!(scr.join("runs/plant.cup_x=0.0/seed-1/screen.json").is_file());
+    let ranking = std::fs::read_to_string(scr.join("ranking.csv")).unwrap();
+    let lines: Vec<&str> = ranking.lines().collect();
+    assert!(lines[0].starts_with("rank,setting,score,j_screen,C1,"), "{ranking}");
+    assert_eq!(lines.len(), 3, "{ranking}");
+    assert!(lines[1].starts_with("1,plant.cup_x=") && lines[2].starts_with("2,plant.cup_x="), "{ranking}");
+    let score = |l: &str| l.split(',').nth(2).unwrap().parse::<f64>().unwrap();
+    assert!(score(lines[1]) <= score(lines[2]));
 }

@@ -41,6 +41,18 @@ pub struct RunConfig {
     /// (`--eval-grid`; absent in older run.json files: centres).
     #[serde(default, skip_serializing_if = "EvalGrid::is_centres")]
     pub eval_grid: EvalGrid,
+    /// Start from this saved learner (`learner_state.bin` with its .json, or a checkpoint)
+    /// instead of a fresh one (`--init-learner`: continuing a run past its schedule).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init_learner: Option<PathBuf>,
+    /// Save the learner every this many cycles (at the first trial end after each multiple)
+    /// into `snapshots/`; 0 (the default) saves none (`--snapshot-every`, for `reach dynamics`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub snapshot_every: u64,
+}
+
+fn is_zero(x: &u64) -> bool {
+    *x == 0
 }
 
 /// Where the evaluations start (docs/design.md, "The protocol"): the paper's "8 x 8 vertexes
@@ -79,6 +91,8 @@ impl RunConfig {
             fmu_logging: false,
             set: Vec::new(),
             eval_grid: EvalGrid::Centres,
+            init_learner: None,
+            snapshot_every: 0,
         }
     }
 

@@ -23,6 +23,29 @@ use crate::runfolder::{
     TRIALS_HEADER,
 };
 
+/// The folder of a run's learner snapshots (`--snapshot-every`).
+pub const SNAPSHOTS: &str = "snapshots";
+
+/// A saved learner's state and its learner steps: a run's `learner_*.bin` (with the .json
+/// beside it) or a checkpoint.
+pub fn read_learner_state(state_file: &Path) -> Result<(Vec<u8>, u64)> {
+    let bytes =
+        std::fs::read(state_file).with_context(|| format!("cannot read learner state {}", state_file.display()))?;
+    // The learner's time at the state: the master must continue from it.
+    if checkpoint::is_checkpoint(&bytes) {
+        let (h, st) = checkpoint::decode_header(state_file, &bytes)?;
+        Ok((st, h.progress.learner_steps))
+    } else {
+        let side = LearnerMoment::read(state_file).with_context(|| {
+            format!(
+                "the learner's time at {} is read from the .json beside it, written by `reach train`",
+                state_file.display()
+            )
+        })?;
+        Ok((bytes, side.learner_steps))
+    }
+}
+
 /// Training state while running.
 pub struct Trainer {
     rig: Rig,
@@ -58,8 +81,9 @@ fn run_file(cfg: &RunConfig, rig: &Rig) -> RunFile {
     }
 }
 
-/// The system's parameter bindings (after `--set`) by component, as JSON values.
-fn bound_parameters(
+/// The system's parameter bindings (after `--set`) by component, as JSON values (run.json's
+/// `parameters`).
+pub fn bound_parameters(
     rig: &Rig,
 ) -> std::collections::BTreeMap<String, std::collections::BTreeMap<String, serde_json::Value>> {
     let sys = &rig.sys;
@@ -152,7 +176,16 @@ impl Trainer {
                 out.display()
             );
         }
-        let rig = Rig::new(&cfg)?;
+        if !(0.0..=1.0).contains(&cfg.ability_start) || !(0.0..=1.0).contains(&cfg.ability_end) {
+            bail!("--ability-start {} and --ability-end {} must lie in [0, 1]", cfg.ability_start, cfg.ability_end);
+        }
+        let mut rig = Rig::new(&cfg)?;
+        if let Some(init) = &cfg.init_learner {
+            let (state, steps) = read_learner_state(init)?;
+            rig.load_learner(&state, steps).with_context(|| {
+                format!("--init-learner {} is not a state of {}", init.display(), rig.learner().file)
+            })?;
+        }
         let postures = posture_source(&cfg, &rig)?;
         std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
         run_file(&cfg, &rig).write(out)?;
@@ -299,6 +332,7 @@ impl Trainer {
         };
         let trial_no = self.prog.trials_done + 1;
         let schedule = self.cfg.schedule();
+        let cycles_before = self.prog.cycles_done;
         let out = self.rig.run_trial(
             TrialSpec {
                 drive: Drive::Training { schedule, cycles_done: &mut self.prog.cycles_done },
@@ -319,6 +353,12 @@ impl Trainer {
         )?;
         if out.reached {
             self.prog.contacts += 1;
+        }
+        let every = self.cfg.snapshot_every;
+        if every > 0 && self.prog.cycles_done / every > cycles_before / every {
+            let dir = self.out.join(SNAPSHOTS);
+            std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+            self.save_learner(&format!("{SNAPSHOTS}/learner_{:08}.bin", self.prog.cycles_done))?;
         }
         Ok(true)
     }
@@ -456,21 +496,7 @@ impl Bar {
 /// `reach evaluate`: the 64-trial evaluation of a saved learner state (a run's
 /// learner_*.bin with its .json, or a checkpoint) into `out` as condition `name`.
 pub fn evaluate_state(cfg: &RunConfig, state_file: &Path, out: &Path, ability: f64, name: &str) -> Result<Condition> {
-    let bytes =
-        std::fs::read(state_file).with_context(|| format!("cannot read learner state {}", state_file.display()))?;
-    // The learner's time at the state: the master must continue from it.
-    let (state, steps) = if checkpoint::is_checkpoint(&bytes) {
-        let (h, st) = checkpoint::decode_header(state_file, &bytes)?;
-        (st, h.progress.learner_steps)
-    } else {
-        let side = LearnerMoment::read(state_file).with_context(|| {
-            format!(
-                "the learner's time at {} is read from the .json beside it, written by `reach train`",
-                state_file.display()
-            )
-        })?;
-        (bytes, side.learner_steps)
-    };
+    let (state, steps) = read_learner_state(state_file)?;
     let mut rig = Rig::new(cfg)?;
     rig.load_learner(&state, steps)
         .with_context(|| format!("{} is not a state of {}", state_file.display(), rig.learner().file))?;

@@ -80,7 +80,7 @@ pub fn unit_postures(shoulder: (f64, f64), elbow: (f64, f64)) -> Vec<(f64, f64)>
 
 /// The gaze the plant's eye settles on: the plant started at 90/90 deg and held there
 /// (EP = the posture) until gaze_pan and gaze_tilt stop changing.
-fn converged_gaze(rig: &mut Rig) -> Result<([f64; 2], u32)> {
+pub(crate) fn converged_gaze(rig: &mut Rig) -> Result<([f64; 2], u32)> {
     let (s, e) = (POSTURE_90_90_DEG.0.to_radians(), POSTURE_90_90_DEG.1.to_radians());
     rig.start_plant(s, e)?;
     let mut g = rig.sample(0).gaze;
@@ -111,7 +111,7 @@ fn mean_sd(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 }
 
 /// One moment's field: the saved learner restored, one frozen step per posture.
-fn field(
+pub(crate) fn field(
     rig: &mut Rig,
     bin: &std::path::Path,
     ability: f64,

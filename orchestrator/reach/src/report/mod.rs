@@ -7,6 +7,7 @@
 
 pub mod cosims;
 pub mod doc;
+pub mod dynamics;
 pub mod fig3;
 pub mod fig4;
 pub mod fig5;
@@ -31,6 +32,7 @@ pub use doc::Doc;
 pub use numbers::{ci_rows, CondNumbers, ReportNumbers};
 pub use paper::{condition_label, PAPER_TIMES};
 
+use crate::claims;
 use crate::runfolder::write_json;
 
 /// Everything [`write_report`] produced.
@@ -71,8 +73,26 @@ pub fn write_report(dir: &Path) -> Result<ReportOut> {
         n.world = Some(numbers::WorldNumbers::of(w, inp.conds.get("trained")));
     }
 
+    let spread: Vec<f64> = n.fig7_spread_m.iter().map(|s| s.1).collect();
+    let m = claims::measures::of_run(&claims::measures::RunFacts {
+        conditions: &inp.conds,
+        summary: Some(&inp.summary),
+        world: sims.world.as_ref(),
+        leads: leads.inversion_s,
+        south: n.fig8_south,
+        fig7_cells_a01: n.fig7_cells_a01,
+        fig7_spread_m: &spread,
+        ep: n.ep,
+    });
+    n.measures = claims::Measures::NAMES
+        .iter()
+        .filter_map(|k| m.get(k).filter(|x| x.is_finite()).map(|x| (k.to_string(), x)))
+        .collect();
+    let params = &inp.run.parameters;
+    let judged = claims::judge(&[m], claims::protocol::departures(params), claims::protocol::contradictions(params));
+
     write_json(&dir.join("report.json"), &n)?;
-    let (md, html) = text::render(&inp, &n, sims.fk_residual, &sims.notes);
+    let (md, html) = text::render(&inp, &n, &judged, sims.fk_residual, &sims.notes);
     let markdown = dir.join("report.md");
     let html_path = dir.join("report.html");
     ctx.write("report.md", &md)?;

@@ -50,12 +50,19 @@ pub struct ReportNumbers {
     /// (`fig8::passes_south`; `None`: no such trial or no cup parameters).
     #[serde(default)]
     pub fig8_south: Option<bool>,
-    /// The world check and the trained cup hits by kind of start (objective v2's C1, C2).
+    /// The world check and the trained cup hits by kind of start (objective v3's C1, C2).
     #[serde(default)]
     pub world: Option<WorldNumbers>,
+    /// The EP measures of the trained evaluation (`claims::ep`).
+    #[serde(default)]
+    pub ep: Option<crate::claims::ep::EpMeasures>,
+    /// This run's measures by name (`claims::Measures`, the columns of a sweep's sweep.csv;
+    /// the measured ones only).
+    #[serde(default)]
+    pub measures: BTreeMap<String, f64>,
 }
 
-/// The world check's counts ([`crate::world`], docs/calibration.md objective v2 C1) and the
+/// The world check's counts ([`crate::world`], docs/calibration.md objective v3 C1) and the
 /// trained evaluation's cup hits at the starts it classifies (C2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WorldNumbers {
@@ -168,6 +175,8 @@ impl ReportNumbers {
             knowledge: BTreeMap::new(),
             fig8_south: None,
             world: None,
+            ep: None,
+            measures: BTreeMap::new(),
         };
         for (name, c) in conds {
             let (ability, at) = moments.get(name).copied().unwrap_or((f64::NAN, 0));

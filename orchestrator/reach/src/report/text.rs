@@ -158,10 +158,16 @@ fn methods(d: &mut Doc) {
 }
 
 /// (markdown, html) of a run's report.
-pub fn render(inp: &RunInputs, n: &ReportNumbers, fk_residual: f64, notes: &[String]) -> (String, String) {
+pub fn render(
+    inp: &RunInputs,
+    n: &ReportNumbers,
+    judged: &crate::claims::Judged,
+    fk_residual: f64,
+    notes: &[String],
+) -> (String, String) {
     let mut d = Doc::default();
     d.h(1, "Reaching with equilibrium points: this run vs the paper");
-    d.p("Caligiore, Parisi and Baldassarre (2010), rebuilt as an FMI 2.0 co-simulation: the `ReachLearner` FMU drives the `ArmPlant` FMU through the `reach` master. Every number and figure below is regenerated from the files of this folder by `reach report <this folder>` (the figures' data are the CSV files beside them).");
+    d.p("Caligiore, Guglielmelli, Borghi, Parisi and Baldassarre (ICDL 2010), rebuilt as an FMI co-simulation (FMI 2.0 and 3.0): the `ReachLearner` FMU drives the `ArmPlant` FMU through the `reach` master. Every number and figure below is regenerated from the files of this folder by `reach report <this folder>` (the figures' data are the CSV files beside them).");
     d.h(2, "What was run");
     what_was_run(&mut d, inp, n, fk_residual);
     for note in notes {
@@ -169,7 +175,7 @@ pub fn render(inp: &RunInputs, n: &ReportNumbers, fk_residual: f64, notes: &[Str
     }
     d.h(2, "Paper vs this run");
     paper_vs_run(&mut d, n);
-    super::phenomena::table(&mut d, n);
+    super::phenomena::table(&mut d, n, judged);
     super::knowledge::section(&mut d, n);
     d.p("Reasons for the differences are discussed in the project README (\"Results\") and docs/calibration.md. The untrained means count every timeout as 6 s and are dominated by the share of timeouts (column \"timeouts\"). The cup hits count any contact of the arm or hand with the cup body before the handle contact.");
     d.h(2, "Figures");

@@ -9,48 +9,20 @@ use anyhow::Result;
 
 use super::exec::{RunRecord, Status};
 use super::plan::{Plan, Run};
-use super::spec::SweepSpec;
+use super::spec::{Mode, SweepSpec};
 use crate::analysis::{self, MeanCi};
+use crate::claims::{self, measures, Measures, SCREEN_COLUMNS, TRAIN_COLUMNS};
 use crate::runfolder::{write_atomic, EvalFile, Summary};
+use crate::screen::ScreenFile;
 use crate::world::WorldFile;
 
-/// A measure of a run, as a sweep.csv column.
-pub const MEASURES: [&str; 24] = [
-    "before_s",
-    "after_3_contacts_s",
-    "trained_s",
-    "before_timeouts",
-    "trained_cup_hits",
-    "valid_postures",
-    "inversion_lead_shoulder_s",
-    "inversion_lead_elbow_s",
-    "trials",
-    "contacts",
-    "invalid_draws",
-    "trained_touches_reported",
-    "trained_fingertip_touches",
-    "c1",
-    "forced_starts",
-    "need_curve_starts",
-    "trained_hits_forced",
-    "trained_hits_need_curve",
-    "fig8_leads_in_range",
-    "fig8_south",
-    "fig7_cells_a01",
-    "fig7_spread_ratio",
-    "after_3_below_before",
-    "wall_s",
-];
-
-/// The measures summarised over seeds (wall time aside).
-pub const SUMMARISED: usize = MEASURES.len() - 1;
-
-/// The index of a measure in [`MEASURES`].
-pub fn measure(name: &str) -> usize {
-    MEASURES.iter().position(|m| *m == name).unwrap_or_else(|| panic!("no measure {name}"))
+/// The columns of this sweep's `sweep.csv` and `summary.csv` (names of [`Measures`]).
+pub fn columns(spec: &SweepSpec) -> &'static [&'static str] {
+    match spec.mode {
+        Mode::Train => TRAIN_COLUMNS,
+        Mode::Screen => SCREEN_COLUMNS,
+    }
 }
-
-pub use crate::objective::v2::LEAD_RANGE_S;
 
 /// One run read back.
 #[derive(Debug, Clone)]
@@ -59,8 +31,8 @@ pub struct RunRow {
     /// `ok`, `failed` or `missing`.
     pub status: &'static str,
     pub error: String,
-    /// [`MEASURES`] in order (NaN when absent).
-    pub values: [f64; MEASURES.len()],
+    /// What the run measured (NaN when absent).
+    pub m: Measures,
 }
 
 fn nan_or<T: Into<f64>>(x: Option<T>) -> f64 {
@@ -68,16 +40,39 @@ fn nan_or<T: Into<f64>>(x: Option<T>) -> f64 {
 }
 
 /// Read one run's folder.
-pub fn read_run(plan: &Plan, run: &Run) -> RunRow {
+pub fn read_run(spec: &SweepSpec, plan: &Plan, run: &Run) -> RunRow {
     let dir = plan.run_dir(run);
     let record = RunRecord::read(&dir);
-    let mut row =
-        RunRow { run: run.clone(), status: "missing", error: String::new(), values: [f64::NAN; MEASURES.len()] };
+    let mut row = RunRow { run: run.clone(), status: "missing", error: String::new(), m: Measures::none() };
     let Some(rec) = record else { return row };
-    row.values[measure("wall_s")] = rec.wall_s;
+    row.m.wall_s = rec.wall_s;
     if rec.status == Status::Failed {
         row.status = "failed";
         row.error = rec.error.unwrap_or_default();
+        return row;
+    }
+    let world = WorldFile::read(&plan.setting_dir(run.setting)).ok();
+    if spec.mode == Mode::Screen {
+        match ScreenFile::read(&dir) {
+            Ok(sc) => {
+                row.status = "ok";
+                let m = &mut row.m;
+                m.before_s = sc.before.mean_time_s;
+                m.before_timeouts = sc.before.timeouts() as f64;
+                m.before_cup_hits = sc.before.cup_hits as f64;
+                m.valid_postures = sc.before.valid_postures as f64;
+                m.fig7_cells_a01 = nan_or(sc.cells_at(0.1));
+                m.fig7_cells_a09 = nan_or(sc.cells_at(0.9));
+                m.fig7_spread_ratio = nan_or(sc.spread_ratio());
+                if let Some(w) = &world {
+                    measures::world_measures(m, w, None);
+                }
+            }
+            Err(e) => {
+                row.status = "failed";
+                row.error = format!("{e:#}");
+            }
+        }
         return row;
     }
     let (eval, summary) = match (EvalFile::read(&dir), Summary::read(&dir)) {
@@ -89,46 +84,17 @@ pub fn read_run(plan: &Plan, run: &Run) -> RunRow {
         }
     };
     row.status = "ok";
-    let t = |c: &str| nan_or(eval.get(c).map(|c| c.mean_time_s));
-    row.values[0] = t("before");
-    row.values[1] = t("after_3_contacts");
-    row.values[2] = t("trained");
-    row.values[3] = nan_or(eval.get("before").map(|c| c.timeouts()));
-    row.values[4] = nan_or(eval.get("trained").map(|c| c.cup_hits));
-    row.values[5] = nan_or(eval.get("trained").map(|c| c.valid_postures));
-    row.values[6] = nan_or(rec.inversion_lead_s[0]);
-    row.values[7] = nan_or(rec.inversion_lead_s[1]);
-    row.values[8] = summary.trials as f64;
-    row.values[9] = summary.contacts as f64;
-    row.values[10] = summary.invalid_draws as f64;
-    let touches = eval.get("trained").and_then(|c| c.fingertip_touches());
-    row.values[11] = nan_or(touches.map(|t| t.1));
-    row.values[12] = nan_or(touches.map(|t| t.0));
-    let flag = |b: bool| if b { 1.0 } else { 0.0 };
-    if let Ok(w) = WorldFile::read(&plan.setting_dir(run.setting)) {
-        row.values[measure("c1")] = flag(w.c1);
-        row.values[measure("forced_starts")] = w.forced_starts as f64;
-        row.values[measure("need_curve_starts")] = w.need_curve_starts as f64;
-        if let Some(c) = eval.get("trained") {
-            let hits = |f: &dyn Fn(&crate::world::Start) -> bool| {
-                c.trials.iter().zip(&w.starts).filter(|(t, s)| t.valid && t.cup_hit && f(s)).count() as f64
-            };
-            row.values[measure("trained_hits_forced")] = hits(&|s| s.forced);
-            row.values[measure("trained_hits_need_curve")] = hits(&|s| s.needs_curve);
-        }
-    }
-    let in_range = |l: Option<f64>| l.is_some_and(|l| (LEAD_RANGE_S.0..=LEAD_RANGE_S.1).contains(&l));
-    row.values[measure("fig8_leads_in_range")] =
-        flag(in_range(rec.inversion_lead_s[0]) && in_range(rec.inversion_lead_s[1]));
-    row.values[measure("fig8_south")] = nan_or(rec.fig8_south.map(flag));
-    row.values[measure("fig7_cells_a01")] = nan_or(rec.fig7_cells_a01);
-    if rec.fig7_spread_m.len() == 4 && rec.fig7_spread_m[0] > 0.0 {
-        row.values[measure("fig7_spread_ratio")] = rec.fig7_spread_m[3] / rec.fig7_spread_m[0];
-    }
-    let (tb, t3) = (row.values[0], row.values[1]);
-    if tb.is_finite() && t3.is_finite() {
-        row.values[measure("after_3_below_before")] = flag(t3 < tb);
-    }
+    row.m = measures::of_run(&measures::RunFacts {
+        conditions: &eval,
+        summary: Some(&summary),
+        world: world.as_ref(),
+        leads: rec.inversion_lead_s,
+        south: rec.fig8_south,
+        fig7_cells_a01: rec.fig7_cells_a01,
+        fig7_spread_m: &rec.fig7_spread_m,
+        ep: rec.ep,
+    });
+    row.m.wall_s = rec.wall_s;
     row
 }
 
@@ -150,18 +116,32 @@ fn field(s: &str) -> String {
 }
 
 /// sweep.csv.
+/// The value of each grid axis in setting `k` (a setting's own values also hold its point's).
+fn grid_values(spec: &SweepSpec, plan: &Plan, k: usize) -> Vec<String> {
+    let values = &plan.settings[k].values;
+    spec.grid
+        .iter()
+        .map(|a| values.iter().rev().find(|(n, _)| *n == a.name).map(|(_, v)| v.clone()).unwrap_or_default())
+        .collect()
+}
+
+/// sweep.csv: the setting's label, its grid values, the seed, the mode's columns, status,
+/// error.
 pub fn sweep_csv(spec: &SweepSpec, plan: &Plan, rows: &[RunRow]) -> String {
     let mut s = String::new();
-    let mut head: Vec<String> = spec.grid.iter().map(|a| field(&a.name)).collect();
+    let mut head: Vec<String> = vec!["setting".into()];
+    head.extend(spec.grid.iter().map(|a| field(&a.name)));
     head.push("seed".into());
-    head.extend(MEASURES.iter().map(|m| m.to_string()));
+    let cols = columns(spec);
+    head.extend(cols.iter().map(|m| m.to_string()));
     head.push("status".into());
     head.push("error".into());
     let _ = writeln!(s, "{}", head.join(","));
     for r in rows {
-        let mut cells: Vec<String> = plan.settings[r.run.setting].values.iter().map(|(_, v)| field(v)).collect();
+        let mut cells: Vec<String> = vec![field(&plan.settings[r.run.setting].label())];
+        cells.extend(grid_values(spec, plan, r.run.setting).into_iter().map(|v| field(&v)));
         cells.push(r.run.seed.to_string());
-        cells.extend(r.values.iter().map(|v| num(*v)));
+        cells.extend(cols.iter().map(|c| num(r.m.get(c).expect("a column is a measure"))));
         cells.push(r.status.to_owned());
         cells.push(field(&r.error));
         let _ = writeln!(s, "{}", cells.join(","));
@@ -169,37 +149,110 @@ pub fn sweep_csv(spec: &SweepSpec, plan: &Plan, rows: &[RunRow]) -> String {
     s
 }
 
+/// One setting's summary: its finished runs, and the mean and CI of each column (wall time
+/// aside) by name.
+#[derive(Debug, Clone)]
+pub struct SettingSummary {
+    pub n: usize,
+    pub cis: Vec<(&'static str, MeanCi)>,
+}
+
+impl SettingSummary {
+    /// The mean and CI of the measure called `name`.
+    pub fn ci(&self, name: &str) -> Option<&MeanCi> {
+        self.cis.iter().find(|(n, _)| *n == name).map(|c| &c.1)
+    }
+}
+
+/// The columns summarised over seeds (wall time aside).
+fn summarised(spec: &SweepSpec) -> impl Iterator<Item = &'static str> {
+    columns(spec).iter().copied().filter(|c| *c != "wall_s")
+}
+
+/// The finished runs of setting `k`.
+pub fn finished(rows: &[RunRow], k: usize) -> Vec<Measures> {
+    rows.iter().filter(|r| r.run.setting == k && r.status == "ok").map(|r| r.m).collect()
+}
+
 /// Per setting: n (ok runs) and each summarised measure's mean and CI.
-pub fn summaries(plan: &Plan, rows: &[RunRow]) -> Vec<(usize, Vec<MeanCi>)> {
+pub fn summaries(spec: &SweepSpec, plan: &Plan, rows: &[RunRow]) -> Vec<SettingSummary> {
     (0..plan.settings.len())
         .map(|k| {
-            let ok: Vec<&RunRow> = rows.iter().filter(|r| r.run.setting == k && r.status == "ok").collect();
-            let cis = (0..SUMMARISED)
-                .map(|m| analysis::mean_ci(&ok.iter().map(|r| r.values[m]).collect::<Vec<_>>()))
+            let ok = finished(rows, k);
+            let cis = summarised(spec)
+                .map(|c| (c, analysis::mean_ci(&ok.iter().filter_map(|m| m.get(c)).collect::<Vec<_>>())))
                 .collect();
-            (ok.len(), cis)
+            SettingSummary { n: ok.len(), cis }
         })
         .collect()
 }
 
 /// summary.csv.
-pub fn summary_csv(spec: &SweepSpec, plan: &Plan, sums: &[(usize, Vec<MeanCi>)]) -> String {
+pub fn summary_csv(spec: &SweepSpec, plan: &Plan, sums: &[SettingSummary]) -> String {
     let mut s = String::new();
-    let mut head: Vec<String> = spec.grid.iter().map(|a| field(&a.name)).collect();
+    let mut head: Vec<String> = vec!["setting".into()];
+    head.extend(spec.grid.iter().map(|a| field(&a.name)));
     head.push("n".into());
-    for m in &MEASURES[..SUMMARISED] {
+    for m in summarised(spec) {
         head.extend([format!("{m}_mean"), format!("{m}_ci95_lo"), format!("{m}_ci95_hi")]);
     }
     let _ = writeln!(s, "{}", head.join(","));
-    for (k, (n, cis)) in sums.iter().enumerate() {
-        let mut cells: Vec<String> = plan.settings[k].values.iter().map(|(_, v)| field(v)).collect();
-        cells.push(n.to_string());
-        for c in cis {
+    for (k, sum) in sums.iter().enumerate() {
+        let mut cells: Vec<String> = vec![field(&plan.settings[k].label())];
+        cells.extend(grid_values(spec, plan, k).into_iter().map(|v| field(&v)));
+        cells.push(sum.n.to_string());
+        for (_, c) in &sum.cis {
             cells.extend([num(c.mean), num(c.lo), num(c.hi)]);
         }
         let _ = writeln!(s, "{}", cells.join(","));
     }
     s
+}
+
+/// A setting's departures and contradictions, from the bound parameters of its first
+/// finished run (run.json's, or screen.json's in a screen).
+pub fn protocol_changes(plan: &Plan, rows: &[RunRow], k: usize) -> (Vec<String>, Vec<String>) {
+    let Some(first) = rows.iter().find(|r| r.run.setting == k && r.status == "ok") else {
+        return (Vec::new(), Vec::new());
+    };
+    let dir = plan.run_dir(&first.run);
+    let params = crate::runfolder::RunFile::read(&dir)
+        .map(|r| r.parameters)
+        .or_else(|_| ScreenFile::read(&dir).map(|s| s.parameters))
+        .unwrap_or_default();
+    (claims::protocol::departures(&params), claims::protocol::contradictions(&params))
+}
+
+/// ranking.csv of a screen: one row per setting in the screen's order (objective v3's
+/// training-free part), with its score for an optimizer and each constraint and number.
+pub fn screen_ranking_csv(plan: &Plan, rows: &[RunRow]) -> (String, Vec<(usize, claims::ScreenJudged)>) {
+    let mut judged: Vec<(usize, claims::ScreenJudged)> = (0..plan.settings.len())
+        .filter_map(|k| {
+            let seeds = finished(rows, k);
+            if seeds.is_empty() {
+                return None;
+            }
+            let (d, c) = protocol_changes(plan, rows, k);
+            Some((k, claims::judge_screen(&seeds, d, c)))
+        })
+        .collect();
+    judged.sort_by(|a, b| a.1.cmp_by_key(&b.1));
+    let mut s = String::new();
+    let mut head = vec!["rank".to_owned(), "setting".into(), "score".into(), "j_screen".into()];
+    if let Some((_, j)) = judged.first() {
+        head.extend(j.constraints.iter().chain(&j.numbers).map(|v| field(v.id)));
+    }
+    head.extend(["departures".into(), "contradictions".into(), "seeds".into()]);
+    let _ = writeln!(s, "{}", head.join(","));
+    for (rank, (k, j)) in judged.iter().enumerate() {
+        let mut cells = vec![(rank + 1).to_string(), field(&plan.settings[*k].label()), num(j.score()), num(j.j)];
+        cells.extend(j.constraints.iter().chain(&j.numbers).map(|v| measures::flag(v.holds).to_string()));
+        cells.push(field(&j.departures.join(" ")));
+        cells.push(field(&j.contradictions.join(" ")));
+        cells.push(j.seeds.to_string());
+        let _ = writeln!(s, "{}", cells.join(","));
+    }
+    (s, judged)
 }
 
 /// What `collect` found.
@@ -216,10 +269,13 @@ impl Collected {
 
 /// Read every run of the sweep in `dir` and write its tables, figures and report.
 pub fn collect(spec: &SweepSpec, plan: &Plan, dir: &Path) -> Result<Collected> {
-    let rows: Vec<RunRow> = plan.runs.iter().map(|r| read_run(plan, r)).collect();
+    let rows: Vec<RunRow> = plan.runs.iter().map(|r| read_run(spec, plan, r)).collect();
     write_atomic(&dir.join("sweep.csv"), sweep_csv(spec, plan, &rows).as_bytes())?;
-    let sums = summaries(plan, &rows);
+    let sums = summaries(spec, plan, &rows);
     write_atomic(&dir.join("summary.csv"), summary_csv(spec, plan, &sums).as_bytes())?;
+    if spec.mode == Mode::Screen {
+        write_atomic(&dir.join("ranking.csv"), screen_ranking_csv(plan, &rows).0.as_bytes())?;
+    }
     let markdown = super::doc::write(spec, plan, dir, &rows, &sums)?;
     Ok(Collected { rows, markdown })
 }

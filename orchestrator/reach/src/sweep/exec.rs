@@ -1,9 +1,10 @@
 //! One run of a sweep: a training run in its folder (started, resumed from its
 //! checkpoint, or skipped when finished), the Fig. 8 leads of the trained learner and
-//! whether its trial passes south of the cup, the Fig. 7 exploration, the report with
-//! `report`, and its record `sweep-run.json` (status, error, wall time), which the
-//! collection reads; once per setting, the world check (`world.json` in the setting's
-//! folder).
+//! whether its trial passes south of the cup, the Fig. 7 exploration, the EP measures of the
+//! trained evaluation (`claims::ep`), the report with `report`, and its record
+//! `sweep-run.json` (status, error, wall time), which the collection reads; in a screen
+//! (`mode = "screen"`), the screen of [`crate::screen`] instead of training (`screen.json`);
+//! once per setting, the world check (`world.json` in the setting's folder).
 
 use std::path::Path;
 use std::time::Instant;
@@ -14,13 +15,13 @@ use crate::output::Output;
 use serde::{Deserialize, Serialize};
 
 use super::plan::{Plan, Run};
-use super::spec::SweepSpec;
-use crate::analysis;
+use super::spec::{Mode, SweepSpec};
+use crate::claims::ep;
 use crate::protocol::checkpoint::{CHECKPOINT, CHECKPOINT_PREV};
-use crate::protocol::{contract, Rig, RunConfig, Trainer};
-use crate::report::{cosims, fig8, phenomena};
-use crate::runfolder::{read_json, write_json};
-use crate::world;
+use crate::protocol::{Rig, RunConfig, Trainer};
+use crate::report::{cosims, fig8};
+use crate::runfolder::{read_json, trajectory, write_json};
+use crate::{screen, world};
 
 /// The record of a run, in its folder.
 pub const RECORD: &str = "sweep-run.json";
@@ -51,6 +52,10 @@ pub struct RunRecord {
     /// Fig. 7's RMS spread of the fingertip at A = 0.1, 0.3, 0.6, 0.9, m (empty: not measured).
     #[serde(default)]
     pub fig7_spread_m: Vec<f64>,
+    /// The EP measures of the trained evaluation (`None`: not measured, or a record written
+    /// before objective v3).
+    #[serde(default)]
+    pub ep: Option<ep::EpMeasures>,
 }
 
 /// What a run adds to its training, for the record.
@@ -60,6 +65,7 @@ struct Measures {
     south: Option<bool>,
     cells: Option<u32>,
     spread: Vec<f64>,
+    ep: Option<ep::EpMeasures>,
 }
 
 impl RunRecord {
@@ -68,33 +74,23 @@ impl RunRecord {
     }
 }
 
-/// Fig. 8 (leads, south pass) of the trained learner in `dir` and Fig. 7 (cells visited at
-/// A = 0.1, spreads).
+/// Fig. 8 (leads, south pass) of the trained learner in `dir`, Fig. 7 (cells visited at
+/// A = 0.1, spreads) and the EP measures of the trained evaluation.
 fn measures(cfg: &RunConfig, dir: &Path) -> Result<Measures> {
     let mut rig = Rig::new(cfg)?;
     let rows = cosims::fig8_trial(&mut rig, dir, cfg.ability_end, cfg.timeout_cycles)?;
     let geometry = cosims::geometry(&mut rig)?;
-    let ranges = rig.ranges;
-    let can_clamp = contract::has_all(rig.learner(), &["clamp_desired", "clamp_shoulder", "clamp_elbow"]);
     rig.terminate()?;
-    let mut m = Measures {
+    let (cells, spread) = screen::fig7_measures(cfg)?;
+    let trained = dir.join("eval_trained.csv");
+    let ep = if trained.is_file() { ep::measure(&trajectory::read(&trained)?) } else { None };
+    Ok(Measures {
         leads: rows.as_ref().map(|r| fig8::leads(r).inversion_s).unwrap_or([None, None]),
         south: rows.as_ref().zip(geometry.as_ref()).map(|(r, g)| fig8::passes_south(r, g)),
-        ..Measures::default()
-    };
-    if can_clamp {
-        let runs = cosims::fig7(cfg)?;
-        m.cells = runs
-            .first()
-            .map(|(_, rows)| phenomena::cells_visited(rows.iter().map(|r| (r.shoulder, r.elbow)), &ranges) as u32);
-        m.spread = runs
-            .iter()
-            .map(|(_, rows)| {
-                analysis::rms_spread(&rows.iter().skip(1).map(|r| (r.tip[0], r.tip[1])).collect::<Vec<_>>())
-            })
-            .collect();
-    }
-    Ok(m)
+        cells: cells.first().map(|c| c.1),
+        spread: spread.iter().map(|s| s.1).collect(),
+        ep,
+    })
 }
 
 /// The world check of a run's setting, once: `world.json` in the setting's folder.
@@ -137,6 +133,11 @@ pub fn execute(plan: &Plan, spec: &SweepSpec, run: &Run) -> Result<RunRecord> {
     let result = (|| -> Result<Measures> {
         let cfg = plan.config(spec, run).map_err(anyhow::Error::msg)?;
         world_of(&cfg, &plan.setting_dir(run.setting))?;
+        if spec.mode == Mode::Screen {
+            std::fs::create_dir_all(&dir)?;
+            screen::run(&cfg)?.write(&dir)?;
+            return Ok(Measures::default());
+        }
         train(cfg.clone(), &dir)?;
         let m = measures(&cfg, &dir)?;
         if spec.report {
@@ -153,6 +154,7 @@ pub fn execute(plan: &Plan, spec: &SweepSpec, run: &Run) -> Result<RunRecord> {
             fig8_south: m.south,
             fig7_cells_a01: m.cells,
             fig7_spread_m: m.spread,
+            ep: m.ep,
         },
         Err(e) => RunRecord {
             status: Status::Failed,
@@ -162,6 +164,7 @@ pub fn execute(plan: &Plan, spec: &SweepSpec, run: &Run) -> Result<RunRecord> {
             fig8_south: None,
             fig7_cells_a01: None,
             fig7_spread_m: Vec::new(),
+            ep: None,
         },
     };
     std::fs::create_dir_all(&dir)?;

@@ -63,9 +63,26 @@ pub struct Plan {
     pub runs: Vec<Run>,
 }
 
-/// Every setting of the grid, the first axis slowest.
+/// Every setting: each point (or none) with every setting of the grid, the points slowest,
+/// then the grid's first axis.
 pub fn settings(spec: &SweepSpec) -> Vec<Setting> {
-    let mut out = vec![Setting { values: Vec::new() }];
+    let mut out: Vec<Setting> = if spec.points.is_empty() {
+        vec![Setting { values: Vec::new() }]
+    } else {
+        spec.points
+            .iter()
+            .map(|p| Setting {
+                values: p
+                    .set
+                    .iter()
+                    .map(|a| {
+                        let (n, v) = a.as_str().split_once('=').expect("a parsed --set argument has '='");
+                        (n.trim().to_owned(), v.trim().to_owned())
+                    })
+                    .collect(),
+            })
+            .collect()
+    };
     for axis in &spec.grid {
         let mut next = Vec::with_capacity(out.len() * axis.values.len());
         for s in &out {
@@ -89,7 +106,7 @@ impl Plan {
                 runs.push(Run { index: runs.len(), setting: s, seed: spec.seed + k });
             }
         }
-        Plan { dir: dir.to_owned(), flat: spec.grid.is_empty(), settings, runs }
+        Plan { dir: dir.to_owned(), flat: spec.grid.is_empty() && spec.points.is_empty(), settings, runs }
     }
 
     /// `DIR/runs/<setting>/`; `DIR` without a grid.
@@ -168,6 +185,8 @@ mod tests {
             set: vec![ssp::SetArg::parse("learner.eta=0.05").unwrap()],
             report: false,
             grid: grids.iter().map(|g| parse_grid_arg(g).unwrap()).collect(),
+            points: Vec::new(),
+            mode: Default::default(),
             eval_grid: Default::default(),
             backend: Backend::default(),
         }
@@ -190,6 +209,43 @@ mod tests {
         let flat = Plan::new(&spec(&[], 3), Path::new("D"));
         assert_eq!(flat.settings[0].label(), "base");
         assert_eq!(flat.run_dir(&flat.runs[1]), Path::new("D/seed-6"));
+    }
+
+    #[test]
+    fn points_are_settings_each_with_every_grid_setting() {
+        let mut s = spec(&["plant.kp=700,800"], 1);
+        s.points = ["plant.cup_x=-0.1 plant.cup_y=0.3", "plant.cup_x=0.05"]
+            .iter()
+            .map(|p| super::super::spec::Point { set: p.split(' ').map(|a| SetArg::parse(a).unwrap()).collect() })
+            .collect();
+        s.check().unwrap();
+        let p = Plan::new(&s, Path::new("D"));
+        let labels: Vec<String> = p.settings.iter().map(Setting::label).collect();
+        assert_eq!(
+            labels,
+            [
+                "plant.cup_x=-0.1,plant.cup_y=0.3,plant.kp=700",
+                "plant.cup_x=-0.1,plant.cup_y=0.3,plant.kp=800",
+                "plant.cup_x=0.05,plant.kp=700",
+                "plant.cup_x=0.05,plant.kp=800"
+            ]
+        );
+        let written: Vec<String> = p.config(&s, &p.runs[2]).unwrap().set.iter().map(|a| a.to_string()).collect();
+        assert_eq!(written, ["learner.eta=0.05", "plant.cup_x=0.05", "plant.kp=700"]);
+        // a point on a grid axis, an empty point and a repeated one are refused
+        let mut bad = s.clone();
+        bad.points[1].set.push(SetArg::parse("plant.kp=1").unwrap());
+        assert!(bad.check().unwrap_err().to_string().contains("plant.kp is also a grid axis"));
+        let mut bad = s.clone();
+        bad.points[1].set.clear();
+        assert!(bad.check().unwrap_err().to_string().contains("points[1]: no overrides"));
+        let mut bad = s.clone();
+        bad.points[1] = bad.points[0].clone();
+        assert!(bad.check().unwrap_err().to_string().contains("points[1]: the same overrides"));
+        // points alone: not flat, one folder per point
+        s.grid.clear();
+        let p = Plan::new(&s, Path::new("D"));
+        assert_eq!(p.run_dir(&p.runs[1]), Path::new("D/runs/plant.cup_x=0.05/seed-5"));
     }
 
     #[test]

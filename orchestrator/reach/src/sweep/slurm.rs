@@ -103,6 +103,8 @@ mod tests {
             set: vec![],
             report: false,
             grid: vec![parse_grid_arg("plant.kp=1,2,3,4,5").unwrap()],
+            points: Vec::new(),
+            mode: Default::default(),
             eval_grid: Default::default(),
             backend: Backend::default(),
         };

@@ -8,10 +8,14 @@
 //! cycles = 400000
 //! set = ["learner.eta=0.05"]      # fixed overrides, before the grid's
 //! report = false                  # figures and report.md in every run folder
+//! mode = "train"                  # or "screen": no training (docs/calibration.md v3.2)
 //!
 //! [[grid]]                        # the cartesian product of the axes, in this order
 //! name = "plant.kp"
 //! values = [700, 800]
+//!
+//! [[points]]                      # and/or settings listed one by one (each point with
+//! set = ["plant.cup_x=-0.1", "plant.cup_y=0.3"]   # every grid setting)
 //!
 //! [backend]
 //! kind = "local"                  # or "slurm"
@@ -57,6 +61,32 @@ impl GridValue {
 pub struct Axis {
     pub name: String,
     pub values: Vec<GridValue>,
+}
+
+/// One setting listed explicitly: its overrides `COMPONENT.NAME=VALUE`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Point {
+    #[serde(with = "crate::protocol::config::set_args")]
+    pub set: Vec<ssp::SetArg>,
+}
+
+/// What each run of a sweep does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// The paper's experiment (`reach train`) and the measures of its trained learner.
+    #[default]
+    Train,
+    /// The training-free screen (docs/calibration.md v3.2): the world check, the untrained
+    /// evaluation and Fig. 7, no training.
+    Screen,
+}
+
+impl Mode {
+    fn is_train(&self) -> bool {
+        *self == Mode::Train
+    }
 }
 
 /// Where the runs execute.
@@ -141,6 +171,13 @@ pub struct SweepSpec {
     pub report: bool,
     #[serde(default)]
     pub grid: Vec<Axis>,
+    /// Settings listed one by one; each is combined with every grid setting (the points
+    /// slowest). Empty: the grid alone.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub points: Vec<Point>,
+    /// Train (the default) or screen.
+    #[serde(default, skip_serializing_if = "Mode::is_train")]
+    pub mode: Mode,
     /// Where the evaluations start (default: the cell centres).
     #[serde(default, skip_serializing_if = "is_centres")]
     pub eval_grid: crate::protocol::EvalGrid,
@@ -220,6 +257,20 @@ impl SweepSpec {
                 }
             }
         }
+        for (i, p) in self.points.iter().enumerate() {
+            if p.set.is_empty() {
+                bail!("points[{i}]: no overrides (a point needs at least one COMPONENT.NAME=VALUE)");
+            }
+            let written = |q: &Point| q.set.iter().map(|a| a.as_str().to_owned()).collect::<Vec<_>>();
+            if self.points[..i].iter().any(|q| written(q) == written(p)) {
+                bail!("points[{i}]: the same overrides as an earlier point ({})", written(p).join(" "));
+            }
+            if let Some(a) =
+                self.grid.iter().find(|a| p.set.iter().any(|s| format!("{}.{}", s.component, s.name) == a.name))
+            {
+                bail!("points[{i}]: {} is also a grid axis", a.name);
+            }
+        }
         if self.backend.max_array == 0 || self.backend.cpus_per_task == 0 {
             bail!("--max-array and --cpus-per-task must be at least 1");
         }
@@ -254,6 +305,10 @@ impl SweepSpec {
                 .join(" ")
         };
         cmp("grid", grid(self), grid(other));
+        let written = |v: &[ssp::SetArg]| v.iter().map(|a| a.as_str().to_owned()).collect::<Vec<_>>();
+        let points = |s: &SweepSpec| format!("{:?}", s.points.iter().map(|p| written(&p.set)).collect::<Vec<_>>());
+        cmp("points", points(self), points(other));
+        cmp("mode", format!("{:?}", self.mode), format!("{:?}", other.mode));
         d
     }
 }
@@ -274,6 +329,8 @@ mod tests {
             set: vec![ssp::SetArg::parse("learner.eta=0.05").unwrap()],
             report: false,
             grid: vec![parse_grid_arg("plant.kp=700,800").unwrap()],
+            points: Vec::new(),
+            mode: Mode::Train,
             eval_grid: Default::default(),
             backend: Backend::default(),
         }

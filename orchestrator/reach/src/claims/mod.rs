@@ -1,0 +1,121 @@
+//! The paper's claims, one definition each: what the paper says, the threshold and how it is
+//! measured (docs/calibration.md, objective v3, v3.1). The report's phenomena table, a
+//! sweep's `sweep.csv` and ranking, the screen, the optimizer and the README's table all read
+//! this module, so they cannot disagree about a claim.
+//!
+//! | module | concept |
+//! | --- | --- |
+//! | [`measures`] | [`Measures`]: one run's numbers by name (the columns of `sweep.csv`) |
+//! | [`ep`] | EP variability and the EP clusters of Fig. 5 from a trained evaluation |
+//! | [`judge`] | a setting judged over its seeds: each claim's verdict, the objective's key, the screen's key, the verdicts per claim of the paper |
+//! | [`protocol`] | the departures from the printed protocol and the settings that contradict the paper's text |
+
+pub mod ep;
+pub mod judge;
+pub mod measures;
+pub mod protocol;
+
+pub use judge::{judge, judge_screen, paper_verdicts, Judged, PaperVerdict, Reproduction, ScreenJudged, Verdict};
+pub use measures::{Measures, SCREEN_COLUMNS, TRAIN_COLUMNS};
+
+use crate::report::paper::{PAPER_CUP_HITS, PAPER_TIMES, PAPER_TRIALS};
+
+/// The numeric targets (v1's ranges: the paper's values +- 30 %), s.
+pub const TARGET_BEFORE_S: (f64, f64) = (1.25, 2.33);
+/// After the third contact, s (and below the untrained mean: C5).
+pub const TARGET_AFTER_3_S: (f64, f64) = (0.98, 1.82);
+/// After training, s.
+pub const TARGET_TRAINED_S: (f64, f64) = (0.33, 0.61);
+/// C1: at most this many forced starts.
+pub const MAX_FORCED: f64 = 2.0;
+/// C1's preference (ranked with the numbers): at least this many valid starts of 64.
+pub const PREFERRED_VALID: f64 = 60.0;
+/// C2: at most this many of 64 trained trials hit the cup (scaled to the valid starts).
+pub const MAX_HITS_OF_64: f64 = 20.0;
+/// C2: at most this many trained hits at forced starts.
+pub const MAX_FORCED_HITS: f64 = 2.0;
+/// C2d: the detours are tested only with at least this many need-curve starts.
+pub const MIN_NEED_CURVE: f64 = 8.0;
+/// C2d: at least this share of the need-curve starts reached without a cup hit.
+pub const MIN_DETOUR_SHARE: f64 = 0.7;
+/// C3: both Fig. 8 inversion leads lie in this range, s.
+pub const LEAD_RANGE_S: (f64, f64) = (0.03, 0.15);
+/// C3 and C5: the share of the seeds that must show them (8 of 10).
+pub const SEED_SHARE: f64 = 0.8;
+/// Arm-map cells (21 x 21).
+pub const CELLS: f64 = 441.0;
+/// C4: the share of the arm map's cells the exploration at A = 0.1 must visit.
+pub const COVERAGE: f64 = 0.75;
+/// C4: the spread at A = 0.9 must be below this share of A = 0.1's.
+pub const MAX_SPREAD_RATIO: f64 = 0.5;
+/// Fig. 5: the paper's number of EP clusters.
+pub const PAPER_EP_CLUSTERS: f64 = 3.0;
+/// Variable EPs: the within-trial RMS of EP_d must reach one arm-map unit of the shoulder
+/// (180 deg / 20), deg.
+pub const MIN_EP_WITHIN_TRIAL_DEG: f64 = 9.0;
+/// Fig. 6: more than this share of the trained touches made by a fingertip.
+pub const FINGERTIP_SHARE: f64 = 0.5;
+
+/// The paper's trained cup-hit fraction, 13 / 64.
+pub fn paper_hit_fraction() -> f64 {
+    PAPER_CUP_HITS as f64 / PAPER_TRIALS as f64
+}
+
+/// `x` lies in the closed range.
+pub fn within(x: f64, (lo, hi): (f64, f64)) -> bool {
+    x >= lo && x <= hi
+}
+
+/// Both Fig. 8 leads lie in [`LEAD_RANGE_S`] (a missing lead does not).
+pub fn leads_in_range(shoulder: Option<f64>, elbow: Option<f64>) -> bool {
+    let ok = |l: Option<f64>| l.is_some_and(|l| within(l, LEAD_RANGE_S));
+    ok(shoulder) && ok(elbow)
+}
+
+/// The most trained cup hits C2 allows among `valid` starts.
+pub fn max_hits(valid: f64) -> f64 {
+    MAX_HITS_OF_64 / PAPER_TRIALS as f64 * valid
+}
+
+/// J (v1): the mean over (untrained, after 3, trained, hit fraction) of the squared relative
+/// error against the paper.
+pub fn j(before_s: f64, after_3_s: f64, trained_s: f64, hit_fraction: f64) -> f64 {
+    let rel = |x: f64, p: f64| ((x - p) / p).powi(2);
+    (rel(before_s, PAPER_TIMES[0].1)
+        + rel(after_3_s, PAPER_TIMES[1].1)
+        + rel(trained_s, PAPER_TIMES[2].1)
+        + rel(hit_fraction, paper_hit_fraction()))
+        / 4.0
+}
+
+/// J_screen (v3.1): the mean of the squared relative errors of the untrained time and of the
+/// predicted hit fraction against the paper's.
+pub fn j_screen(before_s: f64, predicted_hit_fraction: f64) -> f64 {
+    let rel = |x: f64, p: f64| ((x - p) / p).powi(2);
+    (rel(before_s, PAPER_TIMES[0].1) + rel(predicted_hit_fraction, paper_hit_fraction())) / 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn j_is_the_mean_squared_relative_error() {
+        assert_eq!(j(1.79, 1.40, 0.47, 13.0 / 64.0), 0.0);
+        // docs/calibration.md v1 section 5, the uncalibrated defaults over 10 seeds:
+        // ((4.74-1.79)/1.79)^2 = 2.7161, ((4.41-1.40)/1.40)^2 = 4.6225,
+        // ((0.501-0.47)/0.47)^2 = 0.00435, ((37.7/57-0.203125)/0.203125)^2 = 5.0902; mean 3.1083
+        assert!((j(4.74, 4.41, 0.501, 37.7 / 57.0) - 3.1083).abs() < 1e-4);
+        // ((3.58-1.79)/1.79)^2 = 1, ((0.40625-0.203125)/0.203125)^2 = 1
+        assert!((j_screen(3.58, 26.0 / 64.0) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn thresholds_on_their_boundaries() {
+        assert!(within(2.33, TARGET_BEFORE_S) && !within(2.34, TARGET_BEFORE_S));
+        assert!(leads_in_range(Some(0.03), Some(0.15)));
+        assert!(!leads_in_range(Some(0.029), Some(0.1)) && !leads_in_range(Some(0.1), None));
+        assert_eq!(max_hits(64.0), 20.0);
+        assert!((max_hits(55.0) - 17.1875).abs() < 1e-12);
+    }
+}
