@@ -16,6 +16,15 @@
 //! EP_d with both input maps, EP_d with the gaze map alone (what generalises over every
 //! posture), the summed output activation, and the critic's value. `--csv` prints one line
 //! per posture; without it a summary (means, spreads, where EP_d points) is printed.
+//!
+//! ```sh
+//! cargo run --release -p reach-learner --example inspect -- --weights RUN/snapshots/*.bin > weights.csv
+//! ```
+//!
+//! `--weights` prints one CSV line per state file instead: its learning steps, the actor's
+//! weights from the arm map and from the gaze map (mean, RMS and largest |w|, and the share
+//! above 0.01), and the critic's weights (mean, min, max): how the weights change over a
+//! training run whose learners `reach train --snapshot-every N` saved.
 
 use reach_learner::maps::{encode, readout, Axis, INPUTS, INTERVALS, UNITS};
 use reach_learner::Learner;
@@ -80,8 +89,48 @@ impl Probe {
     }
 }
 
+/// `--weights`: one line per state file.
+fn weights(files: &[String]) {
+    println!("file,steps,arm_mean,arm_rms,arm_max_abs,arm_share_above_0.01,gaze_mean,gaze_rms,gaze_max_abs,gaze_share_above_0.01,critic_mean,critic_min,critic_max");
+    for path in files {
+        let raw = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let l = Learner::from_bytes(learner_bytes(&raw).unwrap()).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let w = l.actor_weights();
+        let stats = |rows: std::ops::Range<usize>| {
+            let v: Vec<f64> = w[rows.start * UNITS..rows.end * UNITS].iter().map(|&x| x as f64).collect();
+            let n = v.len() as f64;
+            (
+                v.iter().sum::<f64>() / n,
+                (v.iter().map(|x| x * x).sum::<f64>() / n).sqrt(),
+                v.iter().map(|x| x.abs()).fold(0.0, f64::max),
+                v.iter().filter(|x| x.abs() > 0.01).count() as f64 / n,
+            )
+        };
+        let (a, g) = (stats(0..UNITS), stats(UNITS..INPUTS));
+        let c = l.critic_weights();
+        println!(
+            "{path},{},{},{},{},{},{},{},{},{},{},{},{}",
+            l.steps(),
+            a.0,
+            a.1,
+            a.2,
+            a.3,
+            g.0,
+            g.1,
+            g.2,
+            g.3,
+            c.iter().sum::<f64>() / c.len() as f64,
+            c.iter().copied().fold(f64::MAX, f64::min),
+            c.iter().copied().fold(f64::MIN, f64::max)
+        );
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--weights") {
+        return weights(&args[1..]);
+    }
     let mut pos = Vec::new();
     let mut csv = false;
     let mut grid: Option<usize> = None;

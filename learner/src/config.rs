@@ -70,6 +70,12 @@ pub struct LearnerConfig {
     /// posture alone (the control of the gaze claim, docs/generalization.md; a departure
     /// from the paper's architecture).
     pub gaze_input: bool,
+    /// The reading of eq. 6's eligibility traces: 0 (default) as printed, the trace of
+    /// step t in the form the sign of s_t selects (e_ps or e_ns), whatever the sign of the
+    /// surprise that later multiplies it; 1 as its rationale words it, two traces (e_ps and
+    /// e_ns) and the update with s_t uses the one of s_t's sign ([`crate::dual`]; always the
+    /// plain dense pass, whatever `dense_updates`).
+    pub actor_trace_sign: u32,
 }
 
 impl Default for LearnerConfig {
@@ -100,6 +106,7 @@ impl Default for LearnerConfig {
             noise_buffer: 0,
             eval_noise_scale: 1.0,
             gaze_input: true,
+            actor_trace_sign: 0,
         }
     }
 }
@@ -163,6 +170,15 @@ impl LearnerConfig {
             ));
         }
         in_range("eval_noise_scale", self.eval_noise_scale, 0.0, 1e3)?;
+        if self.actor_trace_sign > 1 {
+            return Err(bad(
+                "actor_trace_sign",
+                format!(
+                    "must be 0 (printed: the trace's form by the sign of its own step's surprise) or 1 (two traces, the form by the surprise that uses it), got {}",
+                    self.actor_trace_sign
+                ),
+            ));
+        }
         Ok(())
     }
 }

@@ -3,6 +3,7 @@
 use crate::actor::{activations, coefficients, gaussian_code};
 use crate::critic::{surprise, Critic};
 use crate::dense::DenseActor;
+use crate::dual::DualActor;
 use crate::maps::{encode, readout, Axis, INPUTS, INTERVALS, STRIDE, UNITS, X_FLOOR};
 use crate::noise::{blend, NoiseGenerator};
 use crate::sparse::SparseActor;
@@ -77,6 +78,8 @@ pub struct StepDetail {
 pub(crate) enum Actor {
     Dense(DenseActor),
     Sparse(SparseActor),
+    /// Eq. 6 with two traces (`actor_trace_sign` 1).
+    Dual(DualActor),
 }
 
 /// The reaching learner: actor (882 -> 441), critic (441 -> 1), noise generator.
@@ -100,6 +103,8 @@ pub struct Learner {
     ya: Vec<f32>,
     a_ep: Vec<f64>,
     c: Vec<f32>,
+    /// The dual reading's second coefficient vector (e_ns's while `c` holds e_ps's).
+    c_ns: Vec<f32>,
     detail: StepDetail,
 }
 
@@ -116,8 +121,13 @@ impl Learner {
     pub fn new(cfg: LearnerConfig) -> Result<Self, LearnerError> {
         cfg.validate()?;
         let w0 = (cfg.actor_weight_start as f32) + 0.0; // + 0.0 turns -0 into +0
-        let actor =
-            if cfg.dense_updates { Actor::Dense(DenseActor::new(w0)) } else { Actor::Sparse(SparseActor::new(w0)) };
+        let actor = if cfg.actor_trace_sign == 1 {
+            Actor::Dual(DualActor::new(w0))
+        } else if cfg.dense_updates {
+            Actor::Dense(DenseActor::new(w0))
+        } else {
+            Actor::Sparse(SparseActor::new(w0))
+        };
         let axes = [
             Axis { min: cfg.shoulder_min, max: cfg.shoulder_max },
             Axis { min: cfg.elbow_min, max: cfg.elbow_max },
@@ -142,6 +152,7 @@ impl Learner {
             ya: vec![0.0; STRIDE],
             a_ep: vec![0.0; UNITS],
             c: vec![0.0; STRIDE],
+            c_ns: vec![0.0; STRIDE],
             detail: StepDetail {
                 activations: vec![0.0; UNITS],
                 ep_desired_grid: [INTERVALS / 2.0; 2],
@@ -273,6 +284,12 @@ impl Learner {
                 self.critic.update_weights(coef);
                 sp.forward(t, &self.x, &self.active, input.trial_start, coef, self.decay32, &mut self.y)
             }
+            Actor::Dual(d) if learn => {
+                self.critic.update_weights(coef);
+                let c32 = crate::traces::coef32(coef);
+                d.forward(&self.x, input.trial_start, c32, s >= 0.0, self.decay32, &mut self.y)
+            }
+            Actor::Dual(d) => d.forward_frozen(&self.x, &mut self.y),
             Actor::Dense(d) => d.forward_frozen(&self.x, &mut self.y),
             Actor::Sparse(sp) => sp.forward_frozen(t, &self.x, &self.active, self.decay32, &mut self.y),
         }
@@ -310,10 +327,21 @@ impl Learner {
         //    learning.
         if learn {
             gaussian_code(ep_n, &mut self.a_ep);
-            coefficients(s, &self.a_ep, a, &mut self.c);
             match &mut self.actor {
-                Actor::Dense(d) => d.record(&self.x, &self.c),
-                Actor::Sparse(sp) => sp.record(t, &self.x, &self.active, &self.c, self.decay32),
+                Actor::Dual(d) => {
+                    // both forms, whatever the sign of s_t
+                    coefficients(1.0, &self.a_ep, a, &mut self.c);
+                    coefficients(-1.0, &self.a_ep, a, &mut self.c_ns);
+                    d.record(&self.x, &self.c, &self.c_ns);
+                }
+                actor => {
+                    coefficients(s, &self.a_ep, a, &mut self.c);
+                    match actor {
+                        Actor::Dense(d) => d.record(&self.x, &self.c),
+                        Actor::Sparse(sp) => sp.record(t, &self.x, &self.active, &self.c, self.decay32),
+                        Actor::Dual(_) => unreachable!("handled above"),
+                    }
+                }
             }
             self.critic.update_traces(&self.x[..UNITS], self.decay64);
         }
@@ -340,15 +368,30 @@ impl Learner {
         assert!(j < UNITS && i < INPUTS, "actor_weight({j}, {i}) out of range");
         match &self.actor {
             Actor::Dense(d) => d.weight(j, i) as f64,
+            Actor::Dual(d) => d.weight(j, i) as f64,
             Actor::Sparse(s) => s.weight(j, i, self.t, self.decay32) as f64,
         }
     }
 
-    /// Actor eligibility trace e_ji as left by the last step.
+    /// The dual reading's two traces (e^ps, e^ns) of w_ji as left by the last step (`None`:
+    /// another reading).
+    pub fn actor_traces_dual(&self, j: usize, i: usize) -> Option<(f64, f64)> {
+        match &self.actor {
+            Actor::Dual(d) => {
+                let (p, n) = d.traces_of(j, i, self.decay32);
+                Some((p as f64, n as f64))
+            }
+            _ => None,
+        }
+    }
+
+    /// Actor eligibility trace e_ji as left by the last step (the dual reading: e^ps).
     pub fn actor_trace(&self, j: usize, i: usize) -> f64 {
         assert!(j < UNITS && i < INPUTS, "actor_trace({j}, {i}) out of range");
         match &self.actor {
             Actor::Dense(d) => d.trace(j, i, self.decay32) as f64,
+            // the trace the next positive surprise would use
+            Actor::Dual(d) => d.traces_of(j, i, self.decay32).0 as f64,
             Actor::Sparse(s) => s.trace(j, i, self.t, self.decay32) as f64,
         }
     }
@@ -357,6 +400,7 @@ impl Learner {
     pub fn actor_weights(&self) -> Vec<f32> {
         let w = match &self.actor {
             Actor::Dense(d) => d.w.clone(),
+            Actor::Dual(d) => d.w.clone(),
             Actor::Sparse(s) => s.snapshot(self.t, self.decay32).0,
         };
         unpad(&w)
@@ -366,6 +410,7 @@ impl Learner {
     pub fn actor_traces(&self) -> Vec<f32> {
         let e = match &self.actor {
             Actor::Dense(d) => d.traces(self.decay32),
+            Actor::Dual(d) => d.traces_ps(self.decay32),
             Actor::Sparse(s) => s.snapshot(self.t, self.decay32).1,
         };
         unpad(&e)

@@ -20,6 +20,7 @@ pub mod actor;
 mod config;
 pub mod critic;
 pub mod dense;
+pub mod dual;
 mod error;
 pub mod kernels;
 mod learner;

@@ -6,9 +6,9 @@
 //! | bytes | content |
 //! | --- | --- |
 //! | 8 | magic `b"REACHLRN"` |
-//! | 4 | format version (u32, currently 4; version 3 had no `gaze_input` byte, version 2 no `noise_buffer` / `eval_noise_scale` (reserved zeros in their places), version 1 a byte-wise checksum) |
-//! | 1 | implementation: 0 dense, 1 sparse (must agree with `dense_updates`) |
-//! | ... | configuration (fixed field order), step counter, previous value, last outputs, noise buffer, RNG state, critic weights and traces, actor weights and traces (882 x 441 f32 each, input-major), then the implementation's bookkeeping (dense: the pending trace update; sparse: per-row step and dirty flag, and the coefficient ring) |
+//! | 4 | format version (u32, currently 4; version 3 had no `gaze_input` and `actor_trace_sign` bytes, version 2 no `noise_buffer` / `eval_noise_scale` (reserved zeros in their places), version 1 a byte-wise checksum) |
+//! | 1 | implementation: 0 dense, 1 sparse (must agree with `dense_updates`), 2 the dual traces of `actor_trace_sign` 1 |
+//! | ... | configuration (fixed field order), step counter, previous value, last outputs, noise buffer, RNG state, critic weights and traces, actor weights and traces (882 x 441 f32 each, input-major), then the implementation's bookkeeping (dense: the pending trace update; sparse: per-row step and dirty flag, and the coefficient ring; dual: the e^ns traces, then the pending update with both coefficient vectors) |
 //! | 8 | [`checksum`] (word-wise FNV-1a 64) of everything before it |
 //!
 //! Every size follows from the two constants 21 x 21 and the implementation byte, so no
@@ -18,6 +18,7 @@
 
 use crate::critic::Critic;
 use crate::dense::DenseActor;
+use crate::dual::DualActor;
 use crate::learner::{Actor, Learner, StepOutput};
 use crate::maps::{INPUTS, STRIDE, UNITS};
 use crate::noise::NoiseGenerator;
@@ -30,13 +31,14 @@ pub const MAGIC: &[u8; 8] = b"REACHLRN";
 /// Format version written by this build (and the only one it reads).
 pub const FORMAT_VERSION: u32 = 4;
 
-const CONFIG_BYTES: usize = 20 * 8 + 8 + 4;
+const CONFIG_BYTES: usize = 20 * 8 + 8 + 5;
 const COMMON_BYTES: usize = 8 + 4 + 1 + CONFIG_BYTES
     + 8 + 8 + 6 * 8 + 2 * 8 + 4 * 8   // t, prev value, outputs, buffer, rng
     + 2 * UNITS * 8                  // critic
     + 2 * INPUTS * UNITS * 4; // actor w, e
 const DENSE_EXTRA: usize = 1 + UNITS * 4 + INPUTS * 4;
 const SPARSE_EXTRA: usize = INPUTS * 8 + INPUTS + RING * 8 + DENSE_EXTRA;
+const DUAL_EXTRA: usize = INPUTS * UNITS * 4 + DENSE_EXTRA + UNITS * 4;
 
 /// The state checksum: FNV-1a 64 over little-endian 8-byte words, then the tail bytes,
 /// then the length (the `state-checksum` crate, shared with the export layer's snapshots).
@@ -163,6 +165,7 @@ fn write_config(w: &mut W, c: &LearnerConfig) {
     w.b(c.dense_updates);
     w.u8(c.noise_buffer as u8);
     w.b(c.gaze_input);
+    w.u8(c.actor_trace_sign as u8);
 }
 
 fn read_config(r: &mut R) -> Result<LearnerConfig, LearnerError> {
@@ -175,6 +178,7 @@ fn read_config(r: &mut R) -> Result<LearnerConfig, LearnerError> {
     let dense_updates = r.b("dense_updates")?;
     let noise_buffer = r.u8()? as u32;
     let gaze_input = r.b("gaze_input")?;
+    let actor_trace_sign = r.u8()? as u32;
     if f[19] != 0.0 {
         return Err(LearnerError::Corrupt("reserved configuration bytes are not zero".into()));
     }
@@ -203,6 +207,7 @@ fn read_config(r: &mut R) -> Result<LearnerConfig, LearnerError> {
         noise_buffer,
         eval_noise_scale: f[18],
         gaze_input,
+        actor_trace_sign,
     };
     cfg.validate().map_err(|e| LearnerError::Corrupt(format!("stored configuration: {e}")))?;
     Ok(cfg)
@@ -231,11 +236,16 @@ impl Learner {
         let extra = match &self.actor {
             Actor::Dense(_) => DENSE_EXTRA,
             Actor::Sparse(_) => SPARSE_EXTRA,
+            Actor::Dual(_) => DUAL_EXTRA,
         };
         let mut w = W(Vec::with_capacity(COMMON_BYTES + extra + 8));
         w.0.extend_from_slice(MAGIC);
         w.u32(FORMAT_VERSION);
-        w.u8(matches!(self.actor, Actor::Sparse(_)) as u8);
+        w.u8(match self.actor {
+            Actor::Dense(_) => 0,
+            Actor::Sparse(_) => 1,
+            Actor::Dual(_) => 2,
+        });
         write_config(&mut w, &self.cfg);
         w.u64(self.t);
         w.f64(self.prev_value);
@@ -257,6 +267,18 @@ impl Learner {
                 w.padded(&d.e, UNITS);
                 w.b(d.pending);
                 for &v in &d.pc[..UNITS] {
+                    w.f32(v);
+                }
+                for &v in &d.px {
+                    w.f32(v);
+                }
+            }
+            Actor::Dual(d) => {
+                w.padded(&d.w, UNITS);
+                w.padded(&d.eps, UNITS);
+                w.padded(&d.ens, UNITS);
+                w.b(d.pending);
+                for &v in d.pc_ps[..UNITS].iter().chain(&d.pc_ns[..UNITS]) {
                     w.f32(v);
                 }
                 for &v in &d.px {
@@ -298,16 +320,16 @@ impl Learner {
         if version != FORMAT_VERSION {
             return Err(LearnerError::UnsupportedVersion { found: version, expected: FORMAT_VERSION });
         }
-        let sparse = match bytes.get(12) {
-            Some(0) => false,
-            Some(1) => true,
+        let kind = match bytes.get(12) {
+            Some(&k @ 0..=2) => k,
             Some(v) => return Err(LearnerError::Corrupt(format!("implementation byte {v}"))),
             // Shorter than any state: name the shortest (a dense learner's).
             None => {
                 return Err(LearnerError::WrongLength { found: bytes.len(), expected: COMMON_BYTES + DENSE_EXTRA + 8 })
             }
         };
-        let expected = COMMON_BYTES + if sparse { SPARSE_EXTRA } else { DENSE_EXTRA } + 8;
+        let (sparse, dual) = (kind == 1, kind == 2);
+        let expected = COMMON_BYTES + [DENSE_EXTRA, SPARSE_EXTRA, DUAL_EXTRA][kind as usize] + 8;
         if bytes.len() != expected {
             return Err(LearnerError::WrongLength { found: bytes.len(), expected });
         }
@@ -317,8 +339,10 @@ impl Learner {
         }
         let mut r = R { b: body, pos: 13 };
         let cfg = read_config(&mut r)?;
-        if cfg.dense_updates == sparse {
-            return Err(LearnerError::Corrupt("implementation byte disagrees with dense_updates".into()));
+        if dual != (cfg.actor_trace_sign == 1) || (!dual && cfg.dense_updates == sparse) {
+            return Err(LearnerError::Corrupt(
+                "implementation byte disagrees with dense_updates and actor_trace_sign".into(),
+            ));
         }
         let mut l = Learner::new(cfg)?;
         l.t = r.u64()?;
@@ -351,7 +375,23 @@ impl Learner {
         l.critic = critic;
         let w = r.padded(INPUTS, UNITS, "actor weights")?;
         let e = r.padded(INPUTS, UNITS, "actor traces")?;
-        if sparse {
+        if dual {
+            let ens = r.padded(INPUTS, UNITS, "actor traces")?;
+            let pending = r.b("pending flag")?;
+            let mut pc_ps = vec![0.0f32; STRIDE];
+            let mut pc_ns = vec![0.0f32; STRIDE];
+            for v in pc_ps[..UNITS].iter_mut().chain(pc_ns[..UNITS].iter_mut()) {
+                *v = r.f32()?;
+            }
+            let mut px = vec![0.0f32; INPUTS];
+            for v in &mut px {
+                *v = r.f32()?;
+            }
+            if pc_ps.iter().chain(&pc_ns).chain(&px).any(|v| !v.is_finite()) {
+                return Err(LearnerError::Corrupt("pending trace update is not finite".into()));
+            }
+            l.actor = Actor::Dual(DualActor { w, eps: e, ens, pending, pc_ps, pc_ns, px });
+        } else if sparse {
             let mut last = vec![0u64; INPUTS];
             for v in &mut last {
                 *v = r.u64()?;

@@ -182,7 +182,8 @@ fn the_new_parameters_survive_the_state_round_trip() {
 #[test]
 fn gaze_input_off_removes_the_gaze_map() {
     let run = |gaze_input: bool, tilt: f64, tilt_range: (f64, f64)| {
-        let cfg = LearnerConfig { gaze_input, tilt_min: tilt_range.0, tilt_max: tilt_range.1, ..LearnerConfig::default() };
+        let cfg =
+            LearnerConfig { gaze_input, tilt_min: tilt_range.0, tilt_max: tilt_range.1, ..LearnerConfig::default() };
         let mut l = Learner::new(cfg).unwrap();
         let mut out = Vec::new();
         for k in 0..400 {
@@ -200,4 +201,71 @@ fn gaze_input_off_removes_the_gaze_map() {
     let on = run(true, -0.8, paper);
     let diff = on.iter().zip(&off).map(|(a, b)| (a.0 - b.0).abs().max((a.1 - b.1).abs())).fold(0.0, f64::max);
     assert!(diff > 1e-3, "gaze on: EP_d differs from gaze off by {diff} rad only");
+}
+
+/// `actor_trace_sign` 1 (eq. 6 read by its rationale): for a few weights, an independent
+/// replay of the two traces from the step's exposed internals (inputs, activations, the
+/// issued EP, the surprise) gives the learner's weights bit for bit: each step's update uses
+/// e^ps of the previous step when its surprise is >= 0 and e^ns otherwise, and both traces are
+/// updated every step by the printed replacement rule.
+#[test]
+fn the_dual_reading_updates_with_the_trace_of_the_current_surprise() {
+    use reach_learner::actor::gaussian_code;
+    use reach_learner::traces::{actor_rule, coef32, new_coef};
+    let cfg = LearnerConfig { actor_trace_sign: 1, ..LearnerConfig::default() };
+    let mut l = Learner::new(cfg.clone()).unwrap();
+    let decay = (cfg.gamma * cfg.lambda) as f32;
+    // (output unit j, input i): arm-map and gaze-map inputs the trajectory of `input` visits
+    let probes: Vec<(usize, usize)> =
+        vec![(0, 0), (100, 150), (220, 200), (300, 260), (400, 441 + 220), (10, 441 + 230)];
+    let mut w: Vec<f32> = probes.iter().map(|_| cfg.actor_weight_start as f32).collect();
+    let mut eps = vec![0f32; probes.len()];
+    let mut ens = vec![0f32; probes.len()];
+    let (mut negative, mut positive) = (0, 0);
+    for k in 0..600 {
+        let inp = input(k, true);
+        let out = l.step(&inp).unwrap();
+        let s = out.surprise;
+        if inp.trial_start {
+            eps.fill(0.0);
+            ens.fill(0.0);
+        } else {
+            let c = coef32(cfg.eta * s);
+            for p in 0..probes.len() {
+                w[p] += c * if s >= 0.0 { eps[p] } else { ens[p] };
+            }
+            if s < 0.0 {
+                negative += 1;
+            } else if s > 0.0 {
+                positive += 1;
+            }
+        }
+        let d = l.last_step().clone();
+        let mut a_ep = vec![0.0; 441];
+        gaussian_code(d.ep_noisy_grid, &mut a_ep);
+        let x = l.inputs();
+        for (p, &(j, i)) in probes.iter().enumerate() {
+            eps[p] = actor_rule(eps[p], decay, new_coef(1.0, a_ep[j], d.activations[j]) * x[i]);
+            ens[p] = actor_rule(ens[p], decay, new_coef(-1.0, a_ep[j], d.activations[j]) * x[i]);
+            assert_eq!(l.actor_weight(j, i) as f32, w[p], "step {k}, w[{j}][{i}]");
+            let (tp, tn) = l.actor_traces_dual(j, i).unwrap();
+            assert_eq!((tp as f32, tn as f32), (eps[p], ens[p]), "step {k}, traces of w[{j}][{i}]");
+        }
+    }
+    // the rewards of `input` (every 97th step) give the positive surprises
+    assert!(negative > 50 && positive >= 5, "both signs of surprise seen: {negative} negative, {positive} positive");
+    assert!(w.iter().any(|&x| (x - cfg.actor_weight_start as f32).abs() > 1e-6), "the probed weights moved: {w:?}");
+    // the printed reading takes another path, and the state round trip keeps the reading
+    let run = |c: LearnerConfig| {
+        let mut l = Learner::new(c).unwrap();
+        (0..600).map(|k| l.step(&input(k, true)).unwrap()).collect::<Vec<_>>()
+    };
+    assert_ne!(run(LearnerConfig::default()), run(cfg.clone()));
+    let mut r = Learner::from_bytes(&l.to_bytes()).unwrap();
+    assert_eq!(r.config().actor_trace_sign, 1);
+    for k in 600..700 {
+        assert_eq!(l.step(&input(k, true)).unwrap(), r.step(&input(k, true)).unwrap());
+    }
+    assert_eq!(l.to_bytes(), r.to_bytes());
+    assert!(Learner::new(LearnerConfig { actor_trace_sign: 2, ..LearnerConfig::default() }).is_err());
 }

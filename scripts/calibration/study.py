@@ -196,6 +196,23 @@ def stage1(a):
     write_trials(study, out)
 
 
+def recollect(a):
+    """Collect every batch of stage 1 again with this reach (new measures of the same runs)
+    and rewrite OUT/trials.csv."""
+    import optuna
+
+    out = Path(a.out)
+    runs = ROOT / "runs" / "study" / out.name
+    for d in sorted(runs.glob("batch-*")):
+        if d.is_dir():
+            r = subprocess.run([a.reach, "-q", "sweep", "--collect", str(d)], cwd=ROOT, capture_output=True, text=True)
+            if not (d / "ranking.csv").is_file():
+                sys.exit(f"study.py: collecting {d} failed:\n{r.stderr}")
+            keep(d, out / "batches" / d.name)
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(out / "optuna.jsonl")))
+    write_trials(optuna.load_study(study_name="v3-screen", storage=storage), out)
+
+
 def tell_batch(study, numbers, d, out, batch):
     """Tell the trials `numbers` their scores from the batch's ranking.csv (a setting that
     failed, or is missing, is a failed trial); keep the batch's files."""
@@ -244,31 +261,41 @@ def write_trials(study, out):
     print(f"{len(done)} trials in {out / 'trials.csv'}")
 
 
-def best_points(stage1_dir, top, printed):
-    """The `top` best settings of stage 1 by the screen's score, and the `printed` best of
-    those with no departure from the printed protocol not already among them."""
+def best_points(stage1_dir, top, printed, testable, fig8=0):
+    """The `top` best settings of stage 1 by the screen's score; then the `printed` best of
+    the rest with no departure from the printed protocol; then the `testable` best of the
+    rest with at least 8 need-curve starts (where learned detours can be tested: C2d); then
+    the `fig8` best of the rest where 90/90 deg needs a curve and C2 is predicted to hold (a
+    straight joint-space reach from 90/90 deg turns no EP: Fig. 8's inversions need a curve)."""
     rows = read_csv(Path(stage1_dir) / "trials.csv")
     rows.sort(key=lambda r: float(r["score"]))
     chosen, seen = [], set()
-    for r in rows:
-        if len(chosen) >= top:
-            break
-        if r["set"] not in seen:
-            chosen.append(r)
-            seen.add(r["set"])
-    extra = 0
-    for r in rows:
-        if extra >= printed:
-            break
-        if r["set"] not in seen and not r.get("departures"):
-            chosen.append(r)
-            seen.add(r["set"])
-            extra += 1
+
+    def take(n, ok):
+        k = 0
+        for r in rows:
+            if k >= n:
+                break
+            if r["set"] not in seen and ok(r):
+                chosen.append(r)
+                seen.add(r["set"])
+                k += 1
+
+    take(top, lambda r: True)
+    take(printed, lambda r: not r.get("departures"))
+    take(testable, lambda r: float(r.get("need_curve_starts") or 0) >= 8)
+    take(fig8, lambda r: r.get("needs_curve_9090") == "1" and r.get("C2 predicted") == "1" and r.get("C1") == "1")
     return [r["set"].split(" ") for r in chosen]
 
 
 def stage2(a):
-    points = best_points(a.stage1, a.top, a.printed)
+    points = best_points(a.stage1, a.top, a.printed, a.testable, a.fig8)
+    if a.skip:
+        # settings a previous stage-2 sweep ran already (its sweep.toml's points)
+        import tomllib
+
+        done = [p["set"] for p in tomllib.loads(Path(a.skip).read_text()).get("points", [])]
+        points = [p for p in points if p not in done]
     out = Path(a.out)
     spec = out / "stage2.toml"
     write_spec(spec, points, a.seeds, a.seed, "train")
@@ -303,10 +330,14 @@ def main():
     s1.add_argument("--batch", type=int, default=20, help="settings per reach sweep")
     s1.add_argument("--seeds", type=int, default=2, help="screened seeds per setting")
     s1.add_argument("--seed", type=int, default=1, help="the sampler's seed")
+    sub.add_parser("recollect", parents=[common], help="collect stage 1's batches again, rewrite trials.csv")
     s2 = sub.add_parser("stage2", parents=[common], help="train the best of stage 1")
     s2.add_argument("--stage1", required=True)
     s2.add_argument("--top", type=int, default=20)
     s2.add_argument("--printed", type=int, default=10, help="and the best settings without a departure")
+    s2.add_argument("--testable", type=int, default=10, help="and the best with at least 8 need-curve starts")
+    s2.add_argument("--fig8", type=int, default=0, help="and the best where 90/90 deg needs a curve")
+    s2.add_argument("--skip", help="a sweep.toml whose points are left out (run before)")
     s2.add_argument("--seeds", type=int, default=4)
     s2.add_argument("--seed", type=int, default=1)
     s3 = sub.add_parser("stage3", parents=[common], help="train listed settings (a TOML of [[points]])")
@@ -316,7 +347,7 @@ def main():
     a = ap.parse_args()
     if not os.path.isfile(a.reach):
         sys.exit(f"study.py: no reach binary at {a.reach} (cargo build --release -p reach)")
-    {"stage1": stage1, "stage2": stage2, "stage3": stage3}[a.stage](a)
+    {"stage1": stage1, "recollect": recollect, "stage2": stage2, "stage3": stage3}[a.stage](a)
 
 
 if __name__ == "__main__":

@@ -209,7 +209,10 @@ mod tests {
         i.check().unwrap();
         contract::check(&i.variables).unwrap();
         own::check(&i.variables).unwrap();
-        assert_eq!((vr::SUBSTEPS, vr::MAX_SUBSTEPS, vr::HANDLE_TOUCH_FINGERTIP, vr::CUP_CONTACT_REWARD), (24, 41, 43, 44));
+        assert_eq!(
+            (vr::SUBSTEPS, vr::MAX_SUBSTEPS, vr::HANDLE_TOUCH_FINGERTIP, vr::CUP_CONTACT_REWARD),
+            (24, 41, 43, 44)
+        );
         assert_eq!(i.variables.len(), own::END as usize);
     }
 
@@ -332,7 +335,12 @@ mod tests {
         v.set_real(vr::CUP_CONTACT_REWARD, -0.05);
         assert_eq!(config(&v).cup_contact_reward, -0.05);
         assert_eq!(
-            [reward(&mut v, false, true), reward(&mut v, true, true), reward(&mut v, true, false), reward(&mut v, false, false)],
+            [
+                reward(&mut v, false, true),
+                reward(&mut v, true, true),
+                reward(&mut v, true, false),
+                reward(&mut v, false, false)
+            ],
             [-0.05, 1.0, 1.0, 0.0]
         );
     }

@@ -85,6 +85,11 @@ variable_table! {
         d.gaze_input,
         "The actor reads the gaze map (default); false: the gaze map is all zeros, the actor reads the posture alone"
     ) => |c, x| c.gaze_input = x;
+    ACTOR_TRACE_SIGN = int_parameter(
+        "actor_trace_sign",
+        d.actor_trace_sign as i32,
+        "Reading of eq. 6's traces: 0 as printed (the form by the sign of the trace's own step's surprise), 1 two traces, the form by the sign of the surprise that uses it (always the dense pass)"
+    ) => |c, x| c.actor_trace_sign = u32::try_from(x).unwrap_or(u32::MAX);
 }
 
 /// Value references, in table order.

@@ -302,12 +302,13 @@ fn dynamics(a: DynamicsArgs, out: Output) -> Result<()> {
     report::dynamics::write(&a.dir, &rows)?;
     for r in &rows {
         out.say(format_args!(
-            "cycle {:>8}: evaluation at A = {} {:.2} s, {} cup hits, {} timeouts; value mean {:.3}, max {:.3}; EP_d spread {:.1} / {:.1} deg",
+            "cycle {:>8}: evaluation at A = {} {:.2} s, {} cup hits, {} timeouts, {} learned detours; value mean {:.3}, max {:.3}; EP_d spread {:.1} / {:.1} deg",
             r.cycle,
             report::dynamics::EVAL_ABILITY,
             r.eval_time_s,
             r.eval_cup_hits,
             r.eval_timeouts,
+            r.eval_detours.map(|d| d.to_string()).unwrap_or_else(|| "-".into()),
             r.value_mean,
             r.value_max,
             r.ep_sd_deg[0],

@@ -26,6 +26,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
+use crate::claims::{MAX_FORCED, PREFERRED_VALID};
 use crate::figures::{self, Figure, Geometry, Marker, Panel, Points, CUP, DARK, GREEN, RED};
 use crate::protocol::{Ranges, Rig, GRID};
 use crate::report::cosims;
@@ -35,10 +36,6 @@ use crate::runfolder::{read_json, write_json};
 pub const WORLD_FILE: &str = "world.json";
 /// The default grid resolution, deg.
 pub const RESOLUTION_DEG: f64 = 1.0;
-/// C1's bound on forced starts.
-pub const MAX_FORCED: u32 = 2;
-/// C1's preferred number of valid evaluation starts (of 64).
-pub const PREFERRED_VALID: u32 = 60;
 /// Samples of the straight joint-space line from 90/90 deg to the aim.
 const AIM_SAMPLES: usize = 64;
 
@@ -311,7 +308,7 @@ pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
     if geometry.is_some() && !segment_crosses_cup {
         fails.push("the straight segment from the hand at 90/90 deg to the handle misses the cup".to_owned());
     }
-    if forced > MAX_FORCED {
+    if forced as f64 > MAX_FORCED {
         fails.push(format!("{forced} forced starts (at most {MAX_FORCED})"));
     }
     if !start_90_90.valid || start_90_90.forced {

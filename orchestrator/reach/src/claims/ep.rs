@@ -30,6 +30,7 @@ pub struct EpMeasures {
     /// DBSCAN clusters of all EP_d samples.
     pub clusters: usize,
     /// Share of the samples in the largest cluster.
+    #[serde(rename = "largest_cluster_share")]
     pub largest_share: f64,
 }
 

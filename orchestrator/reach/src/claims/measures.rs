@@ -91,6 +91,8 @@ measures! {
     trained_hits_need_curve,
     /// the straight segment in the plane from the hand at 90/90 deg to the handle crosses the cup
     segment_crosses_cup,
+    /// 90/90 deg needs a curve: no straight joint-space line from it to the handle is cup-free
+    needs_curve_9090,
     /// the straight joint-space line from 90/90 deg to the aim is cup-free
     aim_cup_free,
     /// that line's fingertip passes south of the cup
@@ -142,6 +144,7 @@ pub const TRAIN_COLUMNS: &[&str] = &[
     "trained_hits_forced",
     "trained_hits_need_curve",
     "segment_crosses_cup",
+    "needs_curve_9090",
     "aim_cup_free",
     "aim_south",
     "fig8_leads_in_range",
@@ -166,6 +169,7 @@ pub const SCREEN_COLUMNS: &[&str] = &[
     "forced_starts",
     "need_curve_starts",
     "segment_crosses_cup",
+    "needs_curve_9090",
     "aim_cup_free",
     "aim_south",
     "fig7_cells_a01",
@@ -221,6 +225,7 @@ pub fn world_measures(m: &mut Measures, w: &WorldFile, trained: Option<&Conditio
     m.forced_starts = w.forced_starts as f64;
     m.need_curve_starts = w.need_curve_starts as f64;
     m.segment_crosses_cup = flag(w.segment_crosses_cup);
+    m.needs_curve_9090 = flag(w.start_90_90.needs_curve);
     m.aim_cup_free = nan_or(w.aim_line.map(|l| flag(l.cup_free)));
     m.aim_south = nan_or(w.aim_line.map(|l| flag(l.south)));
     if let Some(c) = trained.filter(|c| c.trials.len() == w.starts.len()) {

@@ -25,6 +25,7 @@ pub fn departures(p: &Parameters) -> Vec<String> {
     let mut d = Vec::new();
     differs(p, "learner", "eval_noise_scale", 1.0, &mut d);
     differs(p, "learner", "noise_buffer", 0.0, &mut d);
+    differs(p, "learner", "actor_trace_sign", 0.0, &mut d);
     differs(p, "plant", "muscle_torque_max", 0.0, &mut d);
     differs(p, "plant", "joint_friction", 0.0, &mut d);
     differs(p, "plant", "cup_contact_parts", 0.0, &mut d);

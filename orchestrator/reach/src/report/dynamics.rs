@@ -3,7 +3,8 @@
 //! with `learner_before.bin` at the start and `learner_state.bin` at the end). For each state,
 //! through FMI: the critic's value over the arm map's 441 unit postures (mean, max), the
 //! actor's EP_d over them (mean and spread: near 0 when every posture aims at one EP), and
-//! the 64-start evaluation at A = 0.9 with learning off (mean time, cup hits, timeouts).
+//! the 64-start evaluation at A = 0.9 with learning off (mean time, cup hits, timeouts, and
+//! the learned detours: need-curve starts of the world check reached without a cup hit).
 //! Writes `dynamics.csv` and `dynamics.png` / `.svg` into DIR (docs/calibration.md v3.4: why
 //! long training collapses and seeds fail).
 
@@ -29,6 +30,9 @@ pub struct Row {
     pub eval_time_s: f64,
     pub eval_cup_hits: u32,
     pub eval_timeouts: u32,
+    /// Need-curve starts reached without a cup hit (`None`: no world check, the plant has no
+    /// cup parameters).
+    pub eval_detours: Option<u32>,
     pub value_mean: f64,
     pub value_max: f64,
     pub ep_mean_deg: [f64; 2],
@@ -79,6 +83,10 @@ pub fn measure(dir: &Path) -> Result<Vec<Row>> {
     let cfg: RunConfig = run.config.clone();
     let states = states(dir, cfg.cycles)?;
     let mut rig = Rig::new(&cfg)?;
+    let world = match super::cosims::geometry(&mut rig)? {
+        Some(_) => Some(crate::world::check(&mut rig, crate::world::RESOLUTION_DEG)?),
+        None => None,
+    };
     let (gaze, _) = converged_gaze(&mut rig)?;
     let postures = unit_postures(rig.ranges.shoulder, rig.ranges.elbow);
     let mut rows = Vec::with_capacity(states.len());
@@ -87,6 +95,11 @@ pub fn measure(dir: &Path) -> Result<Vec<Row>> {
         let steps = LearnerMoment::read(&bin)?.learner_steps;
         super::cosims::load_moment(&mut rig, &bin)?;
         let c = rig.evaluate(EVAL_ABILITY, cfg.timeout_cycles, None)?;
+        let detours = world.as_ref().map(|w| {
+            let mut m = crate::claims::Measures::none();
+            crate::claims::measures::world_measures(&mut m, w, Some(&c));
+            m.learned_detours as u32
+        });
         let (vm, _) = mean_sd(&value);
         let (ms, ss) = mean_sd(&ep.iter().map(|e| e[0].to_degrees()).collect::<Vec<_>>());
         let (me, se) = mean_sd(&ep.iter().map(|e| e[1].to_degrees()).collect::<Vec<_>>());
@@ -96,6 +109,7 @@ pub fn measure(dir: &Path) -> Result<Vec<Row>> {
             eval_time_s: c.mean_time_s,
             eval_cup_hits: c.cup_hits,
             eval_timeouts: c.timeouts(),
+            eval_detours: detours,
             value_mean: vm,
             value_max: value.iter().copied().fold(f64::MIN, f64::max),
             ep_mean_deg: [ms, me],
@@ -107,19 +121,20 @@ pub fn measure(dir: &Path) -> Result<Vec<Row>> {
 }
 
 /// The CSV header of dynamics.csv.
-pub const HEADER: &str = "cycle,learner_steps,eval_time_s,eval_cup_hits,eval_timeouts,value_mean,value_max,ep_mean_shoulder_deg,ep_mean_elbow_deg,ep_sd_shoulder_deg,ep_sd_elbow_deg";
+pub const HEADER: &str = "cycle,learner_steps,eval_time_s,eval_cup_hits,eval_timeouts,eval_detours,value_mean,value_max,ep_mean_shoulder_deg,ep_mean_elbow_deg,ep_sd_shoulder_deg,ep_sd_elbow_deg";
 
 /// dynamics.csv's text.
 pub fn csv(rows: &[Row]) -> String {
     let mut s = format!("{HEADER}\n");
     for r in rows {
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.cycle,
             r.learner_steps,
             r.eval_time_s,
             r.eval_cup_hits,
             r.eval_timeouts,
+            r.eval_detours.map(|d| d.to_string()).unwrap_or_default(),
             r.value_mean,
             r.value_max,
             r.ep_mean_deg[0],
@@ -153,11 +168,14 @@ pub fn write(dir: &Path, rows: &[Row]) -> Result<()> {
                 x(&|r| r.eval_time_s),
             ),
             series(
-                "64-start evaluation: cup hits and timeouts",
+                "64-start evaluation: cup hits, timeouts, learned detours",
                 "trials",
                 vec![
                     Line::new(x(&|r| r.eval_cup_hits as f64), BLUE).width(2).label("cup hits"),
                     Line::new(x(&|r| r.eval_timeouts as f64), RED).width(2).label("timeouts"),
+                    Line::new(x(&|r| r.eval_detours.map_or(f64::NAN, f64::from)), ORANGE)
+                        .width(2)
+                        .label("learned detours"),
                 ],
                 Vec::new(),
             ),

@@ -211,7 +211,7 @@ fn rows(n: &ReportNumbers, j: &Judged) -> Vec<Vec<String>> {
         _ => String::new(),
     };
     out.push(row(
-        "exploration at A = 0.1 covers the working space and shrinks as A rises (Fig. 7, C4)",
+        "exploration at A = 0.1 covers the working space (Fig. 7) and shrinks as A rises (C4)",
         "\"the whole space\" -> focused -> little".into(),
         format!(
             "{}{eval}; spread {}",
