@@ -182,7 +182,8 @@ fn the_new_parameters_survive_the_state_round_trip() {
 #[test]
 fn gaze_input_off_removes_the_gaze_map() {
     let run = |gaze_input: bool, tilt: f64, tilt_range: (f64, f64)| {
-        let cfg = LearnerConfig { gaze_input, tilt_min: tilt_range.0, tilt_max: tilt_range.1, ..LearnerConfig::default() };
+        let cfg =
+            LearnerConfig { gaze_input, tilt_min: tilt_range.0, tilt_max: tilt_range.1, ..LearnerConfig::default() };
         let mut l = Learner::new(cfg).unwrap();
         let mut out = Vec::new();
         for k in 0..400 {

@@ -66,8 +66,23 @@ pub struct Eye {
     /// function of the gaze (the cup is anchored, nothing occludes it), and every trial
     /// starts from the same gaze, so each trial replays the same sequence of reflex steps:
     /// after the first trial they are lookups. At most [`MEMO_CAP`] entries.
-    memo: std::collections::HashMap<(u64, u64), (f64, f64)>,
+    memo: Memo,
+    /// What the eye and its cup are (the bits of the camera position, the cup axis, radius and
+    /// rim heights): two eyes with the same key compute the same reflex.
+    key: [u64; 8],
+    /// The memos of other cups (places) the plant this eye belongs to has seen, the most
+    /// recent last, at most [`MEMO_PLACES`]: a plant reset to a cup place it had before takes
+    /// its memo back (see [`Eye::keep_memo_of`]).
+    bank: Vec<([u64; 8], Memo)>,
 }
+
+/// The reflex memo of one eye and cup: (pan, tilt) bits to the reflex's result.
+type Memo = std::collections::HashMap<(u64, u64), (f64, f64)>;
+
+/// Cup places whose reflex memos a plant keeps besides its current one (a training run over
+/// a list of places revisits each; a continuous region never does, and its memos are dropped
+/// oldest first).
+pub const MEMO_PLACES: usize = 16;
 
 /// Entries kept by the reflex memo (a trial's reflex converges in far fewer steps; a gaze
 /// restored from an FMU state may start a new sequence).
@@ -90,7 +105,9 @@ impl Eye {
             hull: Vec::with_capacity(2 * RIM_SAMPLES + 2),
             clip_a: Vec::with_capacity(4 * RIM_SAMPLES),
             clip_b: Vec::with_capacity(4 * RIM_SAMPLES),
-            memo: std::collections::HashMap::new(),
+            memo: Memo::new(),
+            key: [eye[0], eye[1], eye[2], cx, cy, radius, z0, z1].map(f64::to_bits),
+            bank: Vec::new(),
         }
     }
 
@@ -124,12 +141,34 @@ impl Eye {
         polygon_centroid(&self.clip_a)
     }
 
-    /// Take over `old`'s reflex memo if it belongs to the same eye and cup (a plant rebuilt
-    /// for a new start posture keeps its memo: the posture does not enter the reflex).
+    /// Take over `old`'s reflex memos: its current one if it belongs to the same eye and cup
+    /// (a plant rebuilt for a new start posture keeps its memo: the posture does not enter the
+    /// reflex); else `old`'s memo is kept in the bank under its cup and this cup's memo is taken
+    /// from the bank when `old` had one for it (a plant reset to a cup place it had before).
+    /// A memo holds the bits [`Eye::reflex_uncached`] computes for its own eye and cup, so the
+    /// reflex is unchanged.
     pub fn keep_memo_of(&mut self, old: &mut Eye) {
-        if self.eye == old.eye && self.rims == old.rims {
+        let mut bank = std::mem::take(&mut old.bank);
+        if self.key == old.key {
             self.memo = std::mem::take(&mut old.memo);
+        } else {
+            if !old.memo.is_empty() {
+                bank.retain(|(k, _)| *k != old.key);
+                bank.push((old.key, std::mem::take(&mut old.memo)));
+            }
+            if let Some(i) = bank.iter().position(|(k, _)| *k == self.key) {
+                self.memo = bank.remove(i).1;
+            }
+            if bank.len() > MEMO_PLACES {
+                bank.drain(..bank.len() - MEMO_PLACES);
+            }
         }
+        self.bank = bank;
+    }
+
+    /// Reflex results held in the memo of this eye's cup (for tests and diagnostics).
+    pub fn memo_len(&self) -> usize {
+        self.memo.len()
     }
 
     /// One application of eq. 1: returns the new (pan, tilt).
@@ -371,11 +410,61 @@ mod memo_tests {
         assert_eq!((same.memo.len(), memo.memo.len()), (n, 0));
         let mut moved = Eye::new(eye, 0.13, 0.33, 0.04, 0.0, 0.1);
         moved.keep_memo_of(&mut same);
-        assert_eq!((moved.memo.len(), same.memo.len()), (0, n));
+        assert_eq!(moved.memo.len(), 0, "another cup starts with an empty memo");
+        // ... and the first cup's memo waits in the bank: back at that cup, it is taken back.
+        let mut back = Eye::new(eye, 0.12, 0.33, 0.04, 0.0, 0.1);
+        back.keep_memo_of(&mut moved);
+        assert_eq!((back.memo.len(), back.bank.len()), (n, 0));
+        let mut memo = back;
         // Bounded: many distinct gazes fill it to the cap and no further.
         for k in 0..(MEMO_CAP + 100) {
             memo.reflex(1e-6 * k as f64, -0.5);
         }
         assert_eq!(memo.memo.len(), MEMO_CAP);
+    }
+
+    /// A plant that moves its cup between places keeps each place's memo: the reflex at a
+    /// place seen before is all lookups, with the computed bits; at most [`MEMO_PLACES`] are
+    /// kept, the oldest dropped first.
+    #[test]
+    fn the_memos_of_other_places_are_kept_and_bounded() {
+        let eye = [0.0, 0.1, 0.25];
+        let at = |x: f64| Eye::new(eye, x, 0.3, 0.04, -0.02, 0.08);
+        let converge = |e: &mut Eye| {
+            let (mut p, mut t) = (0.0, -0.8);
+            for _ in 0..40 {
+                (p, t) = e.reflex(p, t);
+            }
+            (p, t)
+        };
+        let mut cur = at(0.0);
+        let home = converge(&mut cur);
+        let n = cur.memo.len();
+        assert!(n > 10, "{n} reflex steps memoized");
+        for k in 1..=3 {
+            let mut next = at(0.01 * k as f64);
+            next.keep_memo_of(&mut cur);
+            assert_eq!(next.memo.len(), 0);
+            converge(&mut next);
+            cur = next;
+        }
+        let mut again = at(0.0);
+        again.keep_memo_of(&mut cur);
+        assert_eq!((again.memo.len(), again.bank.len()), (n, 3), "the first place's memo is back");
+        assert_eq!(converge(&mut again), home);
+        assert_eq!(again.memo.len(), n, "all lookups");
+        assert_eq!(converge(&mut at(0.0)), home, "the same bits as a fresh eye's");
+        // many places: the bank stays bounded, the oldest dropped
+        let mut cur = again;
+        for k in 1..=(MEMO_PLACES + 5) {
+            let mut next = at(-0.001 * k as f64);
+            next.keep_memo_of(&mut cur);
+            converge(&mut next);
+            cur = next;
+        }
+        assert_eq!(cur.bank.len(), MEMO_PLACES);
+        let mut first = at(0.0);
+        first.keep_memo_of(&mut cur);
+        assert_eq!(first.memo.len(), 0, "the oldest place's memo was dropped");
     }
 }

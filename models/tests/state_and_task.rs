@@ -73,6 +73,51 @@ fn reset_is_bit_identical_to_fresh_plant() {
     }
 }
 
+/// A plant reset to a new cup place (and posture) is bit-identical to a plant built there:
+/// its state bytes and every output over a sequence with cup contacts; back at a place it had
+/// before, the eye's reflex is all lookups (its memo came back) and the outputs are still
+/// those of a fresh plant. Also for the mirrored arm, whose physics runs the reflected world.
+#[test]
+fn reset_to_a_new_place_is_bit_identical_to_a_plant_built_there() {
+    for mirror in [false, true] {
+        let base = ArmConfig { mirror, handle_angle: 0.6, ..ArmConfig::default() };
+        let mut seq = vec![(1.5, 1.0); 40];
+        seq.extend(vec![(0.5, 1.0); 60]);
+        seq.extend(ep_sequence(300, 7));
+        let mut p = ArmPlant::new(&base).unwrap();
+        run(&mut p, &ep_sequence(200, 11));
+        let places = [(0.04, 0.33), (-0.03, 0.27), (0.0, 0.30), (0.04, 0.33)];
+        let mut memo_at_first = 0;
+        for (k, &(x, y)) in places.iter().enumerate() {
+            let cfg = ArmConfig { cup_x: x, cup_y: y, shoulder_start: 1.2, elbow_start: 0.9, ..base.clone() };
+            p.reset_to_place(cfg.shoulder_start, cfg.elbow_start, x, y).unwrap();
+            let mut fresh = ArmPlant::new(&cfg).unwrap();
+            assert_eq!(p.config(), &cfg);
+            assert_eq!(p.to_bytes(), fresh.to_bytes(), "state bytes at ({x}, {y}), mirror {mirror}");
+            let memo = p.reflex_memo_len();
+            let a = run(&mut p, &seq);
+            assert!(a.iter().any(|o| o.cup_contact), "the sequence touches the cup at ({x}, {y})");
+            assert_eq!(bits(&a), bits(&run(&mut fresh, &seq)), "outputs at ({x}, {y}), mirror {mirror}");
+            match k {
+                0 => {
+                    assert_eq!(memo, 0, "a new place starts with an empty memo");
+                    memo_at_first = p.reflex_memo_len();
+                    assert!(memo_at_first > 5, "the reflex converged in {memo_at_first} memoized steps");
+                }
+                3 => {
+                    assert_eq!(memo, memo_at_first, "back at the first place: its memo came back");
+                    assert_eq!(p.reflex_memo_len(), memo_at_first, "all lookups");
+                }
+                _ => {}
+            }
+        }
+        // a non-finite place is refused and leaves the plant as it was
+        let before = p.to_bytes();
+        assert!(p.reset_to_place(1.0, 1.0, f64::NAN, 0.3).is_err());
+        assert_eq!(p.to_bytes(), before);
+    }
+}
+
 #[test]
 fn clone_and_bytes_round_trips_are_bit_identical() {
     for joints in [1u32, 4, 0] {

@@ -187,13 +187,18 @@ impl Binding for ArmPlantBinding {
         }
     }
 
-    /// Same structural parameters (everything but the start posture): the plant is reset to
-    /// the new posture with [`ArmPlant::reset_to`], bit-identical to a new plant.
+    /// Same structural parameters (everything but the start posture and the cup's place
+    /// `cup_x`, `cup_y`): the plant is reset to the new posture and place with
+    /// [`ArmPlant::reset_to_place`], bit-identical to a new plant, keeping the eye's reflex
+    /// memo of each place it has seen.
     fn reset(plant: &mut ArmPlant, cfg: &ArmConfig) -> Option<Result<(), ModelError>> {
+        let old = plant.config();
         let mut same = cfg.clone();
-        same.shoulder_start = plant.config().shoulder_start;
-        same.elbow_start = plant.config().elbow_start;
-        (same == *plant.config()).then(|| plant.reset_to(cfg.shoulder_start, cfg.elbow_start))
+        same.shoulder_start = old.shoulder_start;
+        same.elbow_start = old.elbow_start;
+        same.cup_x = old.cup_x;
+        same.cup_y = old.cup_y;
+        (same == *old).then(|| plant.reset_to_place(cfg.shoulder_start, cfg.elbow_start, cfg.cup_x, cfg.cup_y))
     }
 }
 
@@ -209,7 +214,10 @@ mod tests {
         i.check().unwrap();
         contract::check(&i.variables).unwrap();
         own::check(&i.variables).unwrap();
-        assert_eq!((vr::SUBSTEPS, vr::MAX_SUBSTEPS, vr::HANDLE_TOUCH_FINGERTIP, vr::CUP_CONTACT_REWARD), (24, 41, 43, 44));
+        assert_eq!(
+            (vr::SUBSTEPS, vr::MAX_SUBSTEPS, vr::HANDLE_TOUCH_FINGERTIP, vr::CUP_CONTACT_REWARD),
+            (24, 41, 43, 44)
+        );
         assert_eq!(i.variables.len(), own::END as usize);
     }
 
@@ -332,8 +340,30 @@ mod tests {
         v.set_real(vr::CUP_CONTACT_REWARD, -0.05);
         assert_eq!(config(&v).cup_contact_reward, -0.05);
         assert_eq!(
-            [reward(&mut v, false, true), reward(&mut v, true, true), reward(&mut v, true, false), reward(&mut v, false, false)],
+            [
+                reward(&mut v, false, true),
+                reward(&mut v, true, true),
+                reward(&mut v, true, false),
+                reward(&mut v, false, false)
+            ],
             [-0.05, 1.0, 1.0, 0.0]
         );
+    }
+
+    /// A new start posture and cup place take the reset path (the plant reset in place, its
+    /// reflex memos kept), equal to a new plant there; any other parameter builds anew.
+    #[test]
+    fn a_new_cup_place_resets_in_place_and_other_parameters_rebuild() {
+        let mut v = Values::start(info());
+        let mut plant = ArmPlant::new(&config(&v)).unwrap();
+        v.set_real(vr::SHOULDER_START, 1.1);
+        v.set_real(vr::CUP_X, 0.05);
+        v.set_real(vr::CUP_Y, 0.33);
+        let cfg = config(&v);
+        ArmPlantBinding::reset(&mut plant, &cfg).expect("the reset path").unwrap();
+        assert_eq!(plant.config(), &cfg);
+        assert_eq!(plant.to_bytes(), ArmPlant::new(&cfg).unwrap().to_bytes());
+        v.set_real(vr::CUP_RADIUS, 0.05);
+        assert!(ArmPlantBinding::reset(&mut plant, &config(&v)).is_none(), "a new cup radius builds the plant anew");
     }
 }

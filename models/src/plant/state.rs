@@ -55,13 +55,37 @@ impl ArmPlant {
 
     /// Resets to a new start posture (rad): equivalent to `new` with those start angles.
     pub fn reset_to(&mut self, shoulder_start: f64, elbow_start: f64) -> Result<(), ModelError> {
+        self.reset_to_place(shoulder_start, elbow_start, self.cfg.cup_x, self.cfg.cup_y)
+    }
+
+    /// Resets to a new start posture (rad) with the cup at (`cup_x`, `cup_y`) (m, world
+    /// frame): equivalent to `new` with those values (the rapier world is built anew, as for a
+    /// new posture: teleporting is not history-independent), keeping the eye's reflex memos:
+    /// the memo of this place when the plant had the cup there before (up to
+    /// [`crate::eye::MEMO_PLACES`] places; see [`crate::eye::Eye::keep_memo_of`]), so a trial
+    /// at a place seen before computes no reflex step again. An invalid place (not finite)
+    /// gives an error and leaves the plant unchanged.
+    pub fn reset_to_place(
+        &mut self,
+        shoulder_start: f64,
+        elbow_start: f64,
+        cup_x: f64,
+        cup_y: f64,
+    ) -> Result<(), ModelError> {
         let mut cfg = self.cfg.clone();
         cfg.shoulder_start = shoulder_start;
         cfg.elbow_start = elbow_start;
+        cfg.cup_x = cup_x;
+        cfg.cup_y = cup_y;
         let mut fresh = Self::new(&cfg)?;
         fresh.eye.keep_memo_of(&mut self.eye);
         *self = fresh;
         Ok(())
+    }
+
+    /// Reflex results memoized for the current cup place (diagnostics and tests).
+    pub fn reflex_memo_len(&self) -> usize {
+        self.eye.memo_len()
     }
 
     /// Serializes the full dynamic state (rapier sets with bincode, gaze, contact flags) with a
