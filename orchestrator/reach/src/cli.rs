@@ -120,7 +120,7 @@ pub struct TrainArgs {
     pub out: Option<PathBuf>,
     /// Continue the run in DIR from its last checkpoint, with the settings of its
     /// run.json (so it takes none of the run options)
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["system", "plant", "learner", "set", "cycles", "seed", "out", "postures", "checkpoint_every", "trace", "seeds", "threads", "eval_grid"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["system", "plant", "learner", "set", "cycles", "seed", "out", "postures", "checkpoint_every", "trace", "seeds", "threads", "eval_grid", "cup_region", "eval_places"])]
     pub resume: Option<PathBuf>,
     /// Fixed start postures instead of random ones: CSV with start_shoulder,start_elbow
     /// (or shoulder,elbow) in degrees, used in order; training stops when they run out
@@ -148,6 +148,26 @@ pub struct TrainArgs {
     /// end to end of the joint ranges)
     #[arg(long, value_enum, value_name = "GRID")]
     pub eval_grid: Option<crate::protocol::EvalGrid>,
+    #[command(flatten)]
+    pub places: PlacesArgs,
+}
+
+/// Beyond the paper: the cup's place per training trial and the evaluation over places
+/// (docs/generalization.md).
+#[derive(Args, Debug, Clone, Default)]
+pub struct PlacesArgs {
+    /// Draw the cup's place of every training trial from this region of the table (m, world
+    /// frame; the handle stays at the system's angle): disc:X,Y,R, rect:X0,Y0,X1,Y1 or
+    /// places:X,Y;X,Y;... (its probe places are world-checked first); the paper's evaluations
+    /// stay at the system's place, and the evaluation over places (places.json) is added
+    #[arg(long, value_name = "REGION", value_parser = crate::protocol::places::CupRegion::parse)]
+    pub cup_region: Option<crate::protocol::places::CupRegion>,
+    /// The evaluation over cup places at the end of training: grid:X0,Y0,X1,Y1,NX,NY or
+    /// places:X,Y;... [default with --cup-region: a 5 x 5 grid over the region's bounding
+    /// box widened by half its size on each side]; without --cup-region it evaluates a
+    /// one-place run at other places
+    #[arg(long, value_name = "PLACES", value_parser = crate::protocol::places::PlaceSet::parse)]
+    pub eval_places: Option<crate::protocol::places::PlaceSet>,
 }
 
 #[derive(Args, Debug)]
@@ -259,6 +279,10 @@ pub struct BenchArgs {
     /// least 2]; `--seeds` is an old name
     #[arg(long, value_name = "N", alias = "seeds")]
     pub scaling_runs: Option<u64>,
+    /// The closed loop with the cup's place of every trial drawn from this region (as
+    /// `reach train --cup-region`), and the cost of a plant reset at a new place
+    #[arg(long, value_name = "REGION", value_parser = crate::protocol::places::CupRegion::parse)]
+    pub cup_region: Option<crate::protocol::places::CupRegion>,
 }
 
 #[derive(Args, Debug)]
@@ -300,7 +324,7 @@ pub struct SweepArgs {
     pub cycles: Option<u64>,
     /// The sweep as a TOML file (grid, set, seeds, seed, cycles, report, backend; see
     /// docs/design.md); backend options given here override the file's
-    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["grid", "system", "plant", "learner", "set", "seeds", "seed", "cycles", "report", "eval_grid"])]
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["grid", "system", "plant", "learner", "set", "seeds", "seed", "cycles", "report", "eval_grid", "cup_region", "eval_places"])]
     pub spec: Option<PathBuf>,
     /// The sweep folder: DIR/sweep.toml, DIR/runs/<setting>/seed-<s>/, the tables
     /// (default: runs/sweep-<UTC time>); the same command again resumes it
@@ -313,6 +337,8 @@ pub struct SweepArgs {
     /// end to end of the joint ranges)
     #[arg(long, value_enum, value_name = "GRID")]
     pub eval_grid: Option<crate::protocol::EvalGrid>,
+    #[command(flatten)]
+    pub places: PlacesArgs,
     /// Where the runs execute
     #[arg(long, value_enum)]
     pub backend: Option<crate::sweep::spec::BackendKind>,

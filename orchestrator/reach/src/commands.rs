@@ -144,6 +144,8 @@ fn train(a: TrainArgs, ctx: Ctx) -> Result<()> {
     cfg.postures = a.postures.as_deref().map(absolute);
     cfg.checkpoint_every = a.checkpoint_every;
     cfg.trace = a.trace;
+    cfg.cup_region = a.places.cup_region.clone();
+    cfg.eval_places = a.places.eval_places.clone();
     if let Some(n) = a.seeds {
         // N seeds are a sweep without a grid: one setting, its runs in OUT/seed-<s>/.
         let spec = SweepSpec {
@@ -159,6 +161,8 @@ fn train(a: TrainArgs, ctx: Ctx) -> Result<()> {
             grid: Vec::new(),
             eval_grid: cfg.eval_grid,
             backend: sweep::spec::Backend { threads: a.threads.unwrap_or(0), ..Default::default() },
+            cup_region: cfg.cup_region,
+            eval_places: cfg.eval_places,
         };
         let out = default_out(&a.out, "seeds");
         return match sweep::run(spec, &out, false, ctx.out)? {
@@ -247,7 +251,8 @@ fn run_system(a: RunArgs, ctx: Ctx) -> Result<()> {
 
 fn bench_run(a: BenchArgs, ctx: Ctx) -> Result<()> {
     let cycles = a.cycles.unwrap_or(BENCH_CYCLES);
-    let cfg = config(&a.system, cycles, a.seed.unwrap_or(1), ctx.fmu_log);
+    let mut cfg = config(&a.system, cycles, a.seed.unwrap_or(1), ctx.fmu_log);
+    cfg.cup_region = a.cup_region.clone();
     let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
     let scaling = (a.scaling || a.scaling_runs.is_some()).then(|| bench::ScalingOptions {
         seeds: a.scaling_runs.unwrap_or(cores.max(2) as u64),
@@ -322,6 +327,8 @@ fn sweep_spec(a: &SweepArgs) -> Result<SweepSpec> {
             grid: a.grid.clone(),
             eval_grid: a.eval_grid.unwrap_or_default(),
             backend: Default::default(),
+            cup_region: a.places.cup_region.clone(),
+            eval_places: a.places.eval_places.clone(),
         },
     };
     let b = &mut spec.backend;

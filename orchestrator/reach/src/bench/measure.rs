@@ -10,6 +10,7 @@ use ssp::Value;
 
 use super::ScalingOptions;
 use crate::output::Output;
+use crate::protocol::places::PlaceSource;
 use crate::protocol::postures::PostureSource;
 use crate::protocol::trial::{Recorder, Timer, TrialObserver};
 use crate::protocol::{Drive, Rig, RunConfig, TrialSpec, DT};
@@ -41,7 +42,29 @@ pub struct LoopNumbers {
     /// Inside the closed loop, per cycle: everything else (the protocol, plant resets at
     /// trial starts, the trajectory record, the four clock reads of this split), us.
     pub loop_master_us: f64,
+    /// With `--cup-region`: the cost of a trial start at a new cup place and at an unchanged
+    /// one (absent without).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub places: Option<PlaceResets>,
 }
+
+/// What a new cup place costs a trial's start (`reach bench --cup-region`), through FMI.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlaceResets {
+    /// The region the places are drawn from.
+    pub cup_region: String,
+    /// fmi2Reset + parameters + initialization with the cup at the region's next place, us.
+    pub plant_reset_place_us: f64,
+    /// A trial's start at the region's next place: the reset as above, then [`START_STEPS`]
+    /// plant steps holding the start posture (the eye foveates the cup in them), us.
+    pub trial_start_new_place_us: f64,
+    /// The same at an unchanged place (the last one), us: the difference is what a new place
+    /// adds to a trial.
+    pub trial_start_same_place_us: f64,
+}
+
+/// Plant steps of a trial's start in [`PlaceResets`].
+pub const START_STEPS: u32 = 30;
 
 /// The learner instantiated with `dense_updates = true`.
 #[derive(Debug, Clone, Serialize)]
@@ -73,6 +96,8 @@ struct TrialRecord {
     eps: Vec<[f64; 2]>,
     rows: Vec<crate::runfolder::TrajRow>,
     first_cycle: u64,
+    /// The cup's place (a run with a cup region).
+    place: Option<(f64, f64)>,
 }
 
 /// Run the closed training loop (the protocol of `reach train`: random start postures,
@@ -87,12 +112,16 @@ fn closed_loop(
     obs: &mut impl TrialObserver,
 ) -> Result<(u64, Vec<TrialRecord>)> {
     let mut postures = PostureSource::random(cfg.seed, rig.ranges);
+    let mut places = cfg.cup_region.clone().map(|r| PlaceSource::new(cfg.seed, r));
     let schedule = crate::protocol::Schedule::new(cfg.ability_start, cfg.ability_end, cycles);
     let mut done = 0u64;
     let mut trials = 0u64;
     let mut invalid = 0u64;
     let mut records = Vec::new();
     while done < cycles {
+        if let Some(p) = places.as_mut() {
+            rig.place = Some(p.next_place());
+        }
         let Some(start) = rig.start_next(&mut postures, &mut invalid)? else {
             break;
         };
@@ -106,10 +135,45 @@ fn closed_loop(
             },
             (&mut *obs, &mut rec),
         )?;
-        records.push(TrialRecord { start, eps: rec.eps(), rows: rec.rows, first_cycle });
+        records.push(TrialRecord { start, eps: rec.eps(), rows: rec.rows, first_cycle, place: rig.place });
         trials += 1;
     }
+    rig.place = None;
     Ok((trials, records))
+}
+
+/// The costs of [`PlaceResets`]: `n` trial starts at the region's successive places and `n`
+/// at one place, alternately timed, from the middle of the joint ranges.
+fn place_resets(rig: &mut Rig, cfg: &RunConfig, region: &crate::protocol::places::CupRegion) -> Result<PlaceResets> {
+    let n = 200;
+    let mid = rig.ranges.centre();
+    let mut src = PlaceSource::new(cfg.seed.wrapping_add(1), region.clone());
+    let start = |rig: &mut Rig, place, steps: u32| -> Result<f64> {
+        rig.place = Some(place);
+        let t = Instant::now();
+        rig.start_plant(mid.0, mid.1)?;
+        for k in 0..steps {
+            rig.step_plant_with(k, [mid.0, mid.1])?;
+        }
+        Ok(t.elapsed().as_secs_f64())
+    };
+    let (mut reset, mut new, mut same) = (0.0, 0.0, 0.0);
+    for _ in 0..n {
+        reset += start(rig, src.next_place(), 0)?;
+    }
+    for _ in 0..n {
+        new += start(rig, src.next_place(), START_STEPS)?;
+        let here = rig.place.expect("set above");
+        same += start(rig, here, START_STEPS)?;
+    }
+    rig.place = None;
+    let us = |s: f64| s * 1e6 / n as f64;
+    Ok(PlaceResets {
+        cup_region: region.to_string(),
+        plant_reset_place_us: us(reset),
+        trial_start_new_place_us: us(new),
+        trial_start_same_place_us: us(same),
+    })
 }
 
 /// Times a replay of recorded trials: `f(r, None)` prepares trial `r` (not timed),
@@ -145,7 +209,10 @@ fn plant_replay(rig: &mut Rig, records: &[TrialRecord], max_steps: u64) -> Resul
         max_steps,
         |r| r.eps.len(),
         |r, k| match k {
-            None => rig.start_plant(r.start.0, r.start.1).map(drop),
+            None => {
+                rig.place = r.place;
+                rig.start_plant(r.start.0, r.start.1).map(drop)
+            }
             Some(k) => rig.step_plant_with(k as u32, r.eps[k]),
         },
     )
@@ -205,8 +272,13 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
         rig.start_plant(mid.0, mid.1)?;
     }
     let reset_us = tr.elapsed().as_secs_f64() * 1e6 / resets as f64;
+    let places = match &cfg.cup_region {
+        Some(r) => Some(place_resets(rig, cfg, r)?),
+        None => None,
+    };
     // Plant alone on the closed loop's own trials.
     let plant_us = plant_replay(rig, &records, m)?;
+    rig.place = None;
     // The learner from where the loop started it, replaying the loop's inputs.
     let t_end = rig.learner_time();
     rig.sys.fmu_mut(l).restore_state(2, t_end)?;
@@ -226,6 +298,7 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
         loop_learner_us: split.learner_s * 1e6 / cycles as f64,
         loop_plant_us: split.plant_s * 1e6 / cycles as f64,
         loop_master_us: (total - split.learner_s - split.plant_s) * 1e6 / cycles as f64,
+        places,
     })
 }
 

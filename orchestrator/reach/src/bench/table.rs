@@ -31,6 +31,16 @@ impl Report {
             },
         );
         row("plant reset + initialization", format!("{:.2} us", r.plant_reset_init_us));
+        if let Some(p) = &r.places {
+            row(&format!("  at the next place of {}", p.cup_region), format!("{:.2} us", p.plant_reset_place_us));
+            row(
+                &format!(
+                    "trial start (reset + {} steps): at a new place / at the same place",
+                    super::measure::START_STEPS
+                ),
+                format!("{:.1} / {:.1} us", p.trial_start_new_place_us, p.trial_start_same_place_us),
+            );
+        }
         row("loop minus the FMUs alone and the resets", format!("{:.3} us", r.master_overhead_us));
         row(
             "peak RSS of reach (VmHWM)",

@@ -213,6 +213,12 @@ pub struct Progress {
     pub after_3_contacts: Option<Condition>,
     /// (name, ability, cycle) of each evaluation done.
     pub evaluations: Vec<(String, f64, u64)>,
+    /// A run with a cup region: the ChaCha8 word position of the place stream (decimal u128).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub place_word_pos: Option<String>,
+    /// A run with a cup region: the length of trial_places.csv.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trial_places_len: Option<u64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -249,6 +255,9 @@ pub fn read_checkpoint(dir: &Path, ck: &Path) -> Result<(CheckpointHeader, Vec<u
     let mut files = vec![("trials.csv", header.progress.trials_csv_len)];
     if header.config.trace {
         files.push(("trace.csv", header.progress.trace_len));
+    }
+    if let Some(len) = header.progress.trial_places_len {
+        files.push((super::places::TRIAL_PLACES_CSV, len));
     }
     for (name, len) in files {
         let p = dir.join(name);

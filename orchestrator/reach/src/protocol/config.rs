@@ -41,6 +41,15 @@ pub struct RunConfig {
     /// (`--eval-grid`; absent in older run.json files: centres).
     #[serde(default, skip_serializing_if = "EvalGrid::is_centres")]
     pub eval_grid: EvalGrid,
+    /// Where the cup stands in each training trial (`--cup-region`; beyond the paper,
+    /// docs/generalization.md). `None` (absent in run.json): the system's one place, the paper's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cup_region: Option<super::places::CupRegion>,
+    /// The evaluation over cup places at the end of training (`--eval-places`; `None`: the
+    /// region's default set, [`super::places::CupRegion::default_eval`], or none without a
+    /// region).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eval_places: Option<super::places::PlaceSet>,
 }
 
 /// Where the evaluations start (docs/design.md, "The protocol"): the paper's "8 x 8 vertexes
@@ -79,6 +88,8 @@ impl RunConfig {
             fmu_logging: false,
             set: Vec::new(),
             eval_grid: EvalGrid::Centres,
+            cup_region: None,
+            eval_places: None,
         }
     }
 

@@ -10,12 +10,14 @@
 //! | [`postures`] | start postures: random draws with the invalid-posture guard, a postures file, the grids of cell centres |
 //! | [`evaluation`] | the 64-posture evaluation (and any list of postures) with learning off |
 //! | [`checkpoint`] | the checkpoint file format and its crash-safe writing |
+//! | [`places`] | beyond the paper: the cup's place per training trial (a region), the evaluation over places |
 //! | [`trainer`] | a training run: evaluations, trials, run files, checkpoints, resume |
 
 pub mod checkpoint;
 pub mod config;
 pub mod contract;
 pub mod evaluation;
+pub mod places;
 pub mod postures;
 pub mod rig;
 pub mod schedule;

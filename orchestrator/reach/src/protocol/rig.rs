@@ -60,6 +60,10 @@ pub struct Rig {
     pub reward_mismatch: u64,
     /// Where the evaluations start.
     pub eval_grid: super::config::EvalGrid,
+    /// The cup's place (`cup_x`, `cup_y`, m) set on the plant at every start, after the
+    /// system's parameters and before the start posture; `None`: the system's (the paper's
+    /// protocol sets nothing). See [`super::places`].
+    pub place: Option<(f64, f64)>,
 }
 
 /// Variables read into the store after every step (the connections add the rest).
@@ -222,6 +226,7 @@ impl Rig {
             learner_steps: 0,
             reward_mismatch: 0,
             eval_grid: cfg.eval_grid,
+            place: None,
         };
         // The learner: instantiated and initialized once, never reset.
         let mut extra: Vec<(&str, Value)> = Vec::new();
@@ -246,15 +251,25 @@ impl Rig {
         self.learner_steps as f64 * DT
     }
 
-    /// Reset and initialize the plant at a posture. Returns false if the posture is
-    /// invalid (cup or handle contact, or reward, right after initialization).
+    /// Reset and initialize the plant at a posture (and the cup at [`Rig::place`], when
+    /// set). Returns false if the posture is invalid (cup or handle contact, or reward, right
+    /// after initialization).
     pub fn start_plant(&mut self, shoulder: f64, elbow: f64) -> Result<bool> {
         let p = self.io.plant;
-        let extra = [("shoulder_start", Value::Real(shoulder)), ("elbow_start", Value::Real(elbow))];
+        let posture = [("shoulder_start", Value::Real(shoulder)), ("elbow_start", Value::Real(elbow))];
+        let placed;
+        let extra: &[(&str, Value)] = match self.place {
+            None => &posture,
+            Some((x, y)) => {
+                let [s, e] = posture;
+                placed = [("cup_x", Value::Real(x)), ("cup_y", Value::Real(y)), s, e];
+                &placed
+            }
+        };
         if self.plant_initialized {
-            self.sys.reinitialize(p, 0.0, &extra)?;
+            self.sys.reinitialize(p, 0.0, extra)?;
         } else {
-            self.sys.initialize(p, 0.0, &extra)?;
+            self.sys.initialize(p, 0.0, extra)?;
             self.plant_initialized = true;
         }
         Ok(!self.sys.boolean(self.io.cup) && !self.sys.boolean(self.io.handle) && self.sys.real(self.io.reward) < 0.5)

@@ -13,6 +13,7 @@ use indicatif::ProgressBar;
 
 use super::checkpoint::{self, CheckpointHeader, Progress, HEADER_FORMAT};
 use super::config::RunConfig;
+use super::places::{self, Place, PlaceSource};
 use super::postures::{read_postures, PostureSource};
 use super::rig::Rig;
 use super::trial::{Drive, Tracer, TrialSpec};
@@ -37,6 +38,16 @@ pub struct Trainer {
     eval_time: f64,
     /// This process wrote the current checkpoint.bin (it need not be read to be kept).
     wrote_checkpoint: bool,
+    /// A run with a cup region: the training trials' places, the system's place (where the
+    /// paper's evaluations put the cup) and trial_places.csv.
+    places: Option<Placed>,
+}
+
+/// The places of a run with a cup region.
+struct Placed {
+    source: PlaceSource,
+    home: Place,
+    csv: BufWriter<File>,
 }
 
 fn fmu_record(f: &fmu_host::Fmu) -> FmuRecord {
@@ -94,6 +105,23 @@ fn posture_source(cfg: &RunConfig, rig: &Rig) -> Result<PostureSource> {
     })
 }
 
+/// The checks of a run's places before it starts: a region's probe places through the world
+/// check ([`places::check_region`]); evaluation places need the plant's cup parameters.
+/// Returns the system's place when the run has a region or evaluation places.
+fn check_places(cfg: &RunConfig, rig: &mut Rig) -> Result<Option<Place>> {
+    if let Some(region) = &cfg.cup_region {
+        places::check_region(rig, region)?;
+    }
+    if cfg.cup_region.is_none() && cfg.eval_places.is_none() {
+        return Ok(None);
+    }
+    let home = places::home(rig)?;
+    if home.is_none() {
+        bail!("--eval-places: the plant {} has no cup_x / cup_y parameters to put the cup there", rig.plant().file);
+    }
+    Ok(home)
+}
+
 /// The moment's side file beside a saved learner state.
 fn learner_moment(rig: &Rig) -> LearnerMoment {
     LearnerMoment {
@@ -128,6 +156,7 @@ impl Trainer {
             sink,
             eval_time: 0.0,
             wrote_checkpoint: false,
+            places: None,
         }
     }
 
@@ -152,8 +181,9 @@ impl Trainer {
                 out.display()
             );
         }
-        let rig = Rig::new(&cfg)?;
+        let mut rig = Rig::new(&cfg)?;
         let postures = posture_source(&cfg, &rig)?;
+        let home = check_places(&cfg, &mut rig)?;
         std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
         run_file(&cfg, &rig).write(out)?;
         let create = |name: &str, header: &str| -> Result<BufWriter<File>> {
@@ -179,8 +209,19 @@ impl Trainer {
             before: None,
             after_3_contacts: None,
             evaluations: Vec::new(),
+            place_word_pos: None,
+            trial_places_len: None,
+        };
+        let placed = match (&cfg.cup_region, home) {
+            (Some(region), Some(home)) => Some(Placed {
+                source: PlaceSource::new(cfg.seed, region.clone()),
+                home,
+                csv: create(places::TRIAL_PLACES_CSV, places::TRIAL_PLACES_HEADER)?,
+            }),
+            _ => None,
         };
         let mut t = Trainer::with(rig, cfg, out, postures, prog, (trials_csv, trace), sink);
+        t.set_places(placed);
         // A checkpoint at cycle 0, so that a run killed during its first evaluation
         // can be resumed too.
         t.checkpoint()?;
@@ -229,7 +270,27 @@ impl Trainer {
         };
         let trials_csv = reopen("trials.csv", prog.trials_csv_len)?;
         let trace = if cfg.trace { Some(reopen("trace.csv", prog.trace_len)?) } else { None };
-        Ok(Trainer::with(rig, cfg, dir, postures, prog, (trials_csv, trace), sink))
+        let placed = match &cfg.cup_region {
+            Some(region) => {
+                let home = places::home(&mut rig)?
+                    .ok_or_else(|| anyhow::anyhow!("--cup-region: the plant has no cup_x / cup_y parameters"))?;
+                let mut source = PlaceSource::new(cfg.seed, region.clone());
+                let at = prog.place_word_pos.as_deref().unwrap_or("0");
+                source.seek(at).with_context(|| format!("{}", ck.display()))?;
+                let csv = reopen(places::TRIAL_PLACES_CSV, prog.trial_places_len.unwrap_or(0))?;
+                Some(Placed { source, home, csv })
+            }
+            None => None,
+        };
+        let mut t = Trainer::with(rig, cfg, dir, postures, prog, (trials_csv, trace), sink);
+        t.set_places(placed);
+        Ok(t)
+    }
+
+    /// The run's places (with a region): the paper's evaluations at the system's place.
+    fn set_places(&mut self, placed: Option<Placed>) {
+        self.rig.place = placed.as_ref().map(|p| p.home);
+        self.places = placed;
     }
 
     fn checkpoint(&mut self) -> Result<()> {
@@ -247,6 +308,12 @@ impl Trainer {
         let (word_pos, index) = self.postures.position();
         self.prog.rng_word_pos = word_pos;
         self.prog.posture_index = index;
+        if let Some(p) = self.places.as_mut() {
+            p.csv.flush()?;
+            p.csv.get_ref().sync_data()?;
+            self.prog.trial_places_len = Some(p.csv.get_ref().metadata()?.len());
+            self.prog.place_word_pos = Some(p.source.position());
+        }
         let state = self.rig.learner_state()?;
         let header = CheckpointHeader {
             format: HEADER_FORMAT,
@@ -291,7 +358,16 @@ impl Trainer {
     /// One training trial from the next valid posture. `false` when the postures file is
     /// exhausted.
     fn train_one(&mut self) -> Result<bool> {
-        let Some((s, e)) = self.rig.start_next(&mut self.postures, &mut self.prog.invalid_draws)? else {
+        let place = self.places.as_mut().map(|p| p.source.next_place());
+        if place.is_some() {
+            self.rig.place = place;
+        }
+        let started = self.rig.start_next(&mut self.postures, &mut self.prog.invalid_draws);
+        let started = started.with_context(|| match place {
+            Some(p) => format!("with the cup at ({}, {}) m", p.0, p.1),
+            None => String::new(),
+        });
+        let Some((s, e)) = started? else {
             log::warn!("postures file exhausted after {} postures", self.postures.position().1);
             self.sink
                 .say(format_args!("the postures file is exhausted: training stops at cycle {}", self.prog.cycles_done));
@@ -308,6 +384,10 @@ impl Trainer {
             self.trace.as_mut().map(|w| Tracer { out: w as &mut dyn Write, trial: trial_no }),
         )?;
         self.prog.trials_done = trial_no;
+        if let (Some(p), Some((x, y))) = (self.places.as_mut(), place) {
+            writeln!(p.csv, "{trial_no},{x},{y}")?;
+            self.rig.place = Some(p.home);
+        }
         writeln!(
             self.trials_csv,
             "{trial_no},{},{},{},{},{}",
@@ -365,12 +445,36 @@ impl Trainer {
         if let Some(t) = self.trace.as_mut() {
             t.flush()?;
         }
+        if let Some(p) = self.places.as_mut() {
+            p.csv.flush()?;
+        }
         let mut conditions = std::collections::BTreeMap::new();
         conditions.insert("before".to_owned(), self.prog.before.clone());
         conditions.insert("after_3_contacts".to_owned(), self.prog.after_3_contacts.clone());
         conditions.insert("trained".to_owned(), Some(trained.clone()));
         EvalFile { conditions }.write(&self.out)?;
         self.save_learner("learner_state.bin")?;
+        if let Some(set) = places::eval_set(&self.cfg) {
+            let n = set.places().len();
+            self.sink.say(format_args!("evaluation over {n} cup places (before and after training) ..."));
+            let t1 = Instant::now();
+            let schedule = self.cfg.schedule();
+            let f = places::evaluate_run(
+                &mut self.rig,
+                &self.cfg,
+                &self.out,
+                (schedule.at(0), schedule.at(self.cfg.cycles)),
+            )?;
+            self.eval_time += t1.elapsed().as_secs_f64();
+            let t = |x: Option<f64>| x.map_or("n/a".to_owned(), |x| format!("{x:.2} s"));
+            self.sink.say(format_args!(
+                "over places, mean time after training: {} at {} trained places, {} at {} held-out places",
+                t(f.trained_places.after_s),
+                f.trained_places.places,
+                t(f.held_out_places.after_s),
+                f.held_out_places.places
+            ));
+        }
         let elapsed = t0.elapsed().as_secs_f64();
         let lookup = |name: &str| -> Option<&Condition> {
             match name {

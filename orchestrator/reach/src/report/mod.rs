@@ -19,6 +19,7 @@ pub mod learning_curve;
 pub mod numbers;
 pub mod paper;
 pub mod phenomena;
+pub mod places;
 pub mod scene;
 pub mod text;
 pub mod workspace;
@@ -70,6 +71,7 @@ pub fn write_report(dir: &Path) -> Result<ReportOut> {
         w.write(dir)?;
         n.world = Some(numbers::WorldNumbers::of(w, inp.conds.get("trained")));
     }
+    places::draw(&ctx)?;
 
     write_json(&dir.join("report.json"), &n)?;
     let (md, html) = text::render(&inp, &n, sims.fk_residual, &sims.notes);

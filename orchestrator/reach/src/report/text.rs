@@ -172,6 +172,7 @@ pub fn render(inp: &RunInputs, n: &ReportNumbers, fk_residual: f64, notes: &[Str
     super::phenomena::table(&mut d, n);
     super::knowledge::section(&mut d, n);
     d.p("Reasons for the differences are discussed in the project README (\"Results\") and docs/calibration.md. The untrained means count every timeout as 6 s and are dominated by the share of timeouts (column \"timeouts\"). The cup hits count any contact of the arm or hand with the cup body before the handle contact.");
+    super::places::section(&mut d, &inp.dir);
     d.h(2, "Figures");
     d.p("Each figure is also an SVG with the same name; its data is the CSV named in the caption.");
     for (file, cap) in FIGURES {

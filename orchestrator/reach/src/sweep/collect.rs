@@ -220,6 +220,7 @@ pub fn collect(spec: &SweepSpec, plan: &Plan, dir: &Path) -> Result<Collected> {
     write_atomic(&dir.join("sweep.csv"), sweep_csv(spec, plan, &rows).as_bytes())?;
     let sums = summaries(plan, &rows);
     write_atomic(&dir.join("summary.csv"), summary_csv(spec, plan, &sums).as_bytes())?;
+    super::places::collect(plan, dir)?;
     let markdown = super::doc::write(spec, plan, dir, &rows, &sums)?;
     Ok(Collected { rows, markdown })
 }

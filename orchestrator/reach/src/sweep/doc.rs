@@ -259,6 +259,9 @@ pub fn write(
     );
     d.p("J and the targets are the calibration objective of docs/calibration.md, on the means over the seeds: J is the mean squared relative error of the untrained, after-3-contacts and trained times and the trained cup-hit fraction of the valid postures against the paper's (1.79 s, 1.40 s, 0.47 s, 13 of 64); the targets are untrained 1.25-2.33 s, after 3 contacts 0.98-1.82 s and below untrained, trained 0.33-0.61 s, at most 20 of 64 cup hits, and both Fig. 8 inversion leads positive (in at least half of the seeds).");
     v2_table(&mut d, plan, dir, rows);
+    if dir.join("places.md").is_file() {
+        d.p("The evaluation over cup places (beyond the paper): [places.md](places.md).");
+    }
     let fig = match spec.grid.len() {
         1 => Some(one_d(spec, sums)),
         2 => Some(two_d(spec, sums)),

@@ -11,11 +11,13 @@
 //! | [`slurm`] | the job array script, `sbatch` |
 //! | [`collect`] | sweep.csv, summary.csv |
 //! | [`doc`] | sweep.md / sweep.html and the figures |
+//! | [`places`] | the runs' evaluations over cup places: places.csv, places_summary.csv, places.md |
 
 pub mod collect;
 pub mod doc;
 pub mod exec;
 pub mod local;
+pub mod places;
 pub mod plan;
 pub mod slurm;
 pub mod spec;
@@ -44,7 +46,13 @@ fn check_against_fmus(spec: &SweepSpec, plan: &Plan) -> Result<()> {
     let mut base = cfg.clone();
     base.set = spec.set.clone();
     let mut rig = Rig::new(&base)?;
+    for region in crate::protocol::places::regions_of(spec)? {
+        crate::protocol::places::check_region(&mut rig, &region)?;
+    }
     for axis in &spec.grid {
+        if axis.name == crate::protocol::places::AXIS {
+            continue;
+        }
         let (comp, name, _) = ssp::parse_set(&format!("{}=0", axis.name)).map_err(anyhow::Error::msg)?;
         let c = rig.sys.index(&comp).ok_or_else(|| {
             anyhow!("--grid {}: the system has no component '{comp}' (it has: plant, learner)", axis.name)

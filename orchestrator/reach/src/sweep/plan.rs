@@ -123,7 +123,13 @@ impl Plan {
         cfg.learner = spec.learner.clone();
         cfg.eval_grid = spec.eval_grid;
         cfg.set = spec.set.clone();
+        cfg.cup_region = spec.cup_region.clone();
+        cfg.eval_places = spec.eval_places.clone();
         for (n, v) in &self.settings[run.setting].values {
+            if n == crate::protocol::places::AXIS {
+                cfg.cup_region = crate::protocol::places::CupRegion::parse_axis(v)?;
+                continue;
+            }
             cfg.set.push(SetArg::parse(&format!("{n}={v}"))?);
         }
         Ok(cfg)
@@ -170,6 +176,8 @@ mod tests {
             grid: grids.iter().map(|g| parse_grid_arg(g).unwrap()).collect(),
             eval_grid: Default::default(),
             backend: Backend::default(),
+            cup_region: None,
+            eval_places: None,
         }
     }
 

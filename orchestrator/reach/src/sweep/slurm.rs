@@ -105,6 +105,8 @@ mod tests {
             grid: vec![parse_grid_arg("plant.kp=1,2,3,4,5").unwrap()],
             eval_grid: Default::default(),
             backend: Backend::default(),
+            cup_region: None,
+            eval_places: None,
         };
         spec.backend.max_array = 4;
         spec.backend.partition = Some("short".into());

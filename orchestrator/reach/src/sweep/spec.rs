@@ -146,6 +146,12 @@ pub struct SweepSpec {
     pub eval_grid: crate::protocol::EvalGrid,
     #[serde(default)]
     pub backend: Backend,
+    /// Every run's cup region (`--cup-region`; a `cup_region` grid axis overrides it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cup_region: Option<crate::protocol::places::CupRegion>,
+    /// Every run's evaluation over cup places (`--eval-places`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eval_places: Option<crate::protocol::places::PlaceSet>,
 }
 
 fn is_centres(g: &crate::protocol::EvalGrid) -> bool {
@@ -166,6 +172,10 @@ fn paper_cycles() -> u64 {
 pub fn parse_grid_arg(arg: &str) -> Result<Axis, String> {
     let bad = |why: &str| format!("--grid {arg}: {why} (expected COMPONENT.NAME=V1,V2,..., e.g. plant.kp=700,800)");
     let (name, values) = arg.split_once('=').ok_or_else(|| bad("no '='"))?;
+    if name.trim() == crate::protocol::places::AXIS {
+        return crate::protocol::places::parse_axis_arg(values)
+            .map(|values| Axis { name: name.trim().to_owned(), values });
+    }
     let values: Vec<GridValue> = values.split(',').map(|v| GridValue::Text(v.trim().to_owned())).collect();
     if values.iter().any(|v| v.spelling().is_empty()) {
         return Err(bad("an empty value"));
@@ -214,7 +224,13 @@ impl SweepSpec {
             }
             for (k, v) in a.values.iter().enumerate() {
                 let s = v.spelling();
-                ssp::parse_set(&format!("{}={s}", a.name)).map_err(|e| anyhow::anyhow!("--grid {}: {e}", a.name))?;
+                if a.name == crate::protocol::places::AXIS {
+                    crate::protocol::places::CupRegion::parse_axis(&s)
+                        .map_err(|e| anyhow::anyhow!("--grid {}: {e}", a.name))?;
+                } else {
+                    ssp::parse_set(&format!("{}={s}", a.name))
+                        .map_err(|e| anyhow::anyhow!("--grid {}: {e}", a.name))?;
+                }
                 if a.values[..k].iter().any(|w| w.spelling() == s) {
                     bail!("--grid {}: the value {s} is repeated", a.name);
                 }
@@ -254,6 +270,17 @@ impl SweepSpec {
                 .join(" ")
         };
         cmp("grid", grid(self), grid(other));
+        let text = |x: Option<String>| x.unwrap_or_else(|| "none".into());
+        cmp(
+            "cup_region",
+            text(self.cup_region.as_ref().map(|r| r.to_string())),
+            text(other.cup_region.as_ref().map(|r| r.to_string())),
+        );
+        cmp(
+            "eval_places",
+            text(self.eval_places.as_ref().map(|r| r.to_string())),
+            text(other.eval_places.as_ref().map(|r| r.to_string())),
+        );
         d
     }
 }
@@ -276,6 +303,8 @@ mod tests {
             grid: vec![parse_grid_arg("plant.kp=700,800").unwrap()],
             eval_grid: Default::default(),
             backend: Backend::default(),
+            cup_region: None,
+            eval_places: None,
         }
     }
 
