@@ -251,3 +251,99 @@ def test_evaluation_of_a_policy_on_the_grid_and_the_lead_measure():
     ep = list(np.sin(2 * np.pi * t))
     joint = list(np.sin(2 * np.pi * (t - 0.1)))
     assert inversion_lead(ep, joint) == pytest.approx(0.1)
+
+
+# -- the cup's place per episode (beyond the paper, docs/generalization.md) ---------------------
+
+def run_steps(env, n, ep=(math.radians(90), math.radians(90))):
+    rows = []
+    for _ in range(n):
+        obs, r, term, trunc, info = env.step(list(ep))
+        rows.append(obs.copy())
+        if term or trunc:
+            break
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_options_cup_puts_the_cup_there_and_the_gaze_follows_it(fmi):
+    """`reset(options={"cup": (x, y)})` sets the plant's cup_x / cup_y at the reset: the episode
+    equals, bit for bit, one of an environment whose system binds that place (`set`), the gaze in
+    the observation foveates the new place (not the system's), and the next episode without the
+    option is back at the system's place. With FMI 2.0 and 3.0."""
+    posture = (math.radians(40), math.radians(100))
+    here = (-0.06, 0.36)
+    moved = ReachEnv(fmi=fmi)
+    bound = ReachEnv(fmi=fmi, set={"plant.cup_x": here[0], "plant.cup_y": here[1]})
+    try:
+        obs, info = moved.reset(options={"cup": here, "posture": posture})
+        assert info["cup"] == here
+        a = run_steps(moved, 60)
+        bound.reset(options={"posture": posture})
+        b = run_steps(bound, 60)
+        assert np.array_equal(a, b), "the same episode as a plant built with the cup there"
+        _, info = moved.reset(options={"posture": posture})
+        assert info["cup"] == (0.0, 0.3)
+        home = run_steps(moved, 60)
+        # the gaze: left of the system's (pan > 0 looks left) and higher up the table (tilt above)
+        assert a[-1, 2] > home[-1, 2] + 0.1 and a[-1, 3] > home[-1, 3] + 0.02
+    finally:
+        moved.close()
+        bound.close()
+
+
+def test_cup_region_draws_a_place_per_episode_from_the_seed():
+    region = "disc:-0.03,0.345,0.04"
+    env = ReachEnv(cup_region=region)
+    again = ReachEnv(cup_region=region)
+    try:
+        places = []
+        for k in range(20):
+            _, info = env.reset(seed=3 if k == 0 else None)
+            places.append(info["cup"])
+        r = reach_gym.parse_cup_region(region)
+        assert all(r.contains(p) for p in places)
+        assert len(set(places)) == 20, "a new place per episode"
+        assert [again.reset(seed=3 if k == 0 else None)[1]["cup"] for k in range(20)] == places
+        # an option overrides the draw for its episode only
+        _, info = env.reset(options={"cup": (0.0, 0.33)})
+        assert info["cup"] == (0.0, 0.33)
+    finally:
+        env.close()
+        again.close()
+    listed = ReachEnv(cup_region="places:-0.06,0.33;0,0.39")
+    try:
+        seen = {listed.reset(seed=k)[1]["cup"] for k in range(12)}
+        assert seen == {(-0.06, 0.33), (0.0, 0.39)}
+    finally:
+        listed.close()
+    cups = ReachEnv(cups=[(0.0, 0.33), (-0.03, 0.36)])
+    try:
+        assert [cups.reset()[1]["cup"] for _ in range(2)] == [(0.0, 0.33), (-0.03, 0.36)]
+        with pytest.raises(IndexError, match="cups list is exhausted"):
+            cups.reset()
+    finally:
+        cups.close()
+
+
+@pytest.mark.parametrize("region,why", [
+    ("circle:0,0.3,0.1", "unknown kind"),
+    ("disc:0,0.3", "a disc is X,Y,R"),
+    ("disc:0,0.3,-1", "radius must be positive"),
+    ("places:0,x", "'x' is not a number"),
+    ("places:3,0.3", "off the table"),
+    ("rect:0.1,0.3,0,0.4", "X0 < X1"),
+])
+def test_bad_cup_regions_and_places_are_refused_naming_the_fault(region, why):
+    with pytest.raises(ValueError, match=why):
+        ReachEnv(cup_region=region)
+
+
+def test_a_bad_cup_option_is_refused():
+    env = ReachEnv()
+    try:
+        for bad, why in [((float("nan"), 0.3), "not finite"), ((0.0, 5.0), "off the table"), ("x", "not a place")]:
+            with pytest.raises(ValueError, match=why):
+                env.reset(options={"cup": bad})
+    finally:
+        env.close()

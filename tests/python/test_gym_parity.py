@@ -73,3 +73,38 @@ def test_reachlearner_through_the_env_reproduces_reach_train(tmp_path, system, s
     for k in ("trials", "contacts", "invalid_draws", "learner_steps"):
         assert summary[k] == rs[k], f"{k}: env {summary[k]}, reach {rs[k]}"
     assert system != "paper" or rs["invalid_draws"] > 0
+
+
+def read_places(path):
+    with open(path) as f:
+        return [(float(x["cup_x"]), float(x["cup_y"])) for x in csv.DictReader(f)]
+
+
+def test_per_trial_cup_places_through_the_env_reproduce_reach_train(tmp_path):
+    """`reach train --cup-region` (beyond the paper): the ReachLearner FMU through ReachEnv, fed
+    the run's places in order (`cups`, from trial_places.csv) and its postures, reproduces its
+    trials.csv bit for bit: the place is set on the plant at each trial's reset, as the master
+    sets it."""
+    seed, cycles = 3, 20000
+    postures = postures_file(tmp_path / "postures.csv", 200, seed)
+    out = tmp_path / "run"
+    region = "places:-0.06,0.33;0,0.33;-0.06,0.39;0,0.39"
+    p = subprocess.run([str(reach_binary()), "train", "--quiet", "--no-report", "--cycles", str(cycles),
+                        "--seed", str(seed), "--postures", str(tmp_path / "postures.csv"), "--cup-region", region,
+                        "--eval-places", "places:0,0.3", "--out", str(out)], cwd=ROOT, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    want = read_trials(out / "trials.csv")
+    places = read_places(out / "trial_places.csv")
+    assert len(places) == len(want) and len(set(places)) == 4, "every place drawn"
+    env = ReachEnv(system="paper", postures=postures, cups=places)
+    learner = PaperLearner(system="paper", seed=seed)
+    try:
+        trials, summary = train(env, learner, cycles)
+    finally:
+        env.close()
+        learner.close()
+    got = [t.csv_row() for t in trials]
+    assert len(got) == len(want)
+    for g, w in zip(got, want):
+        assert g == w, f"trial {w[0]}: env {g} != reach {w}"
+    assert any(w[4] for w in want)

@@ -16,10 +16,10 @@ No ``max_episode_steps`` is registered: the environment truncates itself after `
 
 from gymnasium.envs.registration import register, registry
 
-from .env import InvalidPosture, ReachEnv
+from .env import CupRegion, InvalidPosture, ReachEnv, parse_cup_region
 from .fmu import FMUError
 
-__all__ = ["ReachEnv", "InvalidPosture", "FMUError"]
+__all__ = ["ReachEnv", "InvalidPosture", "FMUError", "CupRegion", "parse_cup_region"]
 
 _ENVS = {
     "ReachFMI/ArmReach-v0": {"system": "paper"},

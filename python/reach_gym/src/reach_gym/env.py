@@ -51,6 +51,15 @@ The choices the issue leaves open, and what this environment does:
   or the name of a built FMU: ``"ArmPlantAnalytic"``); ``fmi=3`` takes the FMI 3.0 twin.
 * **Rendering**: ``render_mode="rgb_array"``: the top view (table, cup, handle, arm, hand,
   fingertip), ``render_size`` pixels square.
+* **The cup's place** (beyond the paper, docs/generalization.md): by default the system's
+  (``cup_x``, ``cup_y``); ``cup_region`` draws it for every episode from ``self.np_random``,
+  spelled like ``reach train --cup-region`` (``"disc:X,Y,R"`` uniform over the disc,
+  ``"rect:X0,Y0,X1,Y1"``, ``"places:X,Y;X,Y;..."`` one of the places; metres, world frame);
+  ``cups`` gives one place per episode in order (e.g. a run's ``trial_places.csv``), and
+  ``reset(options={"cup": (x, y)})`` this episode's. The place is set on the plant at the reset
+  (``cup_x``, ``cup_y``, contract parameters), before the start posture; an invalid posture is
+  redrawn at the same place. The gaze in the observation foveates the cup wherever it is;
+  ``info["cup"]`` is the episode's place.
 
 Every instance owns its FMU instance (its own unpacked copy), so ``gymnasium.vector`` sync and
 async work; the plant is deterministic, so the same seed gives the same episodes.
@@ -160,6 +169,109 @@ def resolve_plant(plant, fmi: int, system):
     return Path(s)
 
 
+TABLE_M = 1.0  # |x|, |y| of a place at most (the table; orchestrator/reach/src/protocol/places.rs)
+
+
+def check_place(p, what="a place"):
+    """A place (x, y) in metres as two finite floats on the table, else ValueError naming it."""
+    try:
+        x, y = (float(v) for v in p)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: {p!r} is not a place (x, y) in metres") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f"{what}: ({x}, {y}) is not finite")
+    if abs(x) > TABLE_M or abs(y) > TABLE_M:
+        raise ValueError(f"{what}: the place ({x}, {y}) m is off the table (|x| and |y| at most {TABLE_M} m)")
+    return (x, y)
+
+
+class CupRegion:
+    """Where the cup stands, drawn per episode: the spellings of ``reach train --cup-region``
+    (``disc:X,Y,R``, ``rect:X0,Y0,X1,Y1``, ``places:X,Y;X,Y;...``), with the same draw from two
+    uniform numbers u, v in [0, 1) (a disc: radius R sqrt(u), angle 2 pi v; a list: place
+    floor(u n))."""
+
+    def __init__(self, kind, values):
+        self.kind, self.values = kind, values
+
+    def draw(self, u, v):
+        if self.kind == "disc":
+            x, y, r = self.values
+            rho, a = r * math.sqrt(u), 2 * math.pi * v
+            return (x + rho * math.cos(a), y + rho * math.sin(a))
+        if self.kind == "rect":
+            x0, y0, x1, y1 = self.values
+            return (x0 + u * (x1 - x0), y0 + v * (y1 - y0))
+        p = self.values
+        return p[min(int(u * len(p)), len(p) - 1)]
+
+    def contains(self, p, eps=1e-9):
+        if self.kind == "disc":
+            x, y, r = self.values
+            return math.hypot(p[0] - x, p[1] - y) <= r + eps
+        if self.kind == "rect":
+            x0, y0, x1, y1 = self.values
+            return x0 - eps <= p[0] <= x1 + eps and y0 - eps <= p[1] <= y1 + eps
+        return any(abs(q[0] - p[0]) <= 1e-6 and abs(q[1] - p[1]) <= 1e-6 for q in self.values)
+
+
+def parse_cup_region(spec) -> CupRegion:
+    """A :class:`CupRegion` from its spelling (or a sequence of places), ValueError naming the fault."""
+    if isinstance(spec, CupRegion):
+        return spec
+    if not isinstance(spec, str):
+        return CupRegion("places", [check_place(p, "cup_region") for p in spec] or _no_places(spec))
+    what = f"cup_region {spec!r}"
+    kind, sep, body = spec.strip().partition(":")
+    if not sep:
+        raise ValueError(f"{what}: no kind before ':' (disc:X,Y,R | rect:X0,Y0,X1,Y1 | places:X,Y;...)")
+
+    def nums(text):
+        out = []
+        for t in text.split(","):
+            try:
+                x = float(t)
+            except ValueError:
+                raise ValueError(f"{what}: {t.strip()!r} is not a number") from None
+            if not math.isfinite(x):
+                raise ValueError(f"{what}: {t.strip()!r} is not a finite number")
+            out.append(x)
+        return out
+
+    kind = kind.strip()
+    if kind == "disc":
+        v = nums(body)
+        if len(v) != 3:
+            raise ValueError(f"{what}: a disc is X,Y,R")
+        if v[2] <= 0:
+            raise ValueError(f"{what}: the radius must be positive")
+        check_place((v[0] - v[2], v[1] - v[2]), what)
+        check_place((v[0] + v[2], v[1] + v[2]), what)
+        return CupRegion("disc", v)
+    if kind == "rect":
+        v = nums(body)
+        if len(v) != 4:
+            raise ValueError(f"{what}: a rectangle is X0,Y0,X1,Y1")
+        if v[0] >= v[2] or v[1] >= v[3]:
+            raise ValueError(f"{what}: a rectangle needs X0 < X1 and Y0 < Y1")
+        check_place(v[:2], what)
+        check_place(v[2:], what)
+        return CupRegion("rect", v)
+    if kind == "places":
+        places = []
+        for item in (t for t in body.split(";") if t.strip()):
+            v = nums(item)
+            if len(v) != 2:
+                raise ValueError(f"{what}: {item.strip()!r} is not a place X,Y")
+            places.append(check_place(v, what))
+        return CupRegion("places", places or _no_places(spec))
+    raise ValueError(f"{what}: unknown kind {kind!r} (disc, rect, places)")
+
+
+def _no_places(spec):
+    raise ValueError(f"cup_region {spec!r}: no places")
+
+
 class ReachEnv(gym.Env):
     """The reaching task over a plant FMU (see the module's documentation for every choice)."""
 
@@ -178,6 +290,8 @@ class ReachEnv(gym.Env):
         render_mode: Optional[str] = None,
         render_size: int = 256,
         fmi: int = 2,
+        cup_region=None,
+        cups: Optional[Sequence[Sequence[float]]] = None,
     ):
         if action not in ("absolute", "relative"):
             raise ValueError(f"action must be 'absolute' or 'relative', not {action!r}")
@@ -194,6 +308,10 @@ class ReachEnv(gym.Env):
         self.render_size = int(render_size)
         self._postures = [tuple(map(float, p)) for p in postures] if postures is not None else None
         self._next_posture = 0
+        self.cup_region = parse_cup_region(cup_region) if cup_region is not None else None
+        self._cups = [check_place(c, "cups") for c in cups] if cups is not None else None
+        self._next_cup = 0
+        self.cup = None
 
         self.plant = FMU(plant, instance_name="plant")
         try:
@@ -208,6 +326,9 @@ class ReachEnv(gym.Env):
                                     "for a plant without them use system='paper-stated')")
                         raise FMUError(f"{self.plant.path.name} has no variable {n!r} bound by {self.system.path}{hint}")
                     self._params.append((n, self.plant.typed(n, v)))
+            if (self.cup_region is not None or self._cups is not None) and not (
+                    self.plant.has("cup_x") and self.plant.has("cup_y")):
+                raise FMUError(f"{self.plant.path.name} has no cup_x / cup_y parameters to put the cup at a place")
             self._get_real = self.plant.getter(REAL_OUT, "real")
             self._get_bool = self.plant.getter(BOOL_OUT, "bool")
             self._set_ep = self.plant.setter(["ep_shoulder", "ep_elbow"], "real")
@@ -252,6 +373,9 @@ class ReachEnv(gym.Env):
         else:
             self.action_space = spaces.Box(self._act_low, self._act_high, dtype=np.float64)
 
+        # the system's cup place (None where the plant has no cup parameters)
+        cx, cy = self.plant_parameter("cup_x"), self.plant_parameter("cup_y")
+        self._home = (float(cx), float(cy)) if cx is not None and cy is not None else None
         self._out = None  # the plant's real outputs (list, REAL_OUT order)
         self._flags = None  # handle_contact, cup_contact
         self.cycles = 0
@@ -262,10 +386,17 @@ class ReachEnv(gym.Env):
         self._started = False
 
     # -- the protocol ----------------------------------------------------------------------
-    def start(self, shoulder: float, elbow: float) -> bool:
-        """Reset and initialize the plant at a posture (rad); False if it is invalid (cup or
-        handle contact, or reward, right after initialization). The trial restarts."""
-        self.plant.initialize(self._params + [("shoulder_start", float(shoulder)), ("elbow_start", float(elbow))], 0.0)
+    def start(self, shoulder: float, elbow: float, cup=None) -> bool:
+        """Reset and initialize the plant at a posture (rad), with the cup at ``cup`` (x, y in m;
+        ``None``: the system's place); False if the posture is invalid (cup or handle contact, or
+        reward, right after initialization). The trial restarts."""
+        place = []
+        if cup is not None:
+            if not (self.plant.has("cup_x") and self.plant.has("cup_y")):
+                raise FMUError(f"{self.plant.path.name} has no cup_x / cup_y parameters to put the cup at a place")
+            place = [("cup_x", float(cup[0])), ("cup_y", float(cup[1]))]
+        self.cup = self._home if cup is None else (float(cup[0]), float(cup[1]))
+        self.plant.initialize(self._params + place + [("shoulder_start", float(shoulder)), ("elbow_start", float(elbow))], 0.0)
         self._read()
         self.cycles = 0
         self.cup_hit = False
@@ -291,6 +422,22 @@ class ReachEnv(gym.Env):
         e = r["elbow_min"] + self.np_random.random() * (r["elbow_max"] - r["elbow_min"])
         return s, e
 
+    def _draw_cup(self, options):
+        """This episode's cup place: ``options["cup"]``, else the next of ``cups``, else a draw
+        from ``cup_region`` (two numbers from ``np_random``, drawn before the posture), else
+        ``None`` (the system's place)."""
+        if "cup" in options:
+            return check_place(options["cup"], "options['cup']")
+        if self._cups is not None:
+            if self._next_cup >= len(self._cups):
+                raise IndexError(f"the cups list is exhausted after {len(self._cups)} places")
+            c = self._cups[self._next_cup]
+            self._next_cup += 1
+            return c
+        if self.cup_region is not None:
+            return self.cup_region.draw(self.np_random.random(), self.np_random.random())
+        return None
+
     def _obs(self):
         o = self._out
         v = [o[S], o[E], o[PAN], o[TILT]]
@@ -315,6 +462,7 @@ class ReachEnv(gym.Env):
             "cup_hit": self.cup_hit,
             "reached": self.reached,
             "invalid_draws": invalid,
+            "cup": self.cup,
         }
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
@@ -324,14 +472,16 @@ class ReachEnv(gym.Env):
             self._postures = [tuple(map(float, p)) for p in options["postures"]]
             self._next_posture = 0
         invalid = 0
+        cup = self._draw_cup(options)
         if "posture" in options:
             s, e = map(float, options["posture"])
-            if not self.start(s, e):
-                raise InvalidPosture(f"start posture ({math.degrees(s):.2f}, {math.degrees(e):.2f}) deg touches the cup or the handle")
+            if not self.start(s, e, cup):
+                where = "" if cup is None else f" with the cup at ({cup[0]}, {cup[1]}) m"
+                raise InvalidPosture(f"start posture ({math.degrees(s):.2f}, {math.degrees(e):.2f}) deg touches the cup or the handle{where}")
         else:
             while True:
                 s, e = self._draw()
-                if self.start(s, e):
+                if self.start(s, e, cup):
                     break
                 invalid += 1
                 if invalid >= MAX_INVALID_IN_A_ROW:
