@@ -21,9 +21,8 @@ fn fmi3(name: &str) -> PathBuf {
 }
 
 fn train(out: &Path, plant: &Path, extra: &[&str]) {
-    let mut args: Vec<String> = ["train", "--quiet", "--no-report", "--cycles", "8000", "--seed", "4", "--plant"]
-        .map(String::from)
-        .to_vec();
+    let mut args: Vec<String> =
+        ["train", "--quiet", "--no-report", "--cycles", "8000", "--seed", "4", "--plant"].map(String::from).to_vec();
     args.push(plant.display().to_string());
     args.extend(["--out".to_owned(), out.display().to_string()]);
     args.extend(extra.iter().map(|s| s.to_string()));
@@ -131,7 +130,16 @@ fn a_region_run_is_deterministic_and_resumes_to_the_same_files() {
 fn bad_places_are_refused_naming_them() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("far");
-    let o = run(&["train", "--quiet", "--cycles", "100", "--cup-region", "places:0,0.3;0,0.6", "--out", out.to_str().unwrap()]);
+    let o = run(&[
+        "train",
+        "--quiet",
+        "--cycles",
+        "100",
+        "--cup-region",
+        "places:0,0.3;0,0.6",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_fails(&o, &["--cup-region places:0,0.3;0,0.6", "at (0, 0.6) m the hand cannot reach the handle"]);
     assert!(!stderr(&o).contains("(0, 0.3)"), "only the bad place is named: {}", stderr(&o));
     assert!(!out.exists(), "nothing was written");
@@ -194,7 +202,9 @@ fn a_sweep_grids_over_cup_regions() {
     let sum = std::fs::read_to_string(out.join("places_summary.csv")).unwrap();
     let lines: Vec<&str> = sum.lines().collect();
     assert_eq!(lines.len(), 3, "{sum}");
-    assert!(lines[1].starts_with("\"cup_region=none\",1,") && lines[2].starts_with("\"cup_region=places:-0.06,0.36\",1,"));
+    assert!(
+        lines[1].starts_with("\"cup_region=none\",1,") && lines[2].starts_with("\"cup_region=places:-0.06,0.36\",1,")
+    );
     assert!(std::fs::read_to_string(out.join("sweep.md")).unwrap().contains("places.md"));
     assert!(out.join("places.md").is_file() && out.join("places.png").is_file());
     let runs: Vec<PathBuf> = std::fs::read_dir(out.join("runs")).unwrap().map(|e| e.unwrap().path()).collect();

@@ -215,6 +215,13 @@ impl CupRegion {
         }
     }
 
+    /// The place lies between the region's places: inside its bounding box (with 1 um to
+    /// spare; for a list, a held-out place there lies between listed ones).
+    pub fn between(&self, p: Place) -> bool {
+        let (x0, y0, x1, y1) = self.bounds();
+        p.0 >= x0 - SAME_PLACE_M && p.0 <= x1 + SAME_PLACE_M && p.1 >= y0 - SAME_PLACE_M && p.1 <= y1 + SAME_PLACE_M
+    }
+
     /// The place lies in the region (a listed place, for a list).
     pub fn contains(&self, p: Place) -> bool {
         const EPS: f64 = 1e-9;
@@ -247,7 +254,7 @@ impl CupRegion {
     }
 
     /// The region's bounding box (x0, y0, x1, y1).
-    fn bounds(&self) -> (f64, f64, f64, f64) {
+    pub fn bounds(&self) -> (f64, f64, f64, f64) {
         match self {
             CupRegion::Disc { x, y, r } => (x - r, y - r, x + r, y + r),
             CupRegion::Rect { x0, y0, x1, y1 } => (*x0, *y0, *x1, *y1),

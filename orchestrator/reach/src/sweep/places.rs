@@ -22,13 +22,15 @@ use crate::runfolder::write_atomic;
 pub const NEAR_M: f64 = 0.045;
 
 /// The measures of a run's evaluation over places, as places.csv columns.
-pub const PLACE_MEASURES: [&str; 10] = [
+pub const PLACE_MEASURES: [&str; 12] = [
     "before_trained_places_s",
     "before_held_out_s",
     "trained_places_s",
     "held_out_s",
     "held_out_near_s",
     "held_out_far_s",
+    "held_out_between_s",
+    "held_out_outside_s",
     "trained_places_reached",
     "held_out_reached",
     "held_out_cup_hits",
@@ -46,13 +48,17 @@ fn mean_over(places: &[&PlaceResult], f: impl Fn(&PlaceResult) -> Option<f64>) -
 }
 
 /// [`PLACE_MEASURES`] of one run's places.json (reached and cup hits as fractions of the
-/// valid trials).
+/// valid trials). Held out *between*: inside the training region's bounding box (between a
+/// list's places); *outside*: the other held-out places (all of them without a region).
 pub fn measures(f: &PlacesFile) -> [f64; PLACE_MEASURES.len()] {
     let valid = |p: &&PlaceResult| p.after.valid_postures > 0;
     let trained: Vec<&PlaceResult> = f.places.iter().filter(|p| p.trained).filter(valid).collect();
     let held: Vec<&PlaceResult> = f.places.iter().filter(|p| !p.trained).filter(valid).collect();
     let near: Vec<&PlaceResult> = held.iter().copied().filter(|p| p.distance_m <= NEAR_M).collect();
     let far: Vec<&PlaceResult> = held.iter().copied().filter(|p| p.distance_m > NEAR_M).collect();
+    let between = |p: &PlaceResult| f.region.as_ref().is_some_and(|r| r.between((p.x, p.y)));
+    let inner: Vec<&PlaceResult> = held.iter().copied().filter(|p| between(p)).collect();
+    let outer: Vec<&PlaceResult> = held.iter().copied().filter(|p| !between(p)).collect();
     let frac = |g: &[&PlaceResult], f: &dyn Fn(&PlaceResult) -> u32| {
         let n: u32 = g.iter().map(|p| p.after.valid_postures).sum();
         if n == 0 {
@@ -68,6 +74,8 @@ pub fn measures(f: &PlacesFile) -> [f64; PLACE_MEASURES.len()] {
         mean_over(&held, |p| p.after.mean_time_s),
         mean_over(&near, |p| p.after.mean_time_s),
         mean_over(&far, |p| p.after.mean_time_s),
+        mean_over(&inner, |p| p.after.mean_time_s),
+        mean_over(&outer, |p| p.after.mean_time_s),
         frac(&trained, &|p| p.after.reached),
         frac(&held, &|p| p.after.reached),
         frac(&held, &|p| p.after.cup_hits),
@@ -227,10 +235,12 @@ pub fn collect(plan: &Plan, dir: &Path) -> Result<Option<PathBuf>> {
             fmt_ci(&cis[2], 2),
             fmt_ci(&cis[1], 2),
             fmt_ci(&cis[3], 2),
+            fmt_ci(&cis[6], 2),
+            fmt_ci(&cis[7], 2),
             fmt_ci(&cis[4], 2),
             fmt_ci(&cis[5], 2),
-            fmt_ci(&cis[7], 2),
-            fmt_ci(&cis[8], 2),
+            fmt_ci(&cis[9], 2),
+            fmt_ci(&cis[10], 2),
         ]);
         let fs: Vec<&PlacesFile> =
             plan.runs.iter().zip(&files).filter(|(r, _)| r.setting == k).filter_map(|(_, f)| f.as_ref()).collect();
@@ -247,6 +257,8 @@ pub fn collect(plan: &Plan, dir: &Path) -> Result<Option<PathBuf>> {
             "after: trained places (s)",
             "before: held out (s)",
             "after: held out (s)",
+            "after: between (s)",
+            "after: outside (s)",
             "after: held out near (s)",
             "after: held out far (s)",
             "after: held out reached",
@@ -316,9 +328,17 @@ mod tests {
         assert_eq!(m[2], 1.0);
         assert_eq!(m[3], 3.0, "the mean of the two held-out places with valid starts");
         assert_eq!((m[4], m[5]), (2.0, 4.0));
-        assert_eq!(m[6], 1.0);
-        assert_eq!(m[7], 60.0 / 100.0);
-        assert_eq!(m[8], 20.0 / 100.0);
-        assert_eq!(m[9], 2.0);
+        assert!(m[6].is_nan() && m[7] == 3.0, "without a region every held-out place is outside");
+        assert_eq!(m[8], 1.0);
+        assert_eq!(m[9], 60.0 / 100.0);
+        assert_eq!(m[10], 20.0 / 100.0);
+        assert_eq!(m[11], 2.0);
+        // with a region from 0 to 0.03 m in x: the place at 0.03 lies between, 0.06 outside
+        let f = PlacesFile {
+            region: Some(crate::protocol::places::CupRegion::Places(vec![(0.0, 0.3), (0.03, 0.33)])),
+            ..f
+        };
+        let m = measures(&f);
+        assert_eq!((m[6], m[7]), (2.0, 4.0));
     }
 }
