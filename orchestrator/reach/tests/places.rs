@@ -84,6 +84,25 @@ fn a_one_place_region_trains_as_the_system_with_the_cup_there_through_fmi2_and_f
     assert!(!home.join("trial_places.csv").exists());
 }
 
+/// A substitute plant of the contract (ArmPlantAnalytic, on the stated system): the place
+/// reaches it through the contract's `cup_x`, `cup_y` as it reaches ArmPlant.
+#[test]
+fn a_substitute_plant_trains_at_the_regions_place() {
+    let d = tempfile::tempdir().unwrap();
+    let stated = stated_system();
+    let sys = stated.to_str().unwrap();
+    let plant = fmu("ArmPlantAnalytic");
+    let (x, y) = (format!("plant.cup_x={}", PLACE.0), format!("plant.cup_y={}", PLACE.1));
+    let place = format!("places:{},{}", PLACE.0, PLACE.1);
+    let (moved, region) = (d.path().join("moved"), d.path().join("region"));
+    train(&moved, &plant, &["--system", sys, "--set", &x, "--set", &y]);
+    train(&region, &plant, &["--system", sys, "--cup-region", &place, "--eval-places", &place]);
+    assert_eq!(read(&region, "trials.csv"), read(&moved, "trials.csv"));
+    let pf = PlacesFile::read(&region).unwrap();
+    let want = &EvalFile::read(&moved).unwrap().present()["trained"];
+    assert_eq!(pf.places[0].after.mean_time_s, Some(want.mean_time_s));
+}
+
 /// Several places: the draws cover them, the same seed gives the same files, and `--resume`
 /// from the run's last checkpoint (mid-run) recomputes the rest to the same files.
 #[test]
@@ -124,8 +143,9 @@ fn a_region_run_is_deterministic_and_resumes_to_the_same_files() {
 }
 
 /// A place the plant cannot train at is refused before anything runs, naming it: where the
-/// hand cannot reach the handle, where no start is valid; malformed regions and places off the
-/// table are usage errors naming the argument.
+/// hand cannot reach the handle, where the plant refuses the cup (no place of this plant has no
+/// valid start at all: that refusal is unit-tested, `places::place_fault`); malformed regions
+/// and places off the table are usage errors naming the argument.
 #[test]
 fn bad_places_are_refused_naming_them() {
     let d = tempfile::tempdir().unwrap();
@@ -143,19 +163,11 @@ fn bad_places_are_refused_naming_them() {
     assert_fails(&o, &["--cup-region places:0,0.3;0,0.6", "at (0, 0.6) m the hand cannot reach the handle"]);
     assert!(!stderr(&o).contains("(0, 0.3)"), "only the bad place is named: {}", stderr(&o));
     assert!(!out.exists(), "nothing was written");
-    let o = run(&[
-        "train",
-        "--quiet",
-        "--cycles",
-        "100",
-        "--set",
-        "plant.cup_radius=0.25",
-        "--cup-region",
-        "places:0,0.15",
-        "--out",
-        d.path().join("big").to_str().unwrap(),
-    ]);
-    assert_fails(&o, &["at (0, 0.15) m no evaluation start is valid"]);
+    // a place the plant itself refuses (the cup over the shoulder): its error, naming the place
+    let o =
+        run(&["train", "--quiet", "--cycles", "100", "--cup-region", "places:0,0.02", "--out", out.to_str().unwrap()]);
+    assert_fails(&o, &["--cup-region places:0,0.02: the cup at (0, 0.02) m", "the cup must not contain the shoulder"]);
+    assert!(!out.exists(), "nothing was written");
     for (arg, why) in [
         ("disc:0,0.3", "a disc is X,Y,R"),
         ("places:0,3", "off the table"),

@@ -241,12 +241,12 @@ impl CupRegion {
             CupRegion::Disc { x, y, r } => std::iter::once((*x, *y))
                 .chain((0..8).map(|k| {
                     let a = std::f64::consts::TAU * k as f64 / 8.0;
-                    (x + r * a.cos(), y + r * a.sin())
+                    (nm(x + r * a.cos()), nm(y + r * a.sin()))
                 }))
                 .collect(),
             CupRegion::Rect { x0, y0, x1, y1 } => {
-                let xs = [*x0, 0.5 * (x0 + x1), *x1];
-                let ys = [*y0, 0.5 * (y0 + y1), *y1];
+                let xs = [*x0, nm(0.5 * (x0 + x1)), *x1];
+                let ys = [*y0, nm(0.5 * (y0 + y1)), *y1];
                 ys.iter().flat_map(|&y| xs.iter().map(move |&x| (x, y))).collect()
             }
             CupRegion::Places(v) => v.clone(),
@@ -275,7 +275,7 @@ impl CupRegion {
             (c - w, c + w)
         };
         let ((gx0, gx1), (gy0, gy1)) = (widen(x0, x1), widen(y0, y1));
-        let grid = PlaceSet::Grid { x0: gx0, y0: gy0, x1: gx1, y1: gy1, nx: 5, ny: 5 };
+        let grid = PlaceSet::Grid { x0: nm(gx0), y0: nm(gy0), x1: nm(gx1), y1: nm(gy1), nx: 5, ny: 5 };
         match self {
             CupRegion::Places(v) => {
                 let mut all = grid.places();
@@ -303,6 +303,12 @@ impl fmt::Display for CupRegion {
             CupRegion::Places(v) => fmt_places(f, v),
         }
     }
+}
+
+/// A coordinate computed from others (a grid place, a region's probe) rounded to the
+/// nanometre, so that it prints as the decimal it stands for (0.26, not 0.25999999999999995).
+fn nm(x: f64) -> f64 {
+    (x * 1e9).round() / 1e9
 }
 
 /// Two places are the same (within [`SAME_PLACE_M`]).
@@ -357,7 +363,7 @@ impl PlaceSet {
             PlaceSet::Grid { x0, y0, x1, y1, nx, ny } => {
                 let at = |a: f64, b: f64, k: usize, n: usize| {
                     if n > 1 {
-                        a + (b - a) * k as f64 / (n - 1) as f64
+                        nm(a + (b - a) * k as f64 / (n - 1) as f64)
                     } else {
                         a
                     }
@@ -467,18 +473,8 @@ pub fn check_region(rig: &mut Rig, region: &CupRegion) -> Result<()> {
     }
     let mut bad = Vec::new();
     for p in region.probes() {
-        let w = world_at(rig, p)?;
-        if w.valid_starts == 0 {
-            bad.push(format!(
-                "at ({}, {}) m no evaluation start is valid (each touches the cup or the handle)",
-                p.0, p.1
-            ));
-        } else if w.handle_cells == 0 {
-            bad.push(format!(
-                "at ({}, {}) m the hand cannot reach the handle (no posture touches it off the cup)",
-                p.0, p.1
-            ));
-        }
+        let w = world_at(rig, p).with_context(|| format!("--cup-region {region}: the cup at ({}, {}) m", p.0, p.1))?;
+        bad.extend(place_fault(p, w.valid_starts, w.handle_cells));
     }
     if !bad.is_empty() {
         bail!(
@@ -503,6 +499,18 @@ pub fn regions_of(spec: &crate::sweep::spec::SweepSpec) -> Result<Vec<CupRegion>
         }
     }
     Ok(v)
+}
+
+/// Why a place cannot be trained at, from its world check: no valid evaluation start, or no
+/// posture with the hand on the handle off the cup; `None` if it can.
+pub fn place_fault(p: Place, valid_starts: u32, handle_cells: usize) -> Option<String> {
+    if valid_starts == 0 {
+        Some(format!("at ({}, {}) m no evaluation start is valid (each touches the cup or the handle)", p.0, p.1))
+    } else if handle_cells == 0 {
+        Some(format!("at ({}, {}) m the hand cannot reach the handle (no posture touches it off the cup)", p.0, p.1))
+    } else {
+        None
+    }
 }
 
 /// The world check's counts at a place.
@@ -838,6 +846,15 @@ mod tests {
     }
 
     #[test]
+    fn a_place_without_a_valid_start_or_a_handle_posture_is_a_fault() {
+        assert_eq!(place_fault((0.0, 0.3), 57, 384), None);
+        let e = place_fault((0.1, 0.2), 0, 384).unwrap();
+        assert!(e.contains("(0.1, 0.2)") && e.contains("no evaluation start is valid"), "{e}");
+        let e = place_fault((0.0, 0.6), 64, 0).unwrap();
+        assert!(e.contains("(0, 0.6)") && e.contains("cannot reach the handle"), "{e}");
+    }
+
+    #[test]
     fn distances_to_the_region() {
         let d = CupRegion::Disc { x: 0.0, y: 0.3, r: 0.05 };
         assert_eq!(d.distance((0.01, 0.3)), 0.0);
@@ -856,7 +873,7 @@ mod tests {
         let p = d.probes();
         assert_eq!(p.len(), 9);
         assert_eq!(p[0], (0.0, 0.3));
-        assert!(p[1..].iter().all(|q| ((q.0).hypot(q.1 - 0.3) - 0.1).abs() < 1e-12));
+        assert!(p[1..].iter().all(|q| ((q.0).hypot(q.1 - 0.3) - 0.1).abs() < 1e-9 && d.contains(*q)));
         let r = CupRegion::Rect { x0: 0.0, y0: 0.2, x1: 0.1, y1: 0.4 };
         assert_eq!(r.probes().len(), 9);
         assert!(r.probes().contains(&(0.05, 0.3)) && r.probes().contains(&(0.1, 0.4)));

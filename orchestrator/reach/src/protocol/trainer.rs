@@ -362,11 +362,10 @@ impl Trainer {
         if place.is_some() {
             self.rig.place = place;
         }
-        let started = self.rig.start_next(&mut self.postures, &mut self.prog.invalid_draws);
-        let started = started.with_context(|| match place {
-            Some(p) => format!("with the cup at ({}, {}) m", p.0, p.1),
-            None => String::new(),
-        });
+        let mut started = self.rig.start_next(&mut self.postures, &mut self.prog.invalid_draws);
+        if let Some(p) = place {
+            started = started.with_context(|| format!("with the cup at ({}, {}) m", p.0, p.1));
+        }
         let Some((s, e)) = started? else {
             log::warn!("postures file exhausted after {} postures", self.postures.position().1);
             self.sink

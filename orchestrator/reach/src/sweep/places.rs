@@ -199,7 +199,7 @@ pub fn collect(plan: &Plan, dir: &Path) -> Result<Option<PathBuf>> {
             run.seed,
             m.iter().map(|x| num(*x)).collect::<Vec<_>>().join(",")
         );
-        per_run.push((run.setting, m));
+        per_run.push((run.setting, f.is_some(), m));
     }
     write_atomic(&dir.join("places.csv"), csv.as_bytes())?;
     let mut sum = String::from("setting,n,");
@@ -217,7 +217,7 @@ pub fn collect(plan: &Plan, dir: &Path) -> Result<Option<PathBuf>> {
     let mut panels = Vec::new();
     for (k, s) in plan.settings.iter().enumerate() {
         let ms: Vec<&[f64; PLACE_MEASURES.len()]> =
-            per_run.iter().filter(|(i, m)| *i == k && m[3].is_finite()).map(|(_, m)| m).collect();
+            per_run.iter().filter(|(i, read, _)| *i == k && *read).map(|(_, _, m)| m).collect();
         let cis: Vec<MeanCi> = (0..PLACE_MEASURES.len())
             .map(|j| analysis::mean_ci(&ms.iter().map(|m| m[j]).collect::<Vec<_>>()))
             .collect();
