@@ -101,9 +101,20 @@ fn fmt_ci(c: &MeanCi, digits: usize) -> String {
     }
 }
 
+/// One place of a setting's map: where, trained on or not, and the mean over the seeds of
+/// its mean times before and after training, s.
+#[derive(Debug, Clone, Copy)]
+pub struct MapPlace {
+    pub x: f64,
+    pub y: f64,
+    pub trained: bool,
+    pub before: f64,
+    pub after: f64,
+}
+
 /// The per-place mean over a setting's seeds of each place's mean time (before, after),
 /// with the place's trained flag of the first run.
-fn mean_map(files: &[&PlacesFile]) -> Vec<(f64, f64, bool, f64, f64)> {
+fn mean_map(files: &[&PlacesFile]) -> Vec<MapPlace> {
     let Some(first) = files.first() else { return Vec::new() };
     first
         .places
@@ -113,7 +124,13 @@ fn mean_map(files: &[&PlacesFile]) -> Vec<(f64, f64, bool, f64, f64)> {
             let at = |f: &dyn Fn(&PlaceResult) -> Option<f64>| {
                 mean_over(&files.iter().filter_map(|x| x.places.get(k)).collect::<Vec<_>>(), f)
             };
-            (p.x, p.y, p.trained, at(&|q| q.before.mean_time_s), at(&|q| q.after.mean_time_s))
+            MapPlace {
+                x: p.x,
+                y: p.y,
+                trained: p.trained,
+                before: at(&|q| q.before.mean_time_s),
+                after: at(&|q| q.after.mean_time_s),
+            }
         })
         .collect()
 }
@@ -121,25 +138,20 @@ fn mean_map(files: &[&PlacesFile]) -> Vec<(f64, f64, bool, f64, f64)> {
 /// The map figure of one setting: its mean times over the table before and after training,
 /// a coloured square per place (0 s blue to 6 s red), trained places ringed, the home cup
 /// and the working-space edge (when `edge` is given).
-pub fn map_panels(
-    title: &str,
-    map: &[(f64, f64, bool, f64, f64)],
-    home: (f64, f64),
-    edge: &[(f64, f64)],
-) -> Vec<Panel> {
+pub fn map_panels(title: &str, map: &[MapPlace], home: (f64, f64), edge: &[(f64, f64)]) -> Vec<Panel> {
     if map.is_empty() {
         return Vec::new();
     }
     let step = spacing(map);
-    let view = crate::report::places::map_view(map.iter().map(|p| (p.0, p.1)), step);
-    let panel = |which: &str, pick: &dyn Fn(&(f64, f64, bool, f64, f64)) -> f64| {
+    let view = crate::report::places::map_view(map.iter().map(|p| (p.x, p.y)), step);
+    let panel = |which: &str, pick: &dyn Fn(&MapPlace) -> f64| {
         let h = 0.45 * step;
         let cells = map
             .iter()
             .filter(|p| pick(p).is_finite())
-            .map(|p| (p.0 - h, p.1 - h, p.0 + h, p.1 + h, heat_color(pick(p), 0.0, 6.0)))
+            .map(|p| (p.x - h, p.y - h, p.x + h, p.y + h, heat_color(pick(p), 0.0, 6.0)))
             .collect();
-        let trained: Vec<(f64, f64)> = map.iter().filter(|p| p.2).map(|p| (p.0, p.1)).collect();
+        let trained: Vec<(f64, f64)> = map.iter().filter(|p| p.trained).map(|p| (p.x, p.y)).collect();
         let mut lines = Vec::new();
         if !edge.is_empty() {
             lines.push(Line::new(edge.to_vec(), DARK).width(2).label("working-space edge"));
@@ -158,15 +170,15 @@ pub fn map_panels(
             note: Some("mean time to reach per cup place: blue 0 s ... red 6 s (timeout)".into()),
         }
     };
-    vec![panel("before training", &|p| p.3), panel("after training", &|p| p.4)]
+    vec![panel("before training", &|p| p.before), panel("after training", &|p| p.after)]
 }
 
 /// The smallest distance between two places of the map (its grid spacing), m.
-fn spacing(map: &[(f64, f64, bool, f64, f64)]) -> f64 {
+fn spacing(map: &[MapPlace]) -> f64 {
     let mut d = f64::INFINITY;
     for (i, a) in map.iter().enumerate() {
         for b in &map[i + 1..] {
-            let x = (a.0 - b.0).hypot(a.1 - b.1);
+            let x = (a.x - b.x).hypot(a.y - b.y);
             if x > 1e-9 {
                 d = d.min(x);
             }
