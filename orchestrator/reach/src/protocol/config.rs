@@ -49,6 +49,15 @@ pub struct RunConfig {
     /// into `snapshots/`; 0 (the default) saves none (`--snapshot-every`, for `reach dynamics`).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub snapshot_every: u64,
+    /// Where the cup stands in each training trial (`--cup-region`; beyond the paper,
+    /// docs/generalization.md). `None` (absent in run.json): the system's one place, the paper's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cup_region: Option<super::places::CupRegion>,
+    /// The evaluation over cup places at the end of training (`--eval-places`; `None`: the
+    /// region's default set, [`super::places::CupRegion::default_eval`], or none without a
+    /// region).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eval_places: Option<super::places::PlaceSet>,
 }
 
 fn is_zero(x: &u64) -> bool {
@@ -93,6 +102,8 @@ impl RunConfig {
             eval_grid: EvalGrid::Centres,
             init_learner: None,
             snapshot_every: 0,
+            cup_region: None,
+            eval_places: None,
         }
     }
 

@@ -20,6 +20,7 @@ pub mod learning_curve;
 pub mod numbers;
 pub mod paper;
 pub mod phenomena;
+pub mod places;
 pub mod scene;
 pub mod text;
 pub mod workspace;
@@ -72,6 +73,7 @@ pub fn write_report(dir: &Path) -> Result<ReportOut> {
         w.write(dir)?;
         n.world = Some(numbers::WorldNumbers::of(w, inp.conds.get("trained")));
     }
+    places::draw(&ctx)?;
 
     let spread: Vec<f64> = n.fig7_spread_m.iter().map(|s| s.1).collect();
     let m = claims::measures::of_run(&claims::measures::RunFacts {

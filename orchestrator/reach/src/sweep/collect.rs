@@ -276,6 +276,7 @@ pub fn collect(spec: &SweepSpec, plan: &Plan, dir: &Path) -> Result<Collected> {
     if spec.mode == Mode::Screen {
         write_atomic(&dir.join("ranking.csv"), screen_ranking_csv(plan, &rows).0.as_bytes())?;
     }
+    super::places::collect(plan, dir)?;
     let markdown = super::doc::write(spec, plan, dir, &rows, &sums)?;
     Ok(Collected { rows, markdown })
 }

@@ -280,6 +280,9 @@ pub fn write(spec: &SweepSpec, plan: &Plan, dir: &Path, rows: &[RunRow], sums: &
         Mode::Train => v3_table(&mut d, plan, rows),
         Mode::Screen => screen_table(&mut d, plan, rows),
     }
+    if dir.join("places.md").is_file() {
+        d.p("The evaluation over cup places (beyond the paper): [places.md](places.md).");
+    }
     let fig = match (spec.grid.len(), spec.points.is_empty()) {
         (1, true) => Some(one_d(spec, sums)),
         (2, true) => Some(two_d(spec, sums)),

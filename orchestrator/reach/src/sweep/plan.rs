@@ -140,7 +140,13 @@ impl Plan {
         cfg.learner = spec.learner.clone();
         cfg.eval_grid = spec.eval_grid;
         cfg.set = spec.set.clone();
+        cfg.cup_region = spec.cup_region.clone();
+        cfg.eval_places = spec.eval_places.clone();
         for (n, v) in &self.settings[run.setting].values {
+            if n == crate::protocol::places::AXIS {
+                cfg.cup_region = crate::protocol::places::CupRegion::parse_axis(v)?;
+                continue;
+            }
             cfg.set.push(SetArg::parse(&format!("{n}={v}"))?);
         }
         Ok(cfg)
@@ -189,6 +195,8 @@ mod tests {
             mode: Default::default(),
             eval_grid: Default::default(),
             backend: Backend::default(),
+            cup_region: None,
+            eval_places: None,
         }
     }
 

@@ -107,6 +107,8 @@ mod tests {
             mode: Default::default(),
             eval_grid: Default::default(),
             backend: Backend::default(),
+            cup_region: None,
+            eval_places: None,
         };
         spec.backend.max_array = 4;
         spec.backend.partition = Some("short".into());
