@@ -20,9 +20,20 @@ use crate::eye::{Eye, Gaze};
 use crate::step::StepPlan;
 use crate::{ArmConfig, ArmOutputs, Joint, ModelError, ELBOW_MAX, ELBOW_MIN, RING_FINGER, SHOULDER_MAX, SHOULDER_MIN};
 use rapier3d::prelude::*;
-use state::Extra;
 use std::sync::Arc;
 use world::{build_world, new_pipeline, Handles, World};
+
+/// Plant state outside rapier.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Extra {
+    pub gaze: Gaze,
+    pub handle_contact: bool,
+    pub cup_contact: bool,
+    pub handle_touch: Option<crate::HandTouch>,
+    /// The arm started inside the cup or the handle and passes through them until it is
+    /// clear of both (their contacts are off meanwhile; see `ArmPlant::new`).
+    pub ghost: bool,
+}
 
 /// The divergence guard's margin beyond a joint's range, rad (the joint limits hold the
 /// arm to within a few mrad of its range; see `ArmPlant::step`).

@@ -1,30 +1,16 @@
-//! The plant's state: what it holds outside rapier ([`Extra`]), and how the whole state is
-//! copied ([`Clone`]), reset and saved and restored (`to_bytes` / `from_bytes`, framed by
+//! The plant's state: how the whole state (rapier's and what it holds outside rapier,
+//! `Extra`) is copied ([`Clone`]), reset and saved and restored (`to_bytes` / `from_bytes`, framed by
 //! [`crate::framing`]).
 
 use super::world::{new_pipeline, plant_ndofs, World};
-use super::ArmPlant;
-use crate::eye::Gaze;
+use super::{ArmPlant, Extra};
 use crate::framing::{bincode_opts, frame, unframe};
-use crate::{ArmConfig, HandTouch, ModelError};
+use crate::{ArmConfig, ModelError};
 use bincode::Options as _;
-use serde::{Deserialize, Serialize};
 
 const STATE_MAGIC: &[u8; 8] = b"REACHARM";
 /// 2: the plant state gained the first handle touch and the ghost flag.
 const STATE_VERSION: u32 = 2;
-
-/// Plant state outside rapier.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub(super) struct Extra {
-    pub gaze: Gaze,
-    pub handle_contact: bool,
-    pub cup_contact: bool,
-    pub handle_touch: Option<HandTouch>,
-    /// The arm started inside the cup or the handle and passes through them until it is
-    /// clear of both (their contacts are off meanwhile; see `ArmPlant::new`).
-    pub ghost: bool,
-}
 
 impl Clone for ArmPlant {
     fn clone(&self) -> Self {

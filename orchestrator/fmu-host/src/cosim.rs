@@ -13,7 +13,7 @@ use anyhow::{bail, Result};
 use ssp::{ConnectorType, Kind, SystemStructure, Value};
 
 use crate::files::write_atomic;
-use crate::fmu::LoadError;
+use crate::load::LoadError;
 use crate::simulate::isclose;
 use crate::system::{Slot, Sources, System};
 use crate::var::VarType;

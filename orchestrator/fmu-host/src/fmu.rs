@@ -23,7 +23,6 @@ use crate::fmi3::{self, Instance3};
 use crate::logcap;
 use ssp::Value;
 
-pub use crate::load::LoadError;
 pub use crate::var::{causality_str, Typed, VarInfo, VarType};
 
 /// A failed FMI call.
@@ -66,11 +65,17 @@ pub(crate) struct V2 {
     pub slots: Vec<Option<FmuState>>,
 }
 
+/// An unpacked FMI 3.0 FMU: its folder and its model description.
+pub struct Unpacked3 {
+    pub dir: tempfile::TempDir,
+    pub md: crate::md3::ModelDescription3,
+}
+
 /// An FMI 3.0 instance and the folder it was unpacked into (dropped in this order; the
 /// folder is shared by the instances of one file, see [`crate::cache`]).
 pub(crate) struct V3 {
     pub inst: Instance3,
-    pub unpacked: std::sync::Arc<crate::load::Unpacked3>,
+    pub unpacked: std::sync::Arc<Unpacked3>,
 }
 
 // Both variants are large (about 1.5 and 2.5 KB: the function tables); one per instance,

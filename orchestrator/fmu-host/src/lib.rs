@@ -36,10 +36,12 @@ pub mod logcap;
 pub mod md3;
 pub mod pyfmu;
 pub mod simulate;
+mod store;
 pub mod system;
 pub mod var;
 mod wiring;
 
-pub use fmu::{Fmu, FmuCallError, LoadError};
+pub use fmu::{Fmu, FmuCallError};
+pub use load::LoadError;
 pub use system::{BoolSlot, RealSlot, Slot, Sources, System};
 pub use var::{Causality, Initial, VarInfo, VarType, Variability};

@@ -13,7 +13,7 @@ use fmi::schema::fmi2::ScalarVariableElement;
 use fmi::traits::FmiImport;
 
 use crate::fmi3::{self, Instance3};
-use crate::fmu::{Backend, FmiVersion, Fmu, V2, V3};
+use crate::fmu::{Backend, FmiVersion, Fmu, Unpacked3, V2, V3};
 use crate::logcap;
 use crate::var::{VarInfo, VarType};
 use ssp::Value;
@@ -139,12 +139,6 @@ fn instantiation_failed(path: &Path, name: &str, what: &str, guid: &str, why: St
 pub(crate) static IMPORTS2: crate::cache::Cache<Fmi2Import> = crate::cache::Cache::new();
 /// FMI 3.0 unpacked folders and model descriptions shared by path.
 pub(crate) static IMPORTS3: crate::cache::Cache<Unpacked3> = crate::cache::Cache::new();
-
-/// An unpacked FMI 3.0 FMU: its folder and its model description.
-pub struct Unpacked3 {
-    pub dir: tempfile::TempDir,
-    pub md: crate::md3::ModelDescription3,
-}
 
 fn load2(path: &Path, name: &str, logging_on: bool) -> Result<Fmu, LoadError> {
     let import = IMPORTS2.get_or(

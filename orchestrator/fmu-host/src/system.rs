@@ -5,48 +5,13 @@
 //! fmi2Set*, fmi2DoStep, fmi2Get* of its outputs into the store. No allocation, no
 //! string lookup.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-
 use anyhow::{anyhow, Context, Result};
 
 use crate::fmu::{Fmu, FmuCallError};
+use crate::store::Plan;
+pub use crate::store::{Params, Slot, Sources};
 use crate::wiring;
 use ssp::{SystemStructure, Value};
-
-/// A slot in the value store.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Slot {
-    Real(usize),
-    Integer(usize),
-    Boolean(usize),
-}
-
-#[derive(Debug, Default)]
-pub(crate) struct Plan {
-    pub(crate) out_r_vrs: Vec<u32>,
-    pub(crate) out_r_off: usize,
-    pub(crate) out_i_vrs: Vec<u32>,
-    pub(crate) out_i_off: usize,
-    pub(crate) out_b_vrs: Vec<u32>,
-    pub(crate) out_b_off: usize,
-    pub(crate) in_r_vrs: Vec<u32>,
-    pub(crate) in_r_src: Vec<usize>,
-    pub(crate) in_r_buf: Vec<f64>,
-    pub(crate) in_i_vrs: Vec<u32>,
-    pub(crate) in_i_src: Vec<usize>,
-    pub(crate) in_i_buf: Vec<i32>,
-    pub(crate) in_b_vrs: Vec<u32>,
-    pub(crate) in_b_src: Vec<usize>,
-    pub(crate) in_b_buf: Vec<i32>,
-    /// (variable name, slot) of everything read into the store.
-    pub(crate) read: Vec<(String, Slot)>,
-    /// (connected input, slot of its source).
-    pub(crate) sources: Vec<(String, Slot)>,
-}
-
-/// Resolved parameters of one component: (variable, value) after checks.
-pub type Params = Vec<(String, Value)>;
 
 /// A Real slot of the store, resolved once by name ([`System::real_slot`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -67,36 +32,6 @@ pub struct System {
     int: Vec<i32>,
     boolean: Vec<i32>,
     plans: Vec<Plan>,
-}
-
-/// How to find the FMU files: overrides per component name, and a fallback folder
-/// searched by file name when a source does not exist.
-#[derive(Debug, Clone, Default)]
-pub struct Sources {
-    pub overrides: BTreeMap<String, PathBuf>,
-    pub fallback_dirs: Vec<PathBuf>,
-}
-
-impl Sources {
-    pub fn resolve(&self, ss: &SystemStructure, comp: &str) -> Result<PathBuf> {
-        if let Some(p) = self.overrides.get(comp) {
-            return Ok(p.clone());
-        }
-        let c = ss.component(comp).ok_or_else(|| anyhow!("{}: no component '{comp}'", ss.path.display()))?;
-        let p = ss.source_path(c);
-        if p.is_file() {
-            return Ok(p);
-        }
-        if let Some(fname) = Path::new(&c.source).file_name() {
-            for d in &self.fallback_dirs {
-                let q = d.join(fname);
-                if q.is_file() {
-                    return Ok(q);
-                }
-            }
-        }
-        Ok(p)
-    }
 }
 
 impl System {
@@ -241,17 +176,6 @@ impl System {
         self.real.iter_mut().for_each(|x| *x = 0.0);
         self.int.iter_mut().for_each(|x| *x = 0);
         self.boolean.iter_mut().for_each(|x| *x = 0);
-    }
-
-    /// Every (component, variable, slot) read into the store, in store order.
-    pub fn read_slots(&self) -> Vec<(String, String, Slot)> {
-        let mut out = Vec::new();
-        for (ci, p) in self.plans.iter().enumerate() {
-            for (n, s) in &p.read {
-                out.push((self.structure.components[ci].name.clone(), n.clone(), *s));
-            }
-        }
-        out
     }
 
     #[inline]

@@ -11,7 +11,7 @@ use anyhow::{anyhow, bail, Result};
 use ssp::{ConnectorType, Kind, Parameter, SystemStructure};
 
 use crate::fmu::Fmu;
-use crate::system::{Params, Plan, Slot, Sources};
+use crate::store::{Params, Plan, Slot, Sources};
 use crate::var::VarType;
 
 /// Map an SSP connector type to the FMI storage type it must match.

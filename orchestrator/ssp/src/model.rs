@@ -259,21 +259,6 @@ impl SystemStructure {
         out
     }
 
-    /// Each component's effective parameters as a `.ssv` document with the FMU's variable
-    /// names, for [`crate::write::Bindings::PerComponent`]: (component, document); components
-    /// without parameters are left out.
-    pub fn component_parameter_sets(&self) -> Vec<(String, String)> {
-        self.components
-            .iter()
-            .map(|c| (c.name.clone(), self.parameters_for(&c.name)))
-            .filter(|(_, p)| !p.is_empty())
-            .map(|(name, p)| {
-                let doc = crate::write::ssv_xml(&name, &p);
-                (name, doc)
-            })
-            .collect()
-    }
-
     /// Every effective parameter as `component.variable` (for one flat .ssv).
     pub fn all_parameters(&self) -> Vec<Parameter> {
         let mut out = Vec::new();

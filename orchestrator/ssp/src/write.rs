@@ -107,6 +107,21 @@ pub enum Bindings<'a> {
 }
 
 impl SystemStructure {
+    /// Each component's effective parameters as a `.ssv` document with the FMU's variable
+    /// names, for [`crate::write::Bindings::PerComponent`]: (component, document); components
+    /// without parameters are left out.
+    pub fn component_parameter_sets(&self) -> Vec<(String, String)> {
+        self.components
+            .iter()
+            .map(|c| (c.name.clone(), self.parameters_for(&c.name)))
+            .filter(|(_, p)| !p.is_empty())
+            .map(|(name, p)| {
+                let doc = ssv_xml(&name, &p);
+                (name, doc)
+            })
+            .collect()
+    }
+
     /// Write the .ssd as SSP 1.0 XML. `sources` maps component names to the `source` to
     /// write (e.g. `resources/X.fmu` in an .ssp); `bindings` says how parameters are bound.
     pub fn to_xml(&self, sources: &BTreeMap<String, String>, bindings: Bindings<'_>) -> String {
