@@ -3,7 +3,8 @@
 //! alike, and `documentation/index.html`. The version-specific XML is in
 //! [`crate::fmi2::xml`] and [`crate::fmi3::xml`]; all of it is written with quick-xml.
 
-use crate::instance::FmiVersion;
+use crate::status::FmiVersion;
+pub use crate::variables::fmt_f64;
 use crate::variables::{Causality, Kind, Variable, UNITS};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
@@ -251,15 +252,5 @@ impl Xml {
         let mut s = String::from_utf8(self.w.into_inner()).expect("quick-xml writes UTF-8");
         s.push('\n');
         s
-    }
-}
-
-/// Shortest decimal text that round-trips to the same `f64` (Rust's `Display`), which is
-/// valid `xs:double`.
-pub fn fmt_f64(x: f64) -> String {
-    if x == x.trunc() && x.abs() < 1e15 {
-        format!("{x:.1}")
-    } else {
-        format!("{x}")
     }
 }

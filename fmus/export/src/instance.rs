@@ -9,7 +9,7 @@
 //! that matters here: FMI 3.0 allows the getters in Instantiated (start values). The
 //! masks of [`allowed`] encode both.
 //!
-//! Conventions (documented in the project README), the same in both versions:
+//! Conventions (documented in docs/fmi.md, "The FMI export layer"), the same in both versions:
 //! - a call the standard forbids in the current state, or a call with bad arguments
 //!   (unknown value reference, wrong type, non-finite Real, setting an output or a fixed
 //!   parameter after initialization) returns Error, is logged, and changes nothing:
@@ -22,54 +22,11 @@
 use crate::description::{ModelInfo, LOG_CATEGORIES};
 use crate::fmi2::types::{fmi2CallbackLogger, fmi2Status};
 use crate::fmi3::types::{fmi3LogMessageCallback, fmi3Status};
-use crate::state;
+pub use crate::status::{FmiVersion, Status};
 pub use crate::values::Values;
 use crate::variables::{BaseType, Causality, Kind};
 use std::ffi::CString;
 use std::os::raw::c_void;
-
-/// The FMI version an instance was created through (by `fmi2Instantiate` or
-/// `fmi3InstantiateCoSimulation`); it selects names in messages and the getter rule.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FmiVersion {
-    /// FMI 2.0.
-    V2,
-    /// FMI 3.0.
-    V3,
-}
-
-impl FmiVersion {
-    /// The function-name prefix, `fmi2` or `fmi3`.
-    pub fn prefix(self) -> &'static str {
-        match self {
-            FmiVersion::V2 => "fmi2",
-            FmiVersion::V3 => "fmi3",
-        }
-    }
-    /// `2.0` or `3.0`.
-    pub fn number(self) -> &'static str {
-        match self {
-            FmiVersion::V2 => "2.0",
-            FmiVersion::V3 => "3.0",
-        }
-    }
-}
-
-/// The status of a call in both versions (`fmi2Status` and `fmi3Status` number these five
-/// the same; FMI 2.0's `fmi2Pending` is never returned).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    /// All well.
-    OK,
-    /// Something questionable, results usable.
-    Warning,
-    /// The call was refused; the instance can go on.
-    Discard,
-    /// The call failed; see the log.
-    Error,
-    /// The instance is unusable.
-    Fatal,
-}
 
 /// Logging handle given to a model so it can report events cheaply.
 pub struct Logger<'a> {
@@ -656,27 +613,5 @@ impl<M: Model> Instance<M> {
         } else {
             refuse("output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
         }
-    }
-
-    /// A snapshot of the whole instance (everything but logging settings).
-    pub fn snapshot(&self) -> state::Snapshot<M> {
-        state::Snapshot {
-            magic: state::SNAPSHOT_MAGIC,
-            fsm: self.fsm,
-            time: self.time,
-            values: self.values.clone(),
-            model: self.model.clone(),
-            dirty: self.dirty,
-            encoded: Default::default(),
-        }
-    }
-
-    /// Restores a snapshot.
-    pub fn restore(&mut self, s: &state::Snapshot<M>) {
-        self.fsm = s.fsm;
-        self.time = s.time;
-        self.values = s.values.clone();
-        self.model = s.model.clone();
-        self.dirty = s.dirty;
     }
 }

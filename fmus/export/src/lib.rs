@@ -34,6 +34,7 @@ pub mod fmi2;
 pub mod fmi3;
 pub mod instance;
 pub mod state;
+pub mod status;
 pub mod table;
 pub mod testing;
 pub mod values;

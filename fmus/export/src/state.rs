@@ -20,7 +20,7 @@
 //! Bytes from another FMU (other GUID), another format version, truncated or altered
 //! bytes are rejected with a message saying which.
 
-use crate::instance::{FsmState, Model, Values};
+use crate::instance::{FsmState, Instance, Model, Values};
 
 /// Magic number at the start of a live snapshot handle.
 pub(crate) const SNAPSHOT_MAGIC: u64 = 0x5041_4e53_3249_4d46; // "FMI2SNAP"
@@ -174,5 +174,29 @@ impl<'a> Reader<'a> {
     /// Reads an f64.
     pub fn f64(&mut self) -> Result<f64, String> {
         Ok(f64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// A snapshot of the whole instance (everything but logging settings).
+    pub fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            magic: SNAPSHOT_MAGIC,
+            fsm: self.fsm,
+            time: self.time,
+            values: self.values.clone(),
+            model: self.model.clone(),
+            dirty: self.dirty,
+            encoded: Default::default(),
+        }
+    }
+
+    /// Restores a snapshot.
+    pub fn restore(&mut self, s: &Snapshot<M>) {
+        self.fsm = s.fsm;
+        self.time = s.time;
+        self.values = s.values.clone();
+        self.model = s.model.clone();
+        self.dirty = s.dirty;
     }
 }

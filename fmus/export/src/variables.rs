@@ -3,7 +3,7 @@
 //! `modelDescription.xml` and the GUID. A model crate writes its table once; nothing else
 //! lists variables.
 
-use crate::instance::FmiVersion;
+use crate::status::FmiVersion;
 
 /// Causality of a variable (the same four values in FMI 2.0 and 3.0; FMI 3.0's
 /// `independent` variable, time, is added by the layer itself).
@@ -150,7 +150,7 @@ impl Kind {
     /// The start value as the XML of both versions writes it.
     pub fn start_text(&self) -> String {
         match self {
-            Kind::Real { start, .. } => crate::description::fmt_f64(*start),
+            Kind::Real { start, .. } => fmt_f64(*start),
             Kind::Integer { start } => start.to_string(),
             Kind::Boolean { start } => start.to_string(),
         }
@@ -272,8 +272,8 @@ impl Variable {
             }
         }
         if let (Kind::Real { .. }, Some((lo, hi))) = (&self.kind, self.range) {
-            a.push(("min", crate::description::fmt_f64(lo)));
-            a.push(("max", crate::description::fmt_f64(hi)));
+            a.push(("min", fmt_f64(lo)));
+            a.push(("max", fmt_f64(hi)));
         }
         if self.has_start() {
             a.push(("start", self.kind.start_text()));
@@ -302,4 +302,14 @@ pub const UNITS: &[Unit] = &[
 /// Looks up a unit declared in [`UNITS`].
 pub fn unit(name: &str) -> Option<&'static Unit> {
     UNITS.iter().find(|u| u.0 == name)
+}
+
+/// Shortest decimal text that round-trips to the same `f64` (Rust's `Display`), which is
+/// valid `xs:double`.
+pub fn fmt_f64(x: f64) -> String {
+    if x == x.trunc() && x.abs() < 1e15 {
+        format!("{x:.1}")
+    } else {
+        format!("{x}")
+    }
 }

@@ -747,3 +747,15 @@ macro_rules! export_fmi2 {
         }
     };
 }
+
+impl From<Status> for fmi2Status {
+    fn from(s: Status) -> Self {
+        match s {
+            Status::OK => fmi2Status::OK,
+            Status::Warning => fmi2Status::Warning,
+            Status::Discard => fmi2Status::Discard,
+            Status::Error => fmi2Status::Error,
+            Status::Fatal => fmi2Status::Fatal,
+        }
+    }
+}

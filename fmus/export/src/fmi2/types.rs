@@ -83,16 +83,3 @@ pub struct fmi2CallbackFunctions {
     /// Passed back to the logger.
     pub component_environment: fmi2ComponentEnvironment,
 }
-
-impl From<crate::instance::Status> for fmi2Status {
-    fn from(s: crate::instance::Status) -> Self {
-        use crate::instance::Status;
-        match s {
-            Status::OK => fmi2Status::OK,
-            Status::Warning => fmi2Status::Warning,
-            Status::Discard => fmi2Status::Discard,
-            Status::Error => fmi2Status::Error,
-            Status::Fatal => fmi2Status::Fatal,
-        }
-    }
-}

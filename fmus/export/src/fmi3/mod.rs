@@ -31,7 +31,8 @@ pub use step::*;
 pub use unavailable::*;
 pub use values::*;
 
-use crate::instance::FmiVersion;
+use crate::status::{FmiVersion, Status};
+use types::fmi3Status;
 
 const V: FmiVersion = FmiVersion::V3;
 
@@ -178,4 +179,16 @@ macro_rules! export_fmi3 {
             $crate::__fmi3_exports_unavailable!();
         }
     };
+}
+
+impl From<Status> for fmi3Status {
+    fn from(s: Status) -> Self {
+        match s {
+            Status::OK => fmi3Status::OK,
+            Status::Warning => fmi3Status::Warning,
+            Status::Discard => fmi3Status::Discard,
+            Status::Error => fmi3Status::Error,
+            Status::Fatal => fmi3Status::Fatal,
+        }
+    }
 }

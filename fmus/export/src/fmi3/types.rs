@@ -68,19 +68,6 @@ pub enum fmi3Status {
     Fatal = 4,
 }
 
-impl From<crate::instance::Status> for fmi3Status {
-    fn from(s: crate::instance::Status) -> Self {
-        use crate::instance::Status;
-        match s {
-            Status::OK => fmi3Status::OK,
-            Status::Warning => fmi3Status::Warning,
-            Status::Discard => fmi3Status::Discard,
-            Status::Error => fmi3Status::Error,
-            Status::Fatal => fmi3Status::Fatal,
-        }
-    }
-}
-
 /// `fmi3LogMessageCallback` (the message is plain text, not a format).
 pub type fmi3LogMessageCallback =
     Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
