@@ -4,8 +4,8 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::scene::{bounds, draw_lines, draw_points, Chart};
-use super::{BarSeries, Line, Plot, Points, DARK, GREY};
+use super::model::{BarSeries, Line, Plot, Points, DARK, GREY};
+use super::scene::{bounds, draw_lines, draw_points, overlay};
 
 pub(super) fn draw_series<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -19,34 +19,6 @@ pub(super) fn draw_series<DB: DrawingBackend>(
     let (x0, x1, y0, y1) = bounds(lines, points);
     let mut chart = xy_chart(area, title, (x_label, y_label), (x0, x1, y0, y1))?;
     overlay(area, &mut chart, (lines, points), note, (SeriesLabelPosition::UpperRight, 64))
-}
-
-/// Lines and points over a chart, their legend (if any is labelled) at `legend_at`, and
-/// the note at `(note_x, 26)` pixels.
-pub(super) fn overlay<'a, DB: DrawingBackend + 'a>(
-    area: &DrawingArea<DB, Shift>,
-    chart: &mut Chart<'a, DB>,
-    (lines, points): (&[Line], &[Points]),
-    note: &Option<String>,
-    (legend_at, note_x): (SeriesLabelPosition, i32),
-) -> Result<()> {
-    let mut legend = false;
-    draw_lines(chart, lines, &mut legend)?;
-    draw_points(chart, points, &mut legend)?;
-    if legend {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(GREY)
-            .label_font(("sans-serif", 11))
-            .position(legend_at)
-            .draw()
-            .p()?;
-    }
-    if let Some(n) = note {
-        area.draw(&Text::new(n.clone(), (note_x, 26), ("sans-serif", 12).into_font().color(&DARK))).p()?;
-    }
-    Ok(())
 }
 
 pub(super) fn draw_bars<DB: DrawingBackend>(

@@ -4,7 +4,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Geometry, Line, Marker, Plot, Points, Scene, CUP};
+use super::model::{Geometry, Line, Marker, Plot, Points, Scene, CUP, DARK, GREY};
 
 fn circle_pts(c: (f64, f64), r: f64, n: usize) -> Vec<(f64, f64)> {
     (0..=n)
@@ -69,7 +69,7 @@ pub(super) fn draw_scene<DB: DrawingBackend>(
         draw_cup(&mut chart, &g)?;
     }
     chart.draw_series(LineSeries::new(scene.edge.iter().copied(), BLACK.stroke_width(2))).p()?;
-    super::charts::overlay(area, &mut chart, (lines, points), note, (SeriesLabelPosition::LowerRight, 60))
+    overlay(area, &mut chart, (lines, points), note, (SeriesLabelPosition::LowerRight, 60))
 }
 
 pub(super) type Chart<'a, DB> =
@@ -178,4 +178,32 @@ pub(super) fn bounds(lines: &[Line], points: &[Points]) -> (f64, f64, f64, f64) 
     let (x0, x1) = pad(b.0, b.1);
     let (y0, y1) = pad(b.2, b.3);
     (x0, x1, y0, y1)
+}
+
+/// Lines and points over a chart, their legend (if any is labelled) at `legend_at`, and
+/// the note at `(note_x, 26)` pixels.
+pub(super) fn overlay<'a, DB: DrawingBackend + 'a>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &mut Chart<'a, DB>,
+    (lines, points): (&[Line], &[Points]),
+    note: &Option<String>,
+    (legend_at, note_x): (SeriesLabelPosition, i32),
+) -> Result<()> {
+    let mut legend = false;
+    draw_lines(chart, lines, &mut legend)?;
+    draw_points(chart, points, &mut legend)?;
+    if legend {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(GREY)
+            .label_font(("sans-serif", 11))
+            .position(legend_at)
+            .draw()
+            .p()?;
+    }
+    if let Some(n) = note {
+        area.draw(&Text::new(n.clone(), (note_x, 26), ("sans-serif", 12).into_font().color(&DARK))).p()?;
+    }
+    Ok(())
 }

@@ -3,16 +3,13 @@
 //! `sweep.md` / `sweep.html` with a table and figures.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
-
-use anyhow::Result;
 
 use super::exec::{RunRecord, Status};
 use super::plan::{Plan, Run};
 use super::spec::{Mode, SweepSpec};
 use crate::analysis::{self, MeanCi};
 use crate::claims::{self, measures, Measures, SCREEN_COLUMNS, TRAIN_COLUMNS};
-use crate::runfolder::{write_atomic, EvalFile, Summary};
+use crate::runfolder::{EvalFile, Summary};
 use crate::screen::ScreenFile;
 use crate::world::WorldFile;
 
@@ -253,30 +250,4 @@ pub fn screen_ranking_csv(plan: &Plan, rows: &[RunRow]) -> (String, Vec<(usize, 
         let _ = writeln!(s, "{}", cells.join(","));
     }
     (s, judged)
-}
-
-/// What `collect` found.
-pub struct Collected {
-    pub rows: Vec<RunRow>,
-    pub markdown: PathBuf,
-}
-
-impl Collected {
-    pub fn count(&self, status: &str) -> usize {
-        self.rows.iter().filter(|r| r.status == status).count()
-    }
-}
-
-/// Read every run of the sweep in `dir` and write its tables, figures and report.
-pub fn collect(spec: &SweepSpec, plan: &Plan, dir: &Path) -> Result<Collected> {
-    let rows: Vec<RunRow> = plan.runs.iter().map(|r| read_run(spec, plan, r)).collect();
-    write_atomic(&dir.join("sweep.csv"), sweep_csv(spec, plan, &rows).as_bytes())?;
-    let sums = summaries(spec, plan, &rows);
-    write_atomic(&dir.join("summary.csv"), summary_csv(spec, plan, &sums).as_bytes())?;
-    if spec.mode == Mode::Screen {
-        write_atomic(&dir.join("ranking.csv"), screen_ranking_csv(plan, &rows).0.as_bytes())?;
-    }
-    super::places::collect(plan, dir)?;
-    let markdown = super::doc::write(spec, plan, dir, &rows, &sums)?;
-    Ok(Collected { rows, markdown })
 }

@@ -27,7 +27,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 
 use plan::Plan;
-use spec::{BackendKind, SweepSpec};
+use spec::{BackendKind, Mode, SweepSpec};
 
 use crate::locate::{self, absolute};
 use crate::output::Output;
@@ -46,7 +46,7 @@ fn check_against_fmus(spec: &SweepSpec, plan: &Plan) -> Result<()> {
     let mut base = cfg.clone();
     base.set = spec.set.clone();
     let mut rig = Rig::new(&base)?;
-    for region in crate::protocol::places::regions_of(spec)? {
+    for region in spec::regions_of(spec)? {
         crate::protocol::places::check_region(&mut rig, &region)?;
     }
     for axis in &spec.grid {
@@ -119,7 +119,7 @@ pub fn prepare(mut spec: SweepSpec, dir: &Path, submit: bool) -> Result<(SweepSp
 /// What `reach sweep` did.
 pub enum Outcome {
     /// All runs ran here and were collected.
-    Collected(collect::Collected),
+    Collected(Collected),
     /// The Slurm script was written (and submitted: the job id).
     Slurm { script: PathBuf, job: Option<String> },
 }
@@ -138,7 +138,7 @@ pub fn run(spec: SweepSpec, dir: &Path, submit: bool, out: Output) -> Result<Out
                 dir.display()
             ));
             local::run(&spec, &plan, &plan.runs, spec.backend.threads, out)?;
-            let c = collect::collect(&spec, &plan, dir)?;
+            let c = collect_all(&spec, &plan, dir)?;
             check_collected(&spec, &plan, dir, &c)?;
             Ok(Outcome::Collected(c))
         }
@@ -150,7 +150,7 @@ pub fn run(spec: SweepSpec, dir: &Path, submit: bool, out: Output) -> Result<Out
     }
 }
 
-fn check_collected(spec: &SweepSpec, plan: &Plan, dir: &Path, c: &collect::Collected) -> Result<()> {
+fn check_collected(spec: &SweepSpec, plan: &Plan, dir: &Path, c: &Collected) -> Result<()> {
     let (failed, missing) = (c.count("failed"), c.count("missing"));
     if failed + missing > 0 {
         let list = doc::problems(spec, plan, &c.rows, dir);
@@ -199,10 +199,36 @@ pub fn task(dir: &Path, k: usize, out: Output) -> Result<()> {
 
 /// `reach sweep --collect DIR`: the tables and report of the sweep in `dir` from its run
 /// folders; an error lists the runs that failed or are missing (with their Slurm log).
-pub fn collect_dir(dir: &Path) -> Result<collect::Collected> {
+pub fn collect_dir(dir: &Path) -> Result<Collected> {
     let spec = SweepSpec::read(&dir.join(SPEC_FILE))?;
     let plan = Plan::new(&spec, dir);
-    let c = collect::collect(&spec, &plan, dir)?;
+    let c = collect_all(&spec, &plan, dir)?;
     check_collected(&spec, &plan, dir, &c)?;
     Ok(c)
+}
+
+/// What `collect` found.
+pub struct Collected {
+    pub rows: Vec<collect::RunRow>,
+    pub markdown: PathBuf,
+}
+
+impl Collected {
+    pub fn count(&self, status: &str) -> usize {
+        self.rows.iter().filter(|r| r.status == status).count()
+    }
+}
+
+/// Read every run of the sweep in `dir` and write its tables, figures and report.
+pub fn collect_all(spec: &SweepSpec, plan: &Plan, dir: &Path) -> Result<Collected> {
+    let rows: Vec<collect::RunRow> = plan.runs.iter().map(|r| collect::read_run(spec, plan, r)).collect();
+    write_atomic(&dir.join("sweep.csv"), collect::sweep_csv(spec, plan, &rows).as_bytes())?;
+    let sums = collect::summaries(spec, plan, &rows);
+    write_atomic(&dir.join("summary.csv"), collect::summary_csv(spec, plan, &sums).as_bytes())?;
+    if spec.mode == Mode::Screen {
+        write_atomic(&dir.join("ranking.csv"), collect::screen_ranking_csv(plan, &rows).0.as_bytes())?;
+    }
+    places::collect(plan, dir)?;
+    let markdown = doc::write(spec, plan, dir, &rows, &sums)?;
+    Ok(Collected { rows, markdown })
 }
