@@ -18,8 +18,9 @@ use anyhow::Result;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis;
+use crate::protocol::probes;
 use crate::protocol::{contract, Rig, RunConfig};
-use crate::report::{cosims, phenomena};
+use crate::report::phenomena;
 use crate::runfolder::{read_json, write_json, Condition};
 
 /// The file of a screened seed, in its run folder.
@@ -50,16 +51,13 @@ impl ScreenFile {
 
     /// Fig. 7's cells at ability `a` (`None`: not measured).
     pub fn cells_at(&self, a: f64) -> Option<u32> {
-        self.fig7_cells.iter().find(|(x, _)| (x - a).abs() < 1e-12).map(|c| c.1)
+        crate::claims::at_ability(&self.fig7_cells, a)
     }
 
-    /// Fig. 7's spread at A = 0.9 over A = 0.1's (`None`: not measured).
+    /// Fig. 7's spread at A = 0.9 over A = 0.1's (`None`: not measured; C4's,
+    /// [`crate::claims::spread_ratio`]).
     pub fn spread_ratio(&self) -> Option<f64> {
-        let at = |a: f64| self.fig7_spread_m.iter().find(|(x, _)| (x - a).abs() < 1e-12).map(|s| s.1);
-        match (at(0.1), at(0.9)) {
-            (Some(lo), Some(hi)) if lo > 0.0 => Some(hi / lo),
-            _ => None,
-        }
+        crate::claims::spread_ratio(&self.fig7_spread_m)
     }
 }
 
@@ -67,17 +65,14 @@ impl ScreenFile {
 /// empty when the learner cannot clamp EP_d.
 pub fn fig7_measures(cfg: &RunConfig) -> Result<(Vec<(f64, u32)>, Vec<(f64, f64)>)> {
     let mut rig = Rig::new(cfg)?;
-    let can_clamp = contract::has_all(rig.learner(), &["clamp_desired", "clamp_shoulder", "clamp_elbow"]);
+    let can_clamp = contract::has_all(rig.learner(), &probes::CLAMP_VARS);
     let ranges = rig.ranges;
     rig.terminate()?;
     if !can_clamp {
         return Ok((Vec::new(), Vec::new()));
     }
-    let runs = cosims::fig7(cfg)?;
-    let cells = runs
-        .iter()
-        .map(|(a, rows)| (*a, phenomena::cells_visited(rows.iter().map(|r| (r.shoulder, r.elbow)), &ranges) as u32))
-        .collect();
+    let runs = probes::fig7(cfg)?;
+    let cells = phenomena::fig7_cells(&runs, &ranges);
     let spread = runs
         .iter()
         .map(|(a, rows)| {

@@ -28,9 +28,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::claims::{MAX_FORCED, PREFERRED_VALID};
 use crate::figures::{self, Figure, Geometry, Marker, Panel, Points, CUP, DARK, GREEN, RED};
+use crate::protocol::probes;
 use crate::protocol::{Ranges, Rig, GRID};
-use crate::report::cosims;
-use crate::runfolder::{read_json, write_json};
+use crate::runfolder::{read_json, write_json, Condition, EvalTrial};
 
 /// The file of a world check.
 pub const WORLD_FILE: &str = "world.json";
@@ -103,7 +103,34 @@ pub struct WorldFile {
     pub map: Vec<(f64, f64, f64, f64, u8)>,
 }
 
+/// A trained evaluation's trials counted by the kind of start the world check found
+/// (objective v3's C2 and C2d): the one count the report and the sweep read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StartCounts {
+    /// Cup hits at starts where every path to the handle crosses the cup.
+    pub hits_forced: u32,
+    /// Cup hits at starts whose straight joint-space segment crosses the cup.
+    pub hits_need_curve: u32,
+    /// Need-curve starts reached without a cup hit (learned detours).
+    pub learned_detours: u32,
+}
+
 impl WorldFile {
+    /// The trials of `trained` (in the order of this check's starts, as the protocol runs
+    /// them) counted by kind of start; `None` without a condition or when its trials are not
+    /// this check's starts. Invalid trials count nowhere.
+    pub fn count_at_starts(&self, trained: Option<&Condition>) -> Option<StartCounts> {
+        let c = trained.filter(|c| c.trials.len() == self.starts.len())?;
+        let count = |f: &dyn Fn(&EvalTrial, &Start) -> bool| {
+            c.trials.iter().zip(&self.starts).filter(|(t, s)| t.valid && f(t, s)).count() as u32
+        };
+        Some(StartCounts {
+            hits_forced: count(&|t, s| t.cup_hit && s.forced),
+            hits_need_curve: count(&|t, s| t.cup_hit && s.needs_curve),
+            learned_detours: count(&|t, s| t.reached && !t.cup_hit && s.needs_curve),
+        })
+    }
+
     pub fn read(dir: &Path) -> Result<WorldFile> {
         read_json(&dir.join(WORLD_FILE))
     }
@@ -266,7 +293,7 @@ fn aim_line(rig: &mut Rig, map: &Map, from: (f64, f64), aim: (usize, usize), g: 
 /// The world check of the rig's plant (with the rig's system parameters).
 pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
     let map = Map::measure(rig, resolution_deg)?;
-    let geometry = cosims::geometry(rig)?;
+    let geometry = probes::geometry(rig)?;
     let reachable = map.reachable();
     let goals: Vec<(usize, usize)> = (0..map.n[0])
         .flat_map(|i| (0..map.n[1]).map(move |j| (i, j)))

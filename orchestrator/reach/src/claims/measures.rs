@@ -181,8 +181,9 @@ pub const SCREEN_COLUMNS: &[&str] = &[
 use std::collections::BTreeMap;
 
 use super::ep::EpMeasures;
-use crate::runfolder::{Condition, EvalTrial, Summary};
-use crate::world::{Start, WorldFile};
+use crate::report::paper::FIG7_ABILITIES;
+use crate::runfolder::{Condition, Summary};
+use crate::world::WorldFile;
 
 /// What a trained run's measures are made of: its evaluations, its summary, its setting's
 /// world check and the co-simulations of its trained learner (Figs. 7 and 8) and the EP
@@ -228,13 +229,10 @@ pub fn world_measures(m: &mut Measures, w: &WorldFile, trained: Option<&Conditio
     m.needs_curve_9090 = flag(w.start_90_90.needs_curve);
     m.aim_cup_free = nan_or(w.aim_line.map(|l| flag(l.cup_free)));
     m.aim_south = nan_or(w.aim_line.map(|l| flag(l.south)));
-    if let Some(c) = trained.filter(|c| c.trials.len() == w.starts.len()) {
-        let count = |f: &dyn Fn(&EvalTrial, &Start) -> bool| {
-            c.trials.iter().zip(&w.starts).filter(|(t, s)| t.valid && f(t, s)).count() as f64
-        };
-        m.trained_hits_forced = count(&|t, s| t.cup_hit && s.forced);
-        m.trained_hits_need_curve = count(&|t, s| t.cup_hit && s.needs_curve);
-        m.learned_detours = count(&|t, s| t.reached && !t.cup_hit && s.needs_curve);
+    if let Some(k) = w.count_at_starts(trained) {
+        m.trained_hits_forced = k.hits_forced as f64;
+        m.trained_hits_need_curve = k.hits_need_curve as f64;
+        m.learned_detours = k.learned_detours as f64;
     }
 }
 
@@ -267,8 +265,9 @@ pub fn of_run(f: &RunFacts) -> Measures {
     m.fig8_leads_in_range = flag(super::leads_in_range(f.leads[0], f.leads[1]));
     m.fig8_south = nan_or(f.south.map(flag));
     m.fig7_cells_a01 = nan_or(f.fig7_cells_a01);
-    if f.fig7_spread_m.len() == 4 && f.fig7_spread_m[0] > 0.0 {
-        m.fig7_spread_ratio = f.fig7_spread_m[3] / f.fig7_spread_m[0];
+    if f.fig7_spread_m.len() == FIG7_ABILITIES.len() {
+        let pairs: Vec<(f64, f64)> = FIG7_ABILITIES.iter().copied().zip(f.fig7_spread_m.iter().copied()).collect();
+        m.fig7_spread_ratio = nan_or(super::spread_ratio(&pairs));
     }
     if m.before_s.is_finite() && m.after_3_contacts_s.is_finite() {
         m.after_3_below_before = flag(m.after_3_contacts_s < m.before_s);

@@ -18,7 +18,7 @@ pub mod protocol;
 pub use judge::{judge, judge_screen, paper_verdicts, Judged, PaperVerdict, Reproduction, ScreenJudged, Verdict};
 pub use measures::{Measures, SCREEN_COLUMNS, TRAIN_COLUMNS};
 
-use crate::report::paper::{PAPER_CUP_HITS, PAPER_TIMES, PAPER_TRIALS};
+use crate::report::paper::{FIG7_ABILITIES, PAPER_CUP_HITS, PAPER_TIMES, PAPER_TRIALS};
 
 /// The numeric targets (v1's ranges: the paper's values +- 30 %), s.
 pub const TARGET_BEFORE_S: (f64, f64) = (1.25, 2.33);
@@ -48,6 +48,9 @@ pub const CELLS: f64 = 441.0;
 pub const COVERAGE: f64 = 0.75;
 /// C4: the spread at A = 0.9 must be below this share of A = 0.1's.
 pub const MAX_SPREAD_RATIO: f64 = 0.5;
+/// C4 compares the exploration at these two abilities of Fig. 7 (its lowest and highest):
+/// the cells visited at the first, the spread at the second over the first's.
+pub const C4_ABILITIES: (f64, f64) = (FIG7_ABILITIES[0], FIG7_ABILITIES[FIG7_ABILITIES.len() - 1]);
 /// Fig. 5: the paper's number of EP clusters.
 pub const PAPER_EP_CLUSTERS: f64 = 3.0;
 /// Variable EPs: the within-trial RMS of EP_d must reach one arm-map unit of the shoulder
@@ -70,6 +73,21 @@ pub fn within(x: f64, (lo, hi): (f64, f64)) -> bool {
 pub fn leads_in_range(shoulder: Option<f64>, elbow: Option<f64>) -> bool {
     let ok = |l: Option<f64>| l.is_some_and(|l| within(l, LEAD_RANGE_S));
     ok(shoulder) && ok(elbow)
+}
+
+/// The value at ability `a` of (ability, value) pairs, e.g. Fig. 7's cells or spreads
+/// (`None`: not measured at `a`).
+pub fn at_ability<T: Copy>(v: &[(f64, T)], a: f64) -> Option<T> {
+    v.iter().find(|(x, _)| (x - a).abs() < 1e-12).map(|p| p.1)
+}
+
+/// C4's spread ratio from Fig. 7's (ability, RMS spread) pairs: the spread at the highest
+/// ability over the lowest's (`None`: either is missing, or the lowest is not positive).
+pub fn spread_ratio(spread: &[(f64, f64)]) -> Option<f64> {
+    match (at_ability(spread, C4_ABILITIES.0), at_ability(spread, C4_ABILITIES.1)) {
+        (Some(lo), Some(hi)) if lo > 0.0 => Some(hi / lo),
+        _ => None,
+    }
 }
 
 /// The most trained cup hits C2 allows among `valid` starts.
@@ -117,5 +135,16 @@ mod tests {
         assert!(!leads_in_range(Some(0.029), Some(0.1)) && !leads_in_range(Some(0.1), None));
         assert_eq!(max_hits(64.0), 20.0);
         assert!((max_hits(55.0) - 17.1875).abs() < 1e-12);
+    }
+
+    #[test]
+    fn c4_reads_fig7_by_ability_not_by_position() {
+        assert_eq!(C4_ABILITIES, (0.1, 0.9));
+        let spread = [(0.9, 0.01), (0.3, 0.5), (0.1, 0.04)];
+        assert_eq!(at_ability(&spread, 0.1), Some(0.04));
+        assert_eq!(at_ability(&spread, 0.6), None);
+        assert!((spread_ratio(&spread).unwrap() - 0.25).abs() < 1e-12);
+        assert_eq!(spread_ratio(&[(0.1, 0.0), (0.9, 0.01)]), None);
+        assert_eq!(spread_ratio(&[(0.1, 0.04)]), None);
     }
 }

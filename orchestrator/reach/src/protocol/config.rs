@@ -52,12 +52,12 @@ pub struct RunConfig {
     /// Where the cup stands in each training trial (`--cup-region`; beyond the paper,
     /// docs/generalization.md). `None` (absent in run.json): the system's one place, the paper's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cup_region: Option<super::places::CupRegion>,
+    pub cup_region: Option<super::region::CupRegion>,
     /// The evaluation over cup places at the end of training (`--eval-places`; `None`: the
-    /// region's default set, [`super::places::CupRegion::default_eval`], or none without a
+    /// region's default set, [`super::region::CupRegion::default_eval`], or none without a
     /// region).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub eval_places: Option<super::places::PlaceSet>,
+    pub eval_places: Option<super::region::PlaceSet>,
 }
 
 fn is_zero(x: &u64) -> bool {

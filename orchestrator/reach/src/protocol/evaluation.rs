@@ -81,7 +81,7 @@ impl Rig {
         let grid = self.ranges.evaluation(GRID, self.eval_grid);
         let runs = self.evaluate_postures(&grid, ability, timeout, traj_path.is_some())?;
         if let Some(p) = traj_path {
-            runfolder::trajectory::write(p, &runs)?;
+            runfolder::trajectory::write(p, runs.iter().map(|r| (r.start, &r.rows[..])))?;
         }
         Ok(Condition::from_trials(runs.iter().map(EvalRun::eval_trial).collect(), DT))
     }

@@ -9,8 +9,10 @@
 //! | [`schedule`] | the ability schedule A(c) |
 //! | [`postures`] | start postures: random draws with the invalid-posture guard, a postures file, the grids of cell centres |
 //! | [`evaluation`] | the 64-posture evaluation (and any list of postures) with learning off |
+//! | [`probes`] | the co-simulation probes the report, world check, screen and sweep share: the cup's geometry, a saved learner loaded, the Fig. 7 and Fig. 8 trials |
 //! | [`checkpoint`] | the checkpoint file format and its crash-safe writing |
-//! | [`places`] | beyond the paper: the cup's place per training trial (a region), the evaluation over places |
+//! | [`region`] | beyond the paper: cup regions and place sets (their spellings) and the training trials' place draws |
+//! | [`places`] | beyond the paper: the region checked by the world check, the evaluation over places (`places.json`) |
 //! | [`trainer`] | a training run: evaluations, trials, run files, checkpoints, resume |
 
 pub mod checkpoint;
@@ -19,6 +21,8 @@ pub mod contract;
 pub mod evaluation;
 pub mod places;
 pub mod postures;
+pub mod probes;
+pub mod region;
 pub mod rig;
 pub mod schedule;
 pub mod trainer;

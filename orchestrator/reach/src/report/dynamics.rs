@@ -83,7 +83,7 @@ pub fn measure(dir: &Path) -> Result<Vec<Row>> {
     let cfg: RunConfig = run.config.clone();
     let states = states(dir, cfg.cycles)?;
     let mut rig = Rig::new(&cfg)?;
-    let world = match super::cosims::geometry(&mut rig)? {
+    let world = match crate::protocol::probes::geometry(&mut rig)? {
         Some(_) => Some(crate::world::check(&mut rig, crate::world::RESOLUTION_DEG)?),
         None => None,
     };
@@ -93,7 +93,7 @@ pub fn measure(dir: &Path) -> Result<Vec<Row>> {
     for (cycle, bin) in states {
         let (ep, value) = field(&mut rig, &bin, EVAL_ABILITY, gaze, &postures)?;
         let steps = LearnerMoment::read(&bin)?.learner_steps;
-        super::cosims::load_moment(&mut rig, &bin)?;
+        crate::protocol::probes::load_moment(&mut rig, &bin)?;
         let c = rig.evaluate(EVAL_ABILITY, cfg.timeout_cycles, None)?;
         let detours = world.as_ref().map(|w| {
             let mut m = crate::claims::Measures::none();

@@ -10,14 +10,13 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use anyhow::Result;
-use serde::{Deserialize, Serialize};
 
-use super::cosims::{load_moment, MOMENTS};
 use super::doc::Doc;
 use super::inputs::RunInputs;
-use super::numbers::ReportNumbers;
+use super::numbers::{FieldNumbers, ReportNumbers};
 use super::paper::{condition_label, POSTURE_90_90_DEG};
 use super::scene::{f, Ctx};
+use crate::protocol::probes::{load_moment, MOMENTS};
 use plotters::style::RGBColor;
 
 use crate::figures::{arrow, heat_color, Figure, Line, Marker, Panel, Points, DARK, GREY, RED};
@@ -50,26 +49,6 @@ pub struct MomentField {
     pub ep_desired: Vec<[f64; 2]>,
     pub value: Vec<f64>,
     pub numbers: FieldNumbers,
-}
-
-/// The summary of one moment's field (report.json `knowledge`).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct FieldNumbers {
-    /// Mean and standard deviation of EP_d over the postures, deg.
-    pub ep_desired_mean_deg: [f64; 2],
-    pub ep_desired_sd_deg: [f64; 2],
-    /// The critic's value over the postures.
-    pub value_min: f64,
-    pub value_max: f64,
-    /// The posture whose value is largest, deg.
-    pub value_argmax_deg: [f64; 2],
-    /// The plant started at the mean EP_d: fingertip (m), cup and handle contact.
-    pub tip_at_mean_ep: [f64; 2],
-    pub cup_at_mean_ep: bool,
-    pub handle_at_mean_ep: bool,
-    /// Of the points of the joint-space segment from the untrained mean EP_d to this one,
-    /// how many start the plant on the cup (`None` for `before` itself).
-    pub path_cup_points: Option<u32>,
 }
 
 /// The arm map's units' preferred postures: min + k (max - min) / 20, shoulder-major.

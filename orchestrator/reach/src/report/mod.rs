@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 
 pub use doc::Doc;
-pub use numbers::{ci_rows, CondNumbers, ReportNumbers};
+pub use numbers::{CondNumbers, ReportNumbers};
 pub use paper::{condition_label, PAPER_TIMES};
 
 use crate::claims;

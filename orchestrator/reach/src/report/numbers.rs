@@ -4,9 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::knowledge::FieldNumbers;
-use super::paper::PAPER_TIMES;
-use crate::analysis::{self, Kinematics, Lead, MeanCi};
+use crate::analysis::{Kinematics, Lead};
 use crate::figures::Geometry;
 use crate::runfolder::Condition;
 
@@ -81,18 +79,15 @@ impl WorldNumbers {
     /// The counts of `w`, and the cup hits of `trained` (its trials in the order of `w`'s
     /// starts, as the protocol runs them) at forced and need-curve starts.
     pub fn of(w: &crate::world::WorldFile, trained: Option<&Condition>) -> WorldNumbers {
-        let trained = trained.filter(|c| c.trials.len() == w.starts.len());
-        let hits = |f: &dyn Fn(&crate::world::Start) -> bool| {
-            trained.map(|c| c.trials.iter().zip(&w.starts).filter(|(t, s)| t.valid && t.cup_hit && f(s)).count() as u32)
-        };
+        let k = w.count_at_starts(trained);
         WorldNumbers {
             c1: w.c1,
             c1_fails: w.c1_fails.clone(),
             valid_starts: w.valid_starts,
             forced_starts: w.forced_starts,
             need_curve_starts: w.need_curve_starts,
-            trained_hits_forced: hits(&|s| s.forced),
-            trained_hits_need_curve: hits(&|s| s.needs_curve),
+            trained_hits_forced: k.map(|k| k.hits_forced),
+            trained_hits_need_curve: k.map(|k| k.hits_need_curve),
         }
     }
 }
@@ -133,15 +128,6 @@ impl TouchCounts {
             }
         }
         Some(TouchCounts { reported, fingertip, by_part })
-    }
-
-    /// The share of fingertip touches.
-    pub fn fingertip_share(&self) -> f64 {
-        if self.reported == 0 {
-            f64::NAN
-        } else {
-            self.fingertip as f64 / self.reported as f64
-        }
     }
 }
 
@@ -203,14 +189,22 @@ impl ReportNumbers {
     }
 }
 
-/// Mean and 95 % CI over seeds of each condition's time and cup hits.
-pub fn ci_rows(per_seed: &[ReportNumbers]) -> Vec<(String, MeanCi, MeanCi)> {
-    let mut out = Vec::new();
-    for (name, _) in PAPER_TIMES {
-        let times: Vec<f64> = per_seed.iter().map(|r| r.time(name)).collect();
-        let hits: Vec<f64> =
-            per_seed.iter().map(|r| r.conditions.get(name).map(|c| c.cup_hits as f64).unwrap_or(f64::NAN)).collect();
-        out.push((name.to_owned(), analysis::mean_ci(&times), analysis::mean_ci(&hits)));
-    }
-    out
+/// The summary of one moment's field (report.json `knowledge`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FieldNumbers {
+    /// Mean and standard deviation of EP_d over the postures, deg.
+    pub ep_desired_mean_deg: [f64; 2],
+    pub ep_desired_sd_deg: [f64; 2],
+    /// The critic's value over the postures.
+    pub value_min: f64,
+    pub value_max: f64,
+    /// The posture whose value is largest, deg.
+    pub value_argmax_deg: [f64; 2],
+    /// The plant started at the mean EP_d: fingertip (m), cup and handle contact.
+    pub tip_at_mean_ep: [f64; 2],
+    pub cup_at_mean_ep: bool,
+    pub handle_at_mean_ep: bool,
+    /// Of the points of the joint-space segment from the untrained mean EP_d to this one,
+    /// how many start the plant on the cup (`None` for `before` itself).
+    pub path_cup_points: Option<u32>,
 }

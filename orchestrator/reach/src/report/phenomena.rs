@@ -15,6 +15,7 @@ use super::paper::*;
 use crate::claims::{self, Judged, Verdict};
 use crate::protocol::Ranges;
 use crate::runfolder::trajectory::Sample;
+use crate::runfolder::TrajRow;
 
 /// A handle touch counts as near the ring-finger tip within this distance of the handle's
 /// surface (top view), m.
@@ -22,6 +23,14 @@ pub const TIP_NEAR_M: f64 = 0.01;
 /// The command that replays an evaluation through the model crate and tells which hand
 /// part touched (for plants that do not report it; it agrees with ArmPlant's outputs).
 pub const TOUCHES_CMD: &str = "cargo run --release -p reach-models --example touches -- replay RUN trained";
+
+/// Fig. 7's arm-map cells visited at each ability: (ability, cells of 441), from the
+/// exploration test's runs (the report's and the screen's one count).
+pub fn fig7_cells(runs: &[(f64, Vec<TrajRow>)], ranges: &Ranges) -> Vec<(f64, u32)> {
+    runs.iter()
+        .map(|(a, rows)| (*a, cells_visited(rows.iter().map(|r| (r.shoulder, r.elbow)), ranges) as u32))
+        .collect()
+}
 
 /// The arm-map cell (nearest unit, 21 x 21) of each posture; the number of distinct ones.
 pub fn cells_visited(joints: impl Iterator<Item = (f64, f64)>, r: &Ranges) -> usize {
@@ -51,10 +60,7 @@ fn tip_to_handle(rows: &[Sample], n: &ReportNumbers) -> Vec<f64> {
 /// The numbers of this table that the figures do not compute.
 pub fn measure(n: &mut ReportNumbers, inp: &RunInputs, sims: &Sims) {
     if let Some(runs) = &sims.fig7 {
-        n.fig7_cells_a01 = runs
-            .iter()
-            .find(|(a, _)| (*a - FIG7_ABILITIES[0]).abs() < 1e-12)
-            .map(|(_, rows)| cells_visited(rows.iter().map(|r| (r.shoulder, r.elbow)), &sims.ranges) as u32);
+        n.fig7_cells_a01 = claims::at_ability(&fig7_cells(runs, &sims.ranges), claims::C4_ABILITIES.0);
     }
     if !inp.before_rows.is_empty() {
         let trials: BTreeSet<usize> = inp.before_rows.iter().map(|r| r.trial).collect();
@@ -204,7 +210,8 @@ fn rows(n: &ReportNumbers, j: &Judged) -> Vec<Vec<String>> {
         "C3",
     ));
     let cells = (SIDE * SIDE) as u32;
-    let spread = n.fig7_spread_m.first().map(|s| format!("RMS spread {:.1} cm around 90/90 deg", s.1 * 100.0));
+    let spread = claims::at_ability(&n.fig7_spread_m, claims::C4_ABILITIES.0)
+        .map(|s| format!("RMS spread {:.1} cm around 90/90 deg", s * 100.0));
     let cover = n.fig7_cells_a01.map(|c| format!("{c} of {cells} arm-map cells visited in {FIG7_CYCLES} cycles"));
     let eval = match (n.untrained_cells, n.untrained_cells_per_trial) {
         (Some(c), Some(p)) => format!("; the untrained evaluation visits {c} of {cells} ({p:.0} per trial)"),

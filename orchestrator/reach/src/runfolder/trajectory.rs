@@ -7,7 +7,6 @@ use std::path::Path;
 use anyhow::{anyhow, Context, Result};
 
 use super::write_atomic;
-use crate::protocol::evaluation::EvalRun;
 
 /// One sample of a trial: the plant's outputs and the EPs issued at them (NaN where none
 /// was issued: the last sample of a trial that timed out).
@@ -62,13 +61,13 @@ pub fn push_rows(out: &mut String, trial: usize, start_deg: (f64, f64), rows: &[
     }
 }
 
-/// Write the trajectories of an evaluation (trial k = the k-th posture; skipped postures
-/// have no rows).
-pub fn write(path: &Path, runs: &[EvalRun]) -> Result<()> {
+/// Write the trajectories of an evaluation: each trial's start posture (rad) and rows
+/// (trial k = the k-th posture; skipped postures have no rows).
+pub fn write<'a>(path: &Path, runs: impl IntoIterator<Item = ((f64, f64), &'a [TrajRow])>) -> Result<()> {
     let mut text = String::from(HEADER);
     text.push('\n');
-    for (k, r) in runs.iter().enumerate() {
-        push_rows(&mut text, k, (r.start.0.to_degrees(), r.start.1.to_degrees()), &r.rows);
+    for (k, (start, rows)) in runs.into_iter().enumerate() {
+        push_rows(&mut text, k, (start.0.to_degrees(), start.1.to_degrees()), rows);
     }
     write_atomic(path, text.as_bytes())
 }

@@ -18,8 +18,9 @@ use super::plan::{Plan, Run};
 use super::spec::{Mode, SweepSpec};
 use crate::claims::ep;
 use crate::protocol::checkpoint::{CHECKPOINT, CHECKPOINT_PREV};
+use crate::protocol::probes;
 use crate::protocol::{Rig, RunConfig, Trainer};
-use crate::report::{cosims, fig8};
+use crate::report::fig8;
 use crate::runfolder::{read_json, trajectory, write_json};
 use crate::{screen, world};
 
@@ -78,8 +79,8 @@ impl RunRecord {
 /// A = 0.1, spreads) and the EP measures of the trained evaluation.
 fn measures(cfg: &RunConfig, dir: &Path) -> Result<Measures> {
     let mut rig = Rig::new(cfg)?;
-    let rows = cosims::fig8_trial(&mut rig, dir, cfg.ability_end, cfg.timeout_cycles)?;
-    let geometry = cosims::geometry(&mut rig)?;
+    let rows = probes::fig8_trial(&mut rig, dir, cfg.ability_end, cfg.timeout_cycles)?;
+    let geometry = probes::geometry(&mut rig)?;
     rig.terminate()?;
     let (cells, spread) = screen::fig7_measures(cfg)?;
     let trained = dir.join("eval_trained.csv");
@@ -87,7 +88,7 @@ fn measures(cfg: &RunConfig, dir: &Path) -> Result<Measures> {
     Ok(Measures {
         leads: rows.as_ref().map(|r| fig8::leads(r).inversion_s).unwrap_or([None, None]),
         south: rows.as_ref().zip(geometry.as_ref()).map(|(r, g)| fig8::passes_south(r, g)),
-        cells: cells.first().map(|c| c.1),
+        cells: crate::claims::at_ability(&cells, crate::claims::C4_ABILITIES.0),
         spread: spread.iter().map(|s| s.1).collect(),
         ep,
     })

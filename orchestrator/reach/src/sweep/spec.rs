@@ -30,6 +30,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
+use crate::protocol::region;
+
 /// The format of sweep.toml this version writes and reads.
 pub const SPEC_FORMAT: u32 = 1;
 
@@ -185,10 +187,10 @@ pub struct SweepSpec {
     pub backend: Backend,
     /// Every run's cup region (`--cup-region`; a `cup_region` grid axis overrides it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cup_region: Option<crate::protocol::places::CupRegion>,
+    pub cup_region: Option<region::CupRegion>,
     /// Every run's evaluation over cup places (`--eval-places`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub eval_places: Option<crate::protocol::places::PlaceSet>,
+    pub eval_places: Option<region::PlaceSet>,
 }
 
 fn is_centres(g: &crate::protocol::EvalGrid) -> bool {
@@ -209,9 +211,8 @@ fn paper_cycles() -> u64 {
 pub fn parse_grid_arg(arg: &str) -> Result<Axis, String> {
     let bad = |why: &str| format!("--grid {arg}: {why} (expected COMPONENT.NAME=V1,V2,..., e.g. plant.kp=700,800)");
     let (name, values) = arg.split_once('=').ok_or_else(|| bad("no '='"))?;
-    if name.trim() == crate::protocol::places::AXIS {
-        return crate::protocol::places::parse_axis_arg(values)
-            .map(|values| Axis { name: name.trim().to_owned(), values });
+    if name.trim() == region::AXIS {
+        return parse_axis_arg(values).map(|values| Axis { name: name.trim().to_owned(), values });
     }
     let values: Vec<GridValue> = values.split(',').map(|v| GridValue::Text(v.trim().to_owned())).collect();
     if values.iter().any(|v| v.spelling().is_empty()) {
@@ -261,9 +262,8 @@ impl SweepSpec {
             }
             for (k, v) in a.values.iter().enumerate() {
                 let s = v.spelling();
-                if a.name == crate::protocol::places::AXIS {
-                    crate::protocol::places::CupRegion::parse_axis(&s)
-                        .map_err(|e| anyhow::anyhow!("--grid {}: {e}", a.name))?;
+                if a.name == region::AXIS {
+                    region::CupRegion::parse_axis(&s).map_err(|e| anyhow::anyhow!("--grid {}: {e}", a.name))?;
                 } else {
                     ssp::parse_set(&format!("{}={s}", a.name))
                         .map_err(|e| anyhow::anyhow!("--grid {}: {e}", a.name))?;
@@ -338,6 +338,35 @@ impl SweepSpec {
         );
         d
     }
+}
+
+/// The values of a `cup_region` grid axis as `--grid` writes them: regions (or `none`)
+/// separated by `|`, each checked.
+pub fn parse_axis_arg(values: &str) -> Result<Vec<GridValue>, String> {
+    values
+        .split('|')
+        .map(|v| {
+            let v = v.trim();
+            region::CupRegion::parse_axis(v).map_err(|e| format!("--grid {}={values}: {e}", region::AXIS))?;
+            Ok(GridValue::Text(v.to_owned()))
+        })
+        .collect()
+}
+
+/// Every cup region a sweep trains on (its fixed `cup_region` and its `cup_region` axis's
+/// values), each once, for the checks before the sweep starts.
+pub fn regions_of(spec: &SweepSpec) -> Result<Vec<region::CupRegion>> {
+    let mut v: Vec<region::CupRegion> = spec.cup_region.iter().cloned().collect();
+    for a in spec.grid.iter().filter(|a| a.name == region::AXIS) {
+        for value in &a.values {
+            if let Some(r) = region::CupRegion::parse_axis(&value.spelling()).map_err(anyhow::Error::msg)? {
+                if !v.contains(&r) {
+                    v.push(r);
+                }
+            }
+        }
+    }
+    Ok(v)
 }
 
 #[cfg(test)]
