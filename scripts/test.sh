@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The test command (README "Tests", called by .ci/run): installs the Debian packages a
+# The test command (README, "Quick start"; called by .ci/run): installs the Debian packages a
 # fresh machine lacks, builds the FMUs, runs the Rust tests of every crate and the fmpy
 # cross-validation in Python.
 set -euo pipefail

@@ -2,7 +2,7 @@
 """The researcher's reference loop: the paper's closed training loop in NumPy + fmpy.
 
 This is the baseline for the performance comparison: the actor-critic of Caligiore,
-Parisi and Baldassarre (2010), eqs. 3-6, written the way a careful researcher would write
+Guglielmelli, Borghi, Parisi and Baldassarre (2010), eqs. 3-6, written the way a careful researcher would write
 it in Python -- a *dense* NumPy implementation (every one of the 882 x 441 actor weights
 and traces is touched every step, as the equations read) -- mastering our plant FMU
 (ArmPlant.fmu) through fmpy with the 0.01 s master step and the training protocol of

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-/// FMI 2.0 co-simulation master for the reaching experiment (Caligiore et al. 2010):
+/// FMI 2.0 and 3.0 co-simulation master for the reaching experiment (Caligiore et al. 2010):
 /// trains the ReachLearner FMU on the ArmPlant FMU (or any FMU with the same
 /// variables) through FMI only.
 #[derive(Parser, Debug)]

@@ -1,5 +1,5 @@
-//! `reach`: the reaching experiment of Caligiore, Parisi and Baldassarre (2010) as an
-//! FMI 2.0 co-simulation master.
+//! `reach`: the reaching experiment of Caligiore, Guglielmelli, Borghi, Parisi and
+//! Baldassarre (ICDL 2010) as a co-simulation master of FMI 2.0 and 3.0 FMUs.
 //!
 //! It drives FMUs only through FMI (the `fmu-host` crate, which imports them with the
 //! `fmi` crate): any plant FMU with the contract's variables can replace ArmPlant.

@@ -25,10 +25,14 @@ assert abs(len(a) - len(b)) <= 1, (len(a), len(b))
 worst = 0.0
 for name in a.dtype.names:
     assert name in b.dtype.names, name
-    d = float(np.max(np.abs(np.asarray(a[name][:n], float) - np.asarray(b[name][:n], float))))
-    worst = max(worst, d if name != 'time' else 0.0)
+    x, y = np.asarray(a[name][:n], float), np.asarray(b[name][:n], float)
+    # A NaN (an empty or non-numeric value) fails: max() would let it pass.
+    assert not (np.isnan(x).any() or np.isnan(y).any()), f"{name}: NaN in a column"
+    d = float(np.max(np.abs(x - y)))
     if name == 'time':
         assert d < 1e-9, d
+    else:
+        worst = max(worst, d)
 print(worst)
 assert worst == 0.0, worst
 "#;
@@ -105,7 +109,7 @@ fn run_matches_fmpy_ssp_runner() {
     // The stated system: in fmpy's convention every connector starts at 0, so the learner's
     // first EP is a 1.3 rad step away from the arm, an impact the plant's impact substeps
     // integrate (models/tests/divergence.rs); its flat parameter set holds no Boolean, which
-    // fmpy 0.3.32's SSP runner would read as true (README, "Cross-validation").
+    // fmpy 0.3.32's SSP runner would read as true (docs/crossval.md).
     let stated = stated_system();
     let o = run(&[
         "export-ssp",
