@@ -133,22 +133,66 @@ def test_seeding_is_deterministic_and_instances_are_independent():
 
 @pytest.mark.parametrize("kind", ["sync", "async"])
 def test_vector_environments(kind):
+    """Each sub-environment is the registered environment driven by hand: the same
+    observations, rewards and ends for the same actions, and after an end (Gymnasium's
+    next-step autoreset) one step that is the reset: its observation is that of `reset()`,
+    reward 0, neither terminated nor truncated."""
     make = lambda: gym.make("ReachFMI/ArmReach-v0")  # noqa: E731
     cls = gym.vector.SyncVectorEnv if kind == "sync" else gym.vector.AsyncVectorEnv
     venv = cls([make, make])
+    singles = [make(), make()]
     try:
         obs, info = venv.reset(seed=[5, 6])
         assert obs.shape == (2, 4)
-        single = ReachEnv()
-        o0, _ = single.reset(seed=5)
-        assert np.array_equal(obs[0], o0)
+        for k, seed in enumerate((5, 6)):
+            o, _ = singles[k].reset(seed=seed)
+            assert np.array_equal(obs[k], o)
         venv.action_space.seed(1)
-        for _ in range(650):  # past one timeout: autoreset works
-            obs, r, term, trunc, info = venv.step(venv.action_space.sample())
+        ended = [False, False]
+        ends, resets = [0, 0], [0, 0]
+        for _ in range(650):  # past one timeout: every sub-environment ends at least once
+            actions = venv.action_space.sample()
+            obs, r, term, trunc, info = venv.step(actions)
             assert obs.shape == (2, 4)
-        single.close()
+            for k in range(2):
+                if ended[k]:
+                    o, _ = singles[k].reset()
+                    assert np.array_equal(obs[k], o), (k, obs[k], o)
+                    assert r[k] == 0.0 and not term[k] and not trunc[k]
+                    ended[k] = False
+                    resets[k] += 1
+                else:
+                    o, rk, tk, trk, _ = singles[k].step(actions[k])
+                    assert np.array_equal(obs[k], o), (k, obs[k], o)
+                    assert (r[k], bool(term[k]), bool(trunc[k])) == (rk, tk, trk)
+                    ended[k] = tk or trk
+                    ends[k] += ended[k]
+        assert min(ends) >= 1 and min(resets) >= 1, (ends, resets)
     finally:
         venv.close()
+        for e in singles:
+            e.close()
+
+
+def test_registered_ids_have_the_trial_length_and_step_after_the_end_raises():
+    for env_id in ("ReachFMI/ArmReach-v0", "ReachFMI/ArmReachStated-v0", "ReachFMI/ArmReachAnalytic-v0",
+                   "ReachFMI/ArmReachFMI3-v0"):
+        assert gym.spec(env_id).max_episode_steps == 600, env_id
+    env = ReachEnv(timeout=3)
+    try:
+        env.reset(seed=1)
+        steps, done = 0, False
+        while not done:
+            _, _, term, trunc, _ = env.step(env.action_space.sample())
+            steps += 1
+            done = term or trunc
+        assert steps <= 3
+        with pytest.raises(RuntimeError, match=r"the episode ended at step \d+, (terminated|truncated).*call reset\(\)"):
+            env.step(env.action_space.sample())
+        env.reset()
+        env.step(env.action_space.sample())  # a new episode steps again
+    finally:
+        env.close()
 
 
 def test_postures_list_skips_invalid_postures_and_options_posture_raises():

@@ -10,13 +10,15 @@ Registered ids (``gymnasium.make(id, **overrides)``):
 | ``ReachFMI/ArmReachStated-v0`` | ``systems/paper-stated`` (the paper's stated values only) | ArmPlant.fmu |
 | ``ReachFMI/ArmReachAnalytic-v0`` | ``systems/paper-stated`` | ArmPlantAnalytic.fmu |
 
-No ``max_episode_steps`` is registered: the environment truncates itself after ``timeout``
-(600) steps, the paper's trial length. See :mod:`reach_gym.env` for every choice.
+Each id is registered with ``max_episode_steps`` = 600, the paper's trial length, which the
+environment's own ``timeout`` (600) also truncates at (a larger ``timeout`` given to ``make``
+needs a larger ``max_episode_steps`` too). ``step()`` after the end of an episode raises; call
+``reset()``. See :mod:`reach_gym.env` for every choice.
 """
 
 from gymnasium.envs.registration import register, registry
 
-from .env import CupRegion, InvalidPosture, ReachEnv, parse_cup_region
+from .env import TIMEOUT, CupRegion, InvalidPosture, ReachEnv, parse_cup_region
 from .fmu import FMUError
 
 __all__ = ["ReachEnv", "InvalidPosture", "FMUError", "CupRegion", "parse_cup_region"]
@@ -30,4 +32,5 @@ _ENVS = {
 
 for _id, _kw in _ENVS.items():
     if _id not in registry:
-        register(id=_id, entry_point="reach_gym.env:ReachEnv", kwargs=_kw, disable_env_checker=False)
+        register(id=_id, entry_point="reach_gym.env:ReachEnv", kwargs=_kw, max_episode_steps=TIMEOUT,
+                 disable_env_checker=False)

@@ -25,6 +25,8 @@ The choices the issue leaves open, and what this environment does:
   with the hand, else 0.0): the paper's sparse reward, unshaped, no step cost.
 * **terminated**: reward > 0.5 (the master's test). **truncated**: after ``timeout`` (600)
   steps of 0.01 s without reward (``truncated`` is never set together with ``terminated``).
+  ``step()`` after either raises ``RuntimeError``: call ``reset()`` (the registered ids also
+  have ``max_episode_steps`` = 600, the same limit).
   ``info`` on every step: ``cycles`` (plant steps in this trial), ``cup_contact``,
   ``handle_contact``, ``cup_hit`` (a cup contact on a step before the rewarded one, as
   ``reach`` counts it), ``reached``; at the end also ``time_to_reach_s`` = cycles x 0.01 s (a
@@ -134,13 +136,14 @@ def learner_ranges(system: Optional[ssp.System]) -> dict:
     if system is None or "learner" not in system.components:
         return out
     bound = system.parameters("learner")
-    starts = {}
+    from fmpy import read_model_description
+    learner = ssp.component_fmu(system, "learner")  # FileNotFoundError naming it when missing
     try:
-        from fmpy import read_model_description
-        md = read_model_description(str(ssp.component_fmu(system, "learner")))
-        starts = {v.name: float(v.start) for v in md.modelVariables if v.name in out and v.start is not None}
-    except Exception:
-        pass
+        md = read_model_description(str(learner))
+    except Exception as e:
+        raise FMUError(f"cannot read the learner's ranges from {learner} (the system's learner, "
+                       f"{system.path}): {e}") from e
+    starts = {v.name: float(v.start) for v in md.modelVariables if v.name in out and v.start is not None}
     for k in out:
         if k in bound:
             out[k] = float(bound[k])
@@ -384,6 +387,7 @@ class ReachEnv(gym.Env):
         self.ep = np.array([math.nan, math.nan])
         self.posture = None
         self._started = False
+        self._ended = False
 
     # -- the protocol ----------------------------------------------------------------------
     def start(self, shoulder: float, elbow: float, cup=None) -> bool:
@@ -404,6 +408,7 @@ class ReachEnv(gym.Env):
         self.posture = (float(shoulder), float(elbow))
         self.ep = np.array([math.nan, math.nan])
         self._started = True
+        self._ended = False
         return not (self._flags[1] or self._flags[0] or self._out[R] >= 0.5)
 
     def _read(self):
@@ -502,6 +507,9 @@ class ReachEnv(gym.Env):
     def step(self, action):
         if not self._started:
             raise RuntimeError("call reset() before step()")
+        if self._ended:
+            how = "terminated (the hand reached the handle)" if self.reached else f"truncated (timeout, {self.timeout} steps)"
+            raise RuntimeError(f"the episode ended at step {self.cycles}, {how}: call reset() before step()")
         ep = self.eps(action)
         self.ep = ep
         self._set_ep([float(ep[0]), float(ep[1])])
@@ -522,6 +530,7 @@ class ReachEnv(gym.Env):
             info["touch_fingertip"] = bool(self._touch[1]()[0])
         if terminated or truncated:
             info["time_to_reach_s"] = self.cycles * DT
+            self._ended = True
         return self._obs(), reward, terminated, truncated, info
 
     # -- geometry and rendering ------------------------------------------------------------
