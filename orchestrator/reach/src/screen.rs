@@ -61,9 +61,12 @@ impl ScreenFile {
     }
 }
 
+/// Fig. 7's measures: (ability, cells visited) and (ability, RMS spread, m).
+pub type Fig7Measures = (Vec<(f64, u32)>, Vec<(f64, f64)>);
+
 /// Fig. 7 of a run's settings: (ability, cells visited) and (ability, RMS spread), both
 /// empty when the learner cannot clamp EP_d.
-pub fn fig7_measures(cfg: &RunConfig) -> Result<(Vec<(f64, u32)>, Vec<(f64, f64)>)> {
+pub fn fig7_measures(cfg: &RunConfig) -> Result<Fig7Measures> {
     let mut rig = Rig::new(cfg)?;
     let can_clamp = contract::has_all(rig.learner(), &probes::CLAMP_VARS);
     let ranges = rig.ranges;

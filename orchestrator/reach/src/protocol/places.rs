@@ -297,6 +297,9 @@ pub fn evaluate_run(rig: &mut Rig, cfg: &super::RunConfig, dir: &Path, abilities
 
 #[cfg(test)]
 mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
     use super::*;
 
     #[test]
