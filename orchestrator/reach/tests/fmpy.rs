@@ -18,17 +18,26 @@ fn python() -> Option<String> {
 
 const COMPARE: &str = r#"
 import sys, numpy as np
-a = np.genfromtxt(sys.argv[1], delimiter=',', names=True, deletechars='')
-b = np.genfromtxt(sys.argv[2], delimiter=',', names=True, deletechars='')
+def read(path):
+    return np.genfromtxt(path, delimiter=',', names=True, deletechars='', dtype=None, encoding='utf-8')
+def column(t, name):
+    # Booleans as written (True/False, true/false) are 1/0; any other text is an error,
+    # and a NaN (an empty or non-numeric value) fails: max() would let it pass.
+    v = t[name]
+    if v.dtype.kind in 'US':
+        flags = {'true': 1.0, 'false': 0.0}
+        v = [flags.get(x.strip().lower(), None) for x in v.astype(str)]
+        assert None not in v, f"{name}: a value that is neither a number nor a Boolean"
+    x = np.asarray(v, float)
+    assert not np.isnan(x).any(), f"{name}: NaN in a column"
+    return x
+a, b = read(sys.argv[1]), read(sys.argv[2])
 n = min(len(a), len(b))
 assert abs(len(a) - len(b)) <= 1, (len(a), len(b))
 worst = 0.0
 for name in a.dtype.names:
     assert name in b.dtype.names, name
-    x, y = np.asarray(a[name][:n], float), np.asarray(b[name][:n], float)
-    # A NaN (an empty or non-numeric value) fails: max() would let it pass.
-    assert not (np.isnan(x).any() or np.isnan(y).any()), f"{name}: NaN in a column"
-    d = float(np.max(np.abs(x - y)))
+    d = float(np.max(np.abs(column(a, name)[:n] - column(b, name)[:n])))
     if name == 'time':
         assert d < 1e-9, d
     else:
