@@ -1,9 +1,9 @@
 //! Figures drawn with plotters, each as PNG and SVG from one description.
 //!
 //! A [`Figure`] is a grid of [`Panel`]s: top views of the workspace (cup, handle and
-//! working-space edge, plus lines, dots and density cells; [`scene`]), bar charts, time
-//! series, curves with a confidence band and heat maps ([`charts`]), all drawn from the
-//! description in [`model`]. Text in PNGs uses
+//! working-space edge, plus lines, dots and density cells; `scene`), bar charts, time
+//! series, curves with a confidence band and heat maps (`charts`), all drawn from the
+//! description in `model`. Text in PNGs uses
 //! the embedded DejaVu Sans (no system fonts).
 
 mod charts;
