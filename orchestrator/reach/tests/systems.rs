@@ -1,16 +1,34 @@
 //! The shipped systems: `systems/paper` (the default: the paper's stated values plus the
-//! calibrated open choices of docs/calibration.md, v2), `systems/paper-stated` (the stated
-//! values only, every open choice at the FMUs' start values) and `systems/mirrored` (the first
-//! calibration's world, v1's F1).
+//! calibrated open choices of docs/calibration.md, v3.5), `systems/paper-v2` (calibration
+//! v2.7's default), `systems/paper-stated` (the stated values only, every open choice at the
+//! FMUs' start values) and `systems/mirrored` (the first calibration's world, v1's F1).
 
 mod common;
 
 use common::*;
 use ssp::{SystemStructure, Value};
 
-/// The calibrated choices the default system adds, as docs/calibration.md (v2) names them
-/// (written out here, not read from the files under test).
-const CALIBRATED: [(&str, &str, Value); 4] = [
+/// The calibrated choices the default system adds, as docs/calibration.md (v3.5: stage 3's
+/// best) names them (written out here, not read from the files under test).
+const CALIBRATED: [(&str, &str, Value); 14] = [
+    ("plant", "handle_angle", Value::Real(0.0)),
+    ("plant", "handle_radius", Value::Real(0.0225)),
+    ("plant", "cup_friction", Value::Real(2.2)),
+    ("plant", "cup_restitution", Value::Real(0.35)),
+    ("plant", "cup_x", Value::Real(-0.205)),
+    ("plant", "cup_y", Value::Real(0.365)),
+    ("plant", "cup_radius", Value::Real(0.0275)),
+    ("plant", "hand_scale", Value::Real(0.85)),
+    ("plant", "handle_friction", Value::Real(2.0)),
+    ("plant", "handle_restitution", Value::Real(0.4)),
+    ("plant", "contact_frequency", Value::Real(180.0)),
+    ("plant", "gaze_start_x", Value::Real(0.03)),
+    ("plant", "gaze_start_y", Value::Real(0.305)),
+    ("learner", "noise_buffer", Value::Integer(1)),
+];
+
+/// The choices of `systems/paper-v2` (docs/calibration.md, v2.7's default).
+const CALIBRATED_V2: [(&str, &str, Value); 4] = [
     ("plant", "handle_angle", Value::Real(0.6)),
     ("plant", "handle_radius", Value::Real(0.03)),
     ("plant", "cup_friction", Value::Real(2.0)),
@@ -55,6 +73,11 @@ fn the_default_system_is_the_stated_one_plus_exactly_the_calibrated_choices() {
 }
 
 #[test]
+fn the_v2_system_is_the_stated_one_plus_exactly_v2_7s_choices() {
+    is_stated_plus("paper-v2", &CALIBRATED_V2);
+}
+
+#[test]
 fn the_mirrored_system_is_the_stated_one_plus_exactly_f1() {
     is_stated_plus("mirrored", &MIRRORED);
 }
@@ -86,6 +109,7 @@ fn the_stated_system_with_the_calibrated_sets_runs_like_the_default() {
             .map(|(c, n, v)| match v {
                 Value::Boolean(b) => format!("{c}.{n}={b}"),
                 Value::Real(x) => format!("{c}.{n}={x}"),
+                Value::Integer(i) => format!("{c}.{n}={i}"),
                 _ => unreachable!(),
             })
             .collect()
