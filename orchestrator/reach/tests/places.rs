@@ -13,6 +13,8 @@ use reach::protocol::places::PlacesFile;
 use reach::runfolder::EvalFile;
 
 const PLACE: (f64, f64) = (-0.06, 0.36);
+/// The default system's cup (systems/paper, docs/calibration.md v3.5), written out here.
+const DEFAULT_CUP: (f64, f64) = (-0.205, 0.365);
 
 fn fmi3(name: &str) -> PathBuf {
     let p = fmu(name).parent().unwrap().join("fmi3").join(format!("{name}.fmu"));
@@ -80,7 +82,7 @@ fn a_one_place_region_trains_as_the_system_with_the_cup_there_through_fmi2_and_f
     // a one-place run evaluated elsewhere: its own place is the one trained on
     let pf = PlacesFile::read(&home).unwrap();
     assert!(pf.region.is_none() && pf.places.len() == 1 && !pf.places[0].trained);
-    assert!((pf.places[0].distance_m - (0.06f64).hypot(0.06)).abs() < 1e-9);
+    assert!((pf.places[0].distance_m - (PLACE.0 - DEFAULT_CUP.0).hypot(PLACE.1 - DEFAULT_CUP.1)).abs() < 1e-9);
     assert!(!home.join("trial_places.csv").exists());
 }
 
