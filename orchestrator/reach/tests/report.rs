@@ -117,7 +117,9 @@ fn short_run_writes_every_figure_its_data_and_the_report() {
     let spread = |p: &[(f64, f64)]| reach::analysis::rms_spread(p);
     let s: Vec<f64> = ["0.1", "0.3", "0.6", "0.9"].iter().map(|a| spread(&by_a[*a])).collect();
     assert!(s[3] < 0.25 * s[0], "spread at A = 0.9 ({}) not well below A = 0.1 ({})", s[3], s[0]);
-    assert!(s[0] > s[1] && s[1] > s[2] && s[2] > s[3], "spreads {s:?}");
+    // with the default's unit-power noise (docs/calibration.md v3.5) the exploration at A = 0.1
+    // and 0.3 both fill the working space (about 0.26 m each), then it shrinks
+    assert!(s[0].min(s[1]) > s[2] && s[2] > s[3], "spreads {s:?}");
     let (h, rows) = csv_rows(&out.join("fig7_spread.csv"));
     assert_eq!(rows.len(), 4);
     let rs: Vec<f64> = rows.iter().map(|r| r[col(&h, "rms_spread_m")].parse().unwrap()).collect();
@@ -380,12 +382,13 @@ fn mirrored_arm_and_turned_handle_are_drawn_where_the_plant_puts_them() {
     assert!(res < 2e-3, "fk check residual {res} m under mirror");
     let worst = check_kinematics_against_the_plant(&out);
     assert!(worst < 2e-3, "the report's kinematics miss the plant's fingertip by {worst} m");
-    // the handle where handle_angle puts it on the default cup (0, 0.30), radius 0.04
+    // the handle where handle_angle puts it on the default cup (-0.205, 0.365), radius 0.0275
+    // (systems/paper, docs/calibration.md v3.5)
     let (h, rows) = csv_rows(&out.join("workspace.csv"));
     let handle = rows.iter().find(|r| r[col(&h, "kind")] == "handle").unwrap();
     let (hx, hy) = (num(&h, handle, "x"), num(&h, handle, "y"));
     assert!(
-        (hx - 0.04 * angle.cos()).abs() < 1e-9 && (hy - (0.30 + 0.04 * angle.sin())).abs() < 1e-9,
+        (hx - (-0.205 + 0.0275 * angle.cos())).abs() < 1e-9 && (hy - (0.365 + 0.0275 * angle.sin())).abs() < 1e-9,
         "handle at ({hx}, {hy})"
     );
     // the arm at 90/90 deg: a left arm's forearm points to +x (a right arm's to -x)

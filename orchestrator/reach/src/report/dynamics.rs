@@ -83,6 +83,8 @@ pub fn measure(dir: &Path) -> Result<Vec<Row>> {
     let cfg: RunConfig = run.config.clone();
     let states = states(dir, cfg.cycles)?;
     let mut rig = Rig::new(&cfg)?;
+    // the plant's parameters are read once it is initialized: a first start does that
+    rig.start_plant(std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2)?;
     let world = match super::cosims::geometry(&mut rig)? {
         Some(_) => Some(crate::world::check(&mut rig, crate::world::RESOLUTION_DEG)?),
         None => None,
