@@ -128,7 +128,10 @@ fn check_common(v: &Value, cycles: u64) {
 #[test]
 fn bench_json_has_every_field_and_the_reference() {
     let py = python();
-    let (v, err) = bench(&["--cycles", "2000", "--json", "--reference-cycles", "200"], py.as_deref());
+    // the reference loop has the stated values built in: it runs on the stated system
+    let stated = stated_system();
+    let sys = stated.to_str().unwrap();
+    let (v, err) = bench(&["--cycles", "2000", "--json", "--reference-cycles", "200", "--system", sys], py.as_deref());
     check_common(&v, 2000);
     assert_eq!(v["reference_cycles"].as_u64(), Some(200));
     assert!(v["scaling"].is_null());
@@ -149,10 +152,45 @@ fn bench_json_has_every_field_and_the_reference() {
     }
 }
 
+/// On the default system, which binds calibrated open choices the reference loop does not
+/// compute, the comparison is refused naming them (before any Python is looked for).
+#[test]
+fn bench_refuses_to_compare_a_system_the_reference_does_not_compute() {
+    let (v, _) = bench(&["--cycles", "300", "--json", "--reference-cycles", "10"], python().as_deref());
+    check_common(&v, 300);
+    assert!(v["reference_us"].is_null() && v["speedup"].is_null() && v["reference"].is_null());
+    let why = v["reference_missing"].as_str().unwrap();
+    for named in ["not comparable", "plant.cup_x=-0.205", "learner.noise_buffer=1", "systems/paper-stated"] {
+        assert!(why.contains(named), "{named} not in: {why}");
+    }
+    assert!(!why.contains("plant.kp"), "kp is built in: {why}");
+    // and a --set on the stated system is named the same way
+    let stated = stated_system();
+    let (v, _) = bench(
+        &[
+            "--cycles",
+            "300",
+            "--json",
+            "--reference-cycles",
+            "10",
+            "--system",
+            stated.to_str().unwrap(),
+            "--set",
+            "plant.kd=41",
+        ],
+        python().as_deref(),
+    );
+    assert!(v["reference_missing"].as_str().unwrap().contains("plant.kd=41"), "{}", v["reference_missing"]);
+}
+
 #[test]
 fn bench_without_python_reports_why_and_prints_null() {
     let missing = "no-such-python-for-reach-bench";
-    let (v, err) = bench(&["--cycles", "300", "--json", "--reference-cycles", "10", "--python", missing], None);
+    // on the stated system, whose experiment the reference loop computes
+    let stated = stated_system();
+    let sys = stated.to_str().unwrap();
+    let (v, err) =
+        bench(&["--cycles", "300", "--json", "--reference-cycles", "10", "--python", missing, "--system", sys], None);
     check_common(&v, 300);
     assert!(v["reference_us"].is_null());
     assert!(v["speedup"].is_null());
@@ -161,7 +199,7 @@ fn bench_without_python_reports_why_and_prints_null() {
     assert!(why.contains(missing), "{why}");
     assert!(err.contains("reference loop not measured") && err.contains(missing), "{err}");
     // the table says so too
-    let (t, _) = bench(&["--cycles", "300", "--python", missing], None);
+    let (t, _) = bench(&["--cycles", "300", "--python", missing, "--system", sys], None);
     let t = t.as_str().unwrap();
     assert!(t.starts_with("| measure | value |\n| --- | --- |\n"), "{t}");
     assert!(t.contains("| NumPy+fmpy reference loop, per cycle | not measured: "), "{t}");

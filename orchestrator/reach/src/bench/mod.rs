@@ -111,6 +111,25 @@ pub struct Report {
     pub set: Vec<String>,
 }
 
+/// The rig's effective parameters (the system's bindings after `--set`) that the reference
+/// loop does not compute ([`reference::not_built_in`]).
+fn reference_mismatch(rig: &Rig) -> Vec<String> {
+    let mut bound = Vec::new();
+    for comp in ["plant", "learner"] {
+        let Some(c) = rig.sys.index(comp) else { continue };
+        for (name, value) in rig.sys.params(c) {
+            let (x, written) = match value {
+                ssp::Value::Real(x) => (Some(*x), x.to_string()),
+                ssp::Value::Integer(i) => (None, i.to_string()),
+                ssp::Value::Boolean(b) => (None, b.to_string()),
+                ssp::Value::String(t) => (None, t.clone()),
+            };
+            bound.push((comp, name.as_str(), x, written));
+        }
+    }
+    reference::not_built_in(bound)
+}
+
 /// The whole bench.
 pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
     let out = opts.out;
@@ -127,6 +146,7 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
     if !out.is_quiet() {
         eprintln!("closed loop: {} cycles ...", opts.cycles);
     }
+    let unlike_reference = reference_mismatch(&rig);
     let run = measure_loop(&mut rig, cfg, opts.cycles)?;
     rig.terminate()?;
     drop(rig);
@@ -145,13 +165,15 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
     let peak = peak_rss_mb();
     let (reference, reference_missing) = match &opts.reference {
         None => (None, Some("skipped (--no-reference)".to_owned())),
-        // The reference loop has the paper's parameters built in: with overrides the two
-        // loops would not compute the same experiment.
-        Some(_) if !cfg.set.is_empty() => (
+        // The reference loop has the paper's stated parameters built in: a system (or a
+        // --set) that binds others would not compute the same experiment in both loops.
+        Some(_) if !unlike_reference.is_empty() => (
             None,
             Some(format!(
-                "not comparable: --set {} changes parameters the reference loop has built in",
-                cfg.set.iter().map(ssp::SetArg::as_str).collect::<Vec<_>>().join(" --set ")
+                "not comparable: the system binds {} that the reference loop does not compute \
+                 (it runs the stated values only: compare with --system {})",
+                unlike_reference.join(", "),
+                crate::locate::STATED_SYSTEM
             )),
         ),
         Some(r) => match run_reference(r, &plant_path, cfg.seed, out) {

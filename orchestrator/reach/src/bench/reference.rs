@@ -14,6 +14,41 @@ use crate::output::Output;
 /// The reference loop, relative to the repository root.
 pub const REFERENCE_SCRIPT: &str = "benches/reference/numpy_loop.py";
 
+/// The parameters the reference loop has built in (`numpy_loop.py`: the plant's gains, which
+/// it sets at every reset, and its learner's constructor defaults, the paper's stated values):
+/// `systems/paper-stated`'s bindings. Every other parameter of the plant stays at its FMU's
+/// start value there, and its learner reads eq. 3 as printed.
+pub const REFERENCE_BUILT_IN: [(&str, &str, f64); 13] = [
+    ("plant", "kp", 800.0),
+    ("plant", "kd", 40.0),
+    ("learner", "eta", 0.06),
+    ("learner", "gamma", 0.99),
+    ("learner", "lambda", 0.94),
+    ("learner", "sigma", 0.05),
+    ("learner", "noise_max", 10.0),
+    ("learner", "actor_weight_start", 0.001),
+    ("learner", "critic_weight_start", 0.0),
+    ("learner", "shoulder_min", 0.0),
+    ("learner", "shoulder_max", std::f64::consts::PI),
+    ("learner", "elbow_min", 0.0),
+    ("learner", "elbow_max", 160.0 * std::f64::consts::PI / 180.0),
+];
+
+/// The bindings of a system (component, name, value as written) that the reference loop does
+/// not compute: a parameter outside [`REFERENCE_BUILT_IN`], or one of them at another value.
+/// Empty: the two loops run the same experiment.
+pub fn not_built_in<'a>(bound: impl IntoIterator<Item = (&'a str, &'a str, Option<f64>, String)>) -> Vec<String> {
+    bound
+        .into_iter()
+        .filter(|(c, n, x, _)| {
+            !REFERENCE_BUILT_IN.iter().any(|(rc, rn, rv)| {
+                rc == c && rn == n && x.is_some_and(|x| (x - rv).abs() <= 1e-12 * rv.abs().max(1.0))
+            })
+        })
+        .map(|(c, n, _, v)| format!("{c}.{n}={v}"))
+        .collect()
+}
+
 /// What `numpy_loop.py --json` reported.
 #[derive(Debug, Clone, Serialize)]
 pub struct Reference {
@@ -124,4 +159,23 @@ pub fn run_reference(
         fmpy: string("fmpy"),
         wall_s: wall,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stated_values_are_built_in_and_anything_else_is_named() {
+        let b = |c: &'static str, n: &'static str, x: f64| (c, n, Some(x), x.to_string());
+        assert!(not_built_in([b("plant", "kp", 800.0), b("learner", "elbow_max", 2.792526803190927)]).is_empty());
+        assert_eq!(
+            not_built_in([
+                b("plant", "kd", 41.0),
+                b("plant", "cup_x", -0.2),
+                ("learner", "noise_buffer", None, "1".into())
+            ]),
+            ["plant.kd=41", "plant.cup_x=-0.2", "learner.noise_buffer=1"]
+        );
+    }
 }
