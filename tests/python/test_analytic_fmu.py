@@ -23,6 +23,8 @@ RAPIER_ONLY = {
     "cup_friction", "cup_restitution", "handle_friction", "handle_restitution",
     "muscle_torque_max", "joint_friction", "cup_contact_parts", "handle_angle", "mirror",
     "gaze_start_x", "gaze_start_y", "gaze_start_z", "max_substeps",
+    # the detour experiment's reward for a cup contact (docs/calibration.md v3.4): ArmPlant only
+    "cup_contact_reward",
     # which hand part touched: ArmPlant only (the analytic plant has a rigid hand and reports
     # no touch parts; the master reads them when present)
     "handle_touch_part", "handle_touch_fingertip",

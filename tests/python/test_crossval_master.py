@@ -2,7 +2,7 @@
 
 `PyMaster` implements the master step and the trial protocol of docs/design.md (and the details
 orchestrator/README.md documents) without any code of `reach`: it reads the parameters from
-the default system's parameter bindings (plant.ssv, learner.ssv), instantiates both FMUs with fmpy, and runs the evaluation and the
+systems/paper-v2's parameter bindings (plant.ssv, learner.ssv), instantiates both FMUs with fmpy, and runs the evaluation and the
 training protocol. The tests run `reach train` (release binary) on the same FMUs and demand
 that trial outcomes, evaluation trajectories, every EP the learner issued (evaluation CSVs and
 `trace.csv`) and the final learner state (fmi2SerializeFMUstate bytes) are bit-identical.
@@ -33,10 +33,10 @@ from conftest import ROOT, fmu_path
 
 DT = 0.01
 TIMEOUT = 600
-SSD = ROOT / "systems" / "paper" / "SystemStructure.ssd"
-SSD = ROOT / "systems" / "paper" / "SystemStructure.ssd"
+# calibration v2.7's world (systems/paper-v2): the postures below were chosen in it (the
+# default's cup, up and left since calibration v3, touches none of them)
+SSD = ROOT / "systems" / "paper-v2" / "SystemStructure.ssd"
 SSV_NS = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
-SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
 SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
 
 # docs/design.md's wiring: plant outputs -> learner inputs, learner EPs -> plant inputs.
@@ -322,7 +322,7 @@ def assert_condition_equal(ours, theirs, what):
             assert same(a[k], b[k]), f"{what} trial {i} {k}: Python {a[k]} vs reach {b[k]}"
 
 
-# Fixed postures (degrees) for the short training run on the default system; some touch the
+# Fixed postures (degrees) for the short training run on systems/paper-v2; some touch the
 # cup (invalid, skipped). (25, 45), (35, 35) and (25, 40) start just below the handle and reach
 # it within 25 cycles, so the third contact (and its evaluation) happens in the short run; the
 # rest keep the run going to its 2500-cycle budget.
@@ -344,7 +344,7 @@ def runs(tmp_path_factory):
     out = d / "reach"
     subprocess.run(
         [str(reach_binary()), "train", "--quiet", "--cycles", str(CYCLES), "--postures", str(pfile), "--trace",
-         "--plant", str(plant), "--learner", str(learner), "--out", str(out)],
+         "--system", str(SSD), "--plant", str(plant), "--learner", str(learner), "--out", str(out)],
         check=True, cwd=ROOT,
     )
     m = PyMaster(plant, learner, seed=1)
@@ -401,8 +401,8 @@ def test_reach_evaluate_of_saved_state_matches(runs):
     out, py, plant, learner, d = runs
     ev_dir = d / "evaluate"
     subprocess.run(
-        [str(reach_binary()), "evaluate", "--quiet", "--state", str(out / "learner_state.bin"), "--plant", str(plant),
-         "--learner", str(learner), "--out", str(ev_dir), "--name", "saved"],
+        [str(reach_binary()), "evaluate", "--quiet", "--state", str(out / "learner_state.bin"), "--system", str(SSD),
+         "--plant", str(plant), "--learner", str(learner), "--out", str(ev_dir), "--name", "saved"],
         check=True, cwd=ROOT,
     )
     m = PyMaster(plant, learner, seed=1)
@@ -420,11 +420,13 @@ def test_reach_evaluate_of_saved_state_matches(runs):
     assert_rows_equal(traj, rows, "eval_saved.csv")
 
 
-def test_system_wiring_is_designs():
-    """The Python master wires docs/design.md's connections; the default .ssd has exactly those."""
+@pytest.mark.parametrize("ssd", [SSD, ROOT / "systems" / "paper" / "SystemStructure.ssd"])
+def test_system_wiring_is_designs(ssd):
+    """The Python master wires docs/design.md's connections; the .ssd it reads and the default
+    one have exactly those."""
     conns = set()
     # (the file's comments hold "--", which strict XML parsers refuse: drop them first)
-    text = re.sub(r"<!--.*?-->", "", SSD.read_text(), flags=re.S)
+    text = re.sub(r"<!--.*?-->", "", ssd.read_text(), flags=re.S)
     for c in ET.fromstring(text.encode()).iter("{%s}Connection" % SSD_NS["ssd"]):
         conns.add((c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector")))
     want = {("plant", v, "learner", v) for v in PLANT_TO_LEARNER} | {("learner", v, "plant", v) for v in LEARNER_TO_PLANT}

@@ -317,8 +317,9 @@ def test_options_cup_puts_the_cup_there_and_the_gaze_follows_it(fmi):
     option is back at the system's place. With FMI 2.0 and 3.0."""
     posture = (math.radians(40), math.radians(100))
     here = (-0.06, 0.36)
-    moved = ReachEnv(fmi=fmi)
-    bound = ReachEnv(fmi=fmi, set={"plant.cup_x": here[0], "plant.cup_y": here[1]})
+    # calibration v2.7's world, whose cup is at the plant's default place (0, 0.30) m
+    moved = ReachEnv(system="paper-v2", fmi=fmi)
+    bound = ReachEnv(system="paper-v2", fmi=fmi, set={"plant.cup_x": here[0], "plant.cup_y": here[1]})
     try:
         obs, info = moved.reset(options={"cup": here, "posture": posture})
         assert info["cup"] == here

@@ -19,7 +19,7 @@ pub mod measure;
 pub mod reference;
 pub mod table;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::Result;
 use serde::Serialize;
@@ -32,7 +32,7 @@ pub use measure::{
     default_thread_counts, dense_steps, measure_dense, measure_loop, measure_scaling, DenseNumbers, LoopNumbers,
     ScalingRow,
 };
-pub use reference::{run_reference, Reference, REFERENCE_SCRIPT};
+pub use reference::{run_reference, Reference, ReferenceOptions, REFERENCE_SCRIPT};
 
 /// What to measure.
 #[derive(Debug, Clone)]
@@ -45,15 +45,6 @@ pub struct Options {
     pub scaling: Option<ScalingOptions>,
     /// Where the progress messages go.
     pub out: Output,
-}
-
-#[derive(Debug, Clone)]
-pub struct ReferenceOptions {
-    /// Cycles of the reference loop (it costs milliseconds per cycle).
-    pub cycles: u64,
-    /// The interpreter given with `--python`; else `$REACH_PYTHON`, the repository's
-    /// `.venv/bin/python`, `python3`.
-    pub python: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone)]

@@ -7,9 +7,18 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::ReferenceOptions;
 use crate::locate;
 use crate::output::Output;
+
+/// How to run the reference loop (`reach bench`'s `--reference-cycles`, `--python`).
+#[derive(Debug, Clone)]
+pub struct ReferenceOptions {
+    /// Cycles of the reference loop (it costs milliseconds per cycle).
+    pub cycles: u64,
+    /// The interpreter given with `--python`; else `$REACH_PYTHON`, the repository's
+    /// `.venv/bin/python`, `python3`.
+    pub python: Option<PathBuf>,
+}
 
 /// The reference loop, relative to the repository root.
 pub const REFERENCE_SCRIPT: &str = "benches/reference/numpy_loop.py";
