@@ -6,7 +6,7 @@ Guglielmelli, Borghi, Parisi and Baldassarre (2010), eqs. 3-6, written the way a
 it in Python -- a *dense* NumPy implementation (every one of the 882 x 441 actor weights
 and traces is touched every step, as the equations read) -- mastering our plant FMU
 (ArmPlant.fmu) through fmpy with the 0.01 s master step and the training protocol of
-`reach train` (docs/design.md, orchestrator/reach/src/protocol/trial.rs `Rig::run_trial`):
+`reach train` (docs/design.md, orchestrator/protocol/src/protocol/trial.rs `Rig::run_trial`):
 
 - start postures drawn uniformly over the joint ranges from the master RNG (ChaCha8,
   seeded like `rand_chacha::ChaCha8Rng::seed_from_u64(seed)`), redrawn when the plant

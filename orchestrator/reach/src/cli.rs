@@ -25,6 +25,13 @@ pub struct Cli {
     pub command: Command,
 }
 
+impl Cli {
+    /// What every command is given: the output sink and the FMUs' logging, chosen once here.
+    pub fn ctx(&self) -> crate::output::Ctx {
+        crate::output::Ctx { out: crate::output::Output::new(self.quiet), fmu_log: self.fmu_log }
+    }
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// The paper's experiment: evaluation before learning, training with ability

@@ -28,7 +28,7 @@ pub const BENCH_CYCLES: u64 = 20_000;
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     // The one place the output sink is chosen.
-    let ctx = Ctx::from_cli(&cli);
+    let ctx = cli.ctx();
     match cli.command {
         Command::Train(a) => train(a, ctx),
         Command::Evaluate(a) => evaluate(a, ctx),
@@ -53,8 +53,8 @@ fn world_check(a: WorldArgs, ctx: Ctx) -> Result<()> {
     let out = default_out(&a.out, "world");
     let w = crate::world::check(&mut rig, a.resolution)?;
     rig.terminate()?;
-    w.write(&out)?;
-    for l in w.summary() {
+    crate::world::write(&w, &out)?;
+    for l in crate::world::summary(&w) {
         ctx.out.result(&l, &l);
     }
     ctx.out.say(format_args!("world.json and world.png in {}", out.display()));

@@ -221,11 +221,11 @@ fn plant_replay(rig: &mut Rig, records: &[TrialRecord], max_steps: u64) -> Resul
 /// The learner alone for `steps` steps, inputs as the plant left them, us per step (the
 /// dense path's measure: replaying needs the same learner instance as the loop).
 fn learner_alone(rig: &mut Rig, steps: u64) -> Result<f64> {
-    let l = rig.sys.index("learner").ok_or_else(|| anyhow!("the system has no component 'learner'"))?;
+    let l = rig.system().index("learner").ok_or_else(|| anyhow!("the system has no component 'learner'"))?;
     let tl = Instant::now();
     for _ in 0..steps {
         let t = rig.learner_time();
-        rig.sys.step(l, t, DT)?;
+        rig.system_mut().step(l, t, DT)?;
         rig.learner_steps += 1;
     }
     Ok(tl.elapsed().as_secs_f64() * 1e6 / steps.max(1) as f64)
@@ -255,10 +255,10 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
     if cycles == 0 {
         bail!("--cycles must be at least 1");
     }
-    let l = rig.sys.index("learner").ok_or_else(|| anyhow!("the system has no component 'learner'"))?;
+    let l = rig.system().index("learner").ok_or_else(|| anyhow!("the system has no component 'learner'"))?;
     let t_before = rig.learner_time();
     let steps_before = rig.learner_steps;
-    rig.sys.fmu_mut(l).save_state(2, t_before)?;
+    rig.system_mut().fmu_mut(l).save_state(2, t_before)?;
     let t = Instant::now();
     let mut timer = Timer::default();
     let (trials, records) = closed_loop(rig, cfg, cycles, &mut timer)?;
@@ -281,7 +281,7 @@ pub fn measure_loop(rig: &mut Rig, cfg: &RunConfig, cycles: u64) -> Result<LoopN
     rig.place = None;
     // The learner from where the loop started it, replaying the loop's inputs.
     let t_end = rig.learner_time();
-    rig.sys.fmu_mut(l).restore_state(2, t_end)?;
+    rig.system_mut().fmu_mut(l).restore_state(2, t_end)?;
     rig.learner_steps = steps_before;
     let learner_us = learner_replay(rig, cfg, &records, cycles, m)?;
     let loop_us = total * 1e6 / cycles as f64;

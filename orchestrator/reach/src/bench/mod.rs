@@ -107,8 +107,8 @@ pub struct Report {
 fn reference_mismatch(rig: &Rig) -> Vec<String> {
     let mut bound = Vec::new();
     for comp in ["plant", "learner"] {
-        let Some(c) = rig.sys.index(comp) else { continue };
-        for (name, value) in rig.sys.params(c) {
+        let Some(c) = rig.system().index(comp) else { continue };
+        for (name, value) in rig.system().params(c) {
             let (x, written) = match value {
                 ssp::Value::Real(x) => (Some(*x), x.to_string()),
                 ssp::Value::Integer(i) => (None, i.to_string()),

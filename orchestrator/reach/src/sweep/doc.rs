@@ -12,9 +12,9 @@ use super::spec::{BackendKind, Mode, SweepSpec};
 use crate::analysis::MeanCi;
 use crate::claims::{self, Measures, Verdict};
 use crate::figures::{self, Figure, Line, Marker, Panel, Points, BLUE, GREY};
-use crate::report::paper::{PAPER_CUP_HITS, PAPER_TIMES};
 use crate::report::Doc;
 use crate::runfolder::write_atomic;
+use reach_protocol::paper::{PAPER_CUP_HITS, PAPER_TIMES};
 
 /// The headline measures of the sweep's mode: (measure, title, the paper's value).
 fn headline(spec: &SweepSpec) -> [(&'static str, &'static str, f64); 4] {

@@ -102,7 +102,7 @@ fn world_of(cfg: &RunConfig, setting_dir: &Path) -> Result<()> {
     let mut rig = Rig::new(cfg)?;
     let w = world::check(&mut rig, world::RESOLUTION_DEG)?;
     rig.terminate()?;
-    w.write(setting_dir)
+    world::write(&w, setting_dir)
 }
 
 fn train(cfg: RunConfig, dir: &Path) -> Result<()> {

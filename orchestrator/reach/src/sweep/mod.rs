@@ -54,10 +54,10 @@ fn check_against_fmus(spec: &SweepSpec, plan: &Plan) -> Result<()> {
             continue;
         }
         let (comp, name, _) = ssp::parse_set(&format!("{}=0", axis.name)).map_err(anyhow::Error::msg)?;
-        let c = rig.sys.index(&comp).ok_or_else(|| {
+        let c = rig.system().index(&comp).ok_or_else(|| {
             anyhow!("--grid {}: the system has no component '{comp}' (it has: plant, learner)", axis.name)
         })?;
-        let f = rig.sys.fmu(c);
+        let f = rig.system().fmu(c);
         let v = f
             .var(&name)
             .ok_or_else(|| anyhow!("--grid {}: {} ({}) has no variable '{name}'", axis.name, comp, f.file))?;

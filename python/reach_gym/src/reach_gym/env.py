@@ -85,7 +85,7 @@ DT = 0.01
 TIMEOUT = 600
 MAX_INVALID_IN_A_ROW = 10_000
 
-# What the protocol needs of a plant (orchestrator/reach/src/protocol/contract.rs, PLANT).
+# What the protocol needs of a plant (orchestrator/protocol/src/protocol/contract.rs, PLANT).
 CONTRACT = {
     "ep_shoulder": ("input", "real"), "ep_elbow": ("input", "real"),
     "shoulder": ("output", "real"), "elbow": ("output", "real"),
@@ -172,7 +172,7 @@ def resolve_plant(plant, fmi: int, system):
     return Path(s)
 
 
-TABLE_M = 1.0  # |x|, |y| of a place at most (the table; orchestrator/reach/src/protocol/places.rs)
+TABLE_M = 1.0  # |x|, |y| of a place at most (the table; orchestrator/protocol/src/protocol/places.rs)
 
 
 def check_place(p, what="a place"):

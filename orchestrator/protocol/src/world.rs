@@ -1,5 +1,6 @@
-//! The world check (docs/calibration.md, objective v3, C1): whether a plant's world is the
-//! paper's, computed through FMI without training. The plant is initialized at every posture
+//! The world check's measurement (docs/calibration.md, objective v3, C1): what a plant's world
+//! is, computed through FMI without training; the verdict, whether it is the paper's, is the
+//! claims' (`reach_report::claims::c1_fails`, applied by `reach_report::world::check`). The plant is initialized at every posture
 //! of a grid over the joint space and its `cup_contact` / `handle_contact` read right after
 //! initialization; from that map:
 //!
@@ -18,19 +19,19 @@
 //!   docs/calibration.md v3.0): whether it stays off the cup and passes south of it.
 //!
 //! `reach world` prints it and writes `world.json` and `world.png`; `reach sweep` writes one
-//! per setting and adds its counts to every row.
+//! per setting and adds its counts to every row; the trainer reads it to refuse a cup place
+//! ([`crate::protocol::places::check_region`]).
 
 use std::collections::VecDeque;
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::{Deserialize, Serialize};
 
-use crate::claims::{MAX_FORCED, PREFERRED_VALID};
-use crate::figures::{self, Figure, Geometry, Marker, Panel, Points, CUP, DARK, GREEN, RED};
+use crate::geometry::Geometry;
 use crate::protocol::probes;
 use crate::protocol::{Ranges, Rig, GRID};
-use crate::runfolder::{read_json, write_json, Condition, EvalTrial};
+use crate::runfolder::{read_json, Condition, EvalTrial};
 
 /// The file of a world check.
 pub const WORLD_FILE: &str = "world.json";
@@ -93,7 +94,8 @@ pub struct WorldFile {
     pub need_curve_starts: u32,
     /// 90/90 deg as a start.
     pub start_90_90: Start,
-    /// C1 (objective v3: docs/calibration.md v3.1) holds.
+    /// C1 (objective v3: docs/calibration.md v3.1) holds: the claims' verdict, false (and
+    /// `c1_fails` empty) in a file that [`measure`] alone made.
     pub c1: bool,
     /// What fails, when it does not.
     pub c1_fails: Vec<String>,
@@ -290,8 +292,9 @@ fn aim_line(rig: &mut Rig, map: &Map, from: (f64, f64), aim: (usize, usize), g: 
     })
 }
 
-/// The world check of the rig's plant (with the rig's system parameters).
-pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
+/// The world check's measurement of the rig's plant (with the rig's system parameters), with
+/// no verdict (`c1` false).
+pub fn measure(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
     let map = Map::measure(rig, resolution_deg)?;
     let geometry = probes::geometry(rig)?;
     let reachable = map.reachable();
@@ -322,32 +325,6 @@ pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
     };
     let count = |f: &dyn Fn(&Start) -> bool| starts.iter().filter(|s| f(s)).count() as u32;
     let (valid, forced, curve) = (count(&|s| s.valid), count(&|s| s.forced), count(&|s| s.needs_curve));
-    let mut fails = Vec::new();
-    if geometry.is_none() {
-        fails.push("the plant has no cup parameters".to_owned());
-    }
-    if !hand_left_of_cup {
-        fails.push(format!("the hand at 90/90 deg (x = {:.3} m) is not left of the cup", tip[0]));
-    }
-    if !handle_right_of_cup {
-        fails.push("the handle is not on the cup's right".to_owned());
-    }
-    if geometry.is_some() && !segment_crosses_cup {
-        fails.push("the straight segment from the hand at 90/90 deg to the handle misses the cup".to_owned());
-    }
-    if forced as f64 > MAX_FORCED {
-        fails.push(format!("{forced} forced starts (at most {MAX_FORCED})"));
-    }
-    if !start_90_90.valid || start_90_90.forced {
-        fails.push(format!(
-            "from 90/90 deg: {}",
-            if !start_90_90.valid {
-                "the posture touches the cup or the handle"
-            } else {
-                "no cup-free path to the handle"
-            }
-        ));
-    }
     Ok(WorldFile {
         resolution_deg,
         cells: map.n,
@@ -363,91 +340,11 @@ pub fn check(rig: &mut Rig, resolution_deg: f64) -> Result<WorldFile> {
         forced_starts: forced,
         need_curve_starts: curve,
         start_90_90,
-        c1: fails.is_empty(),
-        c1_fails: fails,
+        c1: false,
+        c1_fails: Vec::new(),
         starts,
         map: map_cells(&map, &reachable),
     })
-}
-
-impl WorldFile {
-    /// The lines `reach world` prints.
-    pub fn summary(&self) -> Vec<String> {
-        let yes = |b: bool| if b { "yes" } else { "no" };
-        vec![
-            format!(
-                "joint space at {} deg: {} x {} postures, {} on the cup, {} on the handle without the cup",
-                self.resolution_deg, self.cells[0], self.cells[1], self.cup_cells, self.handle_cells
-            ),
-            format!(
-                "the hand at 90/90 deg at ({:.3}, {:.3}) m: left of the cup {}; the handle on the cup's right {}",
-                self.tip_90_90[0],
-                self.tip_90_90[1],
-                yes(self.hand_left_of_cup),
-                yes(self.handle_right_of_cup)
-            ),
-            format!(
-                "evaluation starts: {} of 64 valid (preferred: at least {PREFERRED_VALID}), {} forced (at most {MAX_FORCED}), {} need a curve",
-                self.valid_starts, self.forced_starts, self.need_curve_starts
-            ),
-            format!(
-                "from 90/90 deg: valid {}, a cup-free path exists {}, needs a curve {}; the straight segment to the handle crosses the cup {}",
-                yes(self.start_90_90.valid),
-                yes(self.start_90_90.valid && !self.start_90_90.forced),
-                yes(self.start_90_90.needs_curve),
-                yes(self.segment_crosses_cup)
-            ),
-            match &self.aim_line {
-                Some(l) => format!(
-                    "the straight joint-space line from 90/90 deg to the aim ({:.0}, {:.0}) deg: cup-free {}, passes south of the cup {}",
-                    l.aim_deg[0],
-                    l.aim_deg[1],
-                    yes(l.cup_free),
-                    yes(l.south)
-                ),
-                None => "no handle posture: no aim".to_owned(),
-            },
-            if self.c1 {
-                "C1 (the paper's geometry) holds".to_owned()
-            } else {
-                format!("C1 (the paper's geometry) fails: {}", self.c1_fails.join("; "))
-            },
-        ]
-    }
-
-    /// world.json and world.png / world.svg into `dir`.
-    pub fn write(&self, dir: &Path) -> Result<()> {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        write_json(&dir.join(WORLD_FILE), self)?;
-        let grey = plotters::style::RGBColor(200, 200, 200);
-        let cells = self.map.iter().map(|&(a, b, c, d, k)| (a, b, c, d, [CUP, GREEN, grey][k as usize % 3])).collect();
-        let (lo_s, hi_s) = (0.0f64, 180.0f64);
-        let mark = |f: &dyn Fn(&Start) -> bool| -> Vec<(f64, f64)> {
-            self.starts.iter().filter(|s| f(s)).map(|s| (s.shoulder_deg, s.elbow_deg)).collect()
-        };
-        let fig = Figure {
-            title: "The world check: the joint space as the plant reports it right after initialization".into(),
-            panels: vec![Panel::Field {
-                title: self.summary()[2].clone(),
-                x_label: "shoulder (deg)".into(),
-                y_label: "elbow (deg)".into(),
-                view: (lo_s, hi_s, 0.0, 160.0),
-                cells,
-                lines: Vec::new(),
-                points: vec![
-                    Points::new(mark(&|s| s.valid && !s.needs_curve), DARK, 4, Marker::Circle)
-                        .label("start, a straight line reaches the handle"),
-                    Points::new(mark(&|s| s.needs_curve && !s.forced), DARK, 5, Marker::Dot)
-                        .label("start that needs a curve"),
-                    Points::new(mark(&|s| s.forced), RED, 6, Marker::Cross).label("forced start (no cup-free path)"),
-                ],
-                note: Some("blue: on the cup; green: on the handle; grey: cup-free but cut off from the handle".into()),
-            }],
-            cols: 1,
-            panel_size: (760, 640),
-        };
-        figures::save(&fig, dir, "world")
-    }
 }
 
 /// The map's cells as rectangles in degrees with their kind (see [`WorldFile::map`]).

@@ -19,9 +19,10 @@ use plotters::prelude::*;
 
 pub(crate) use model::Plot;
 pub use model::{
-    arrow, cycle_color, BarSeries, Figure, Geometry, Line, Marker, Panel, Points, Scene, BLUE, CUP, DARK, GREEN, GREY,
-    ORANGE, PURPLE, RED,
+    arrow, cycle_color, BarSeries, Figure, Line, Marker, Panel, Points, Scene, BLUE, CUP, DARK, GREEN, GREY, ORANGE,
+    PURPLE, RED,
 };
+pub use reach_protocol::geometry::Geometry;
 
 /// Blue (low) to red (high) over [lo, hi] (the heat maps' scale).
 pub fn heat_color(v: f64, lo: f64, hi: f64) -> RGBColor {

@@ -18,7 +18,8 @@ pub mod protocol;
 pub use judge::{judge, judge_screen, paper_verdicts, Judged, PaperVerdict, Reproduction, ScreenJudged, Verdict};
 pub use measures::{Measures, SCREEN_COLUMNS, TRAIN_COLUMNS};
 
-use crate::report::paper::{FIG7_ABILITIES, PAPER_CUP_HITS, PAPER_TIMES, PAPER_TRIALS};
+use reach_protocol::paper::{FIG7_ABILITIES, PAPER_CUP_HITS, PAPER_TIMES, PAPER_TRIALS};
+use reach_protocol::world::WorldFile;
 
 /// The numeric targets (v1's ranges: the paper's values +- 30 %), s.
 pub const TARGET_BEFORE_S: (f64, f64) = (1.25, 2.33);
@@ -111,6 +112,35 @@ pub fn j(before_s: f64, after_3_s: f64, trained_s: f64, hit_fraction: f64) -> f6
 pub fn j_screen(before_s: f64, predicted_hit_fraction: f64) -> f64 {
     let rel = |x: f64, p: f64| ((x - p) / p).powi(2);
     (rel(before_s, PAPER_TIMES[0].1) + rel(predicted_hit_fraction, paper_hit_fraction())) / 2.0
+}
+
+/// C1, the paper's geometry (objective v3, docs/calibration.md v3.1), judged from a world
+/// check's measurement: what fails, empty when C1 holds.
+pub fn c1_fails(w: &WorldFile) -> Vec<String> {
+    let mut fails = Vec::new();
+    if w.geometry.is_none() {
+        fails.push("the plant has no cup parameters".to_owned());
+    }
+    if !w.hand_left_of_cup {
+        fails.push(format!("the hand at 90/90 deg (x = {:.3} m) is not left of the cup", w.tip_90_90[0]));
+    }
+    if !w.handle_right_of_cup {
+        fails.push("the handle is not on the cup's right".to_owned());
+    }
+    if w.geometry.is_some() && !w.segment_crosses_cup {
+        fails.push("the straight segment from the hand at 90/90 deg to the handle misses the cup".to_owned());
+    }
+    if w.forced_starts as f64 > MAX_FORCED {
+        fails.push(format!("{} forced starts (at most {MAX_FORCED})", w.forced_starts));
+    }
+    let s = w.start_90_90;
+    if !s.valid || s.forced {
+        fails.push(format!(
+            "from 90/90 deg: {}",
+            if !s.valid { "the posture touches the cup or the handle" } else { "no cup-free path to the handle" }
+        ));
+    }
+    fails
 }
 
 #[cfg(test)]

@@ -7,10 +7,10 @@ use super::doc::Doc;
 use super::fig8::{INVERSION_MIN_SWING_DEG, LEAD_MAX_SHIFT};
 use super::inputs::RunInputs;
 use super::numbers::ReportNumbers;
-use super::paper::*;
 use crate::analysis::Lead;
 use crate::protocol::DT;
 use crate::runfolder::FmuRecord;
+use reach_protocol::paper::*;
 
 fn fmt_lead(l: &Option<Lead>) -> String {
     match l {

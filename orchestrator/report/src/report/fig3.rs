@@ -7,10 +7,10 @@ use std::fmt::Write as _;
 use anyhow::Result;
 
 use super::numbers::ReportNumbers;
-use super::paper::{condition_label, PAPER_TIMES};
 use super::scene::{f, traj_xy, Ctx};
 use crate::figures::{cycle_color, BarSeries, Figure, Line, Marker, Panel, Points, BLUE, DARK, GREY};
 use crate::protocol::evaluation::EvalRun;
+use reach_protocol::paper::{condition_label, PAPER_TIMES};
 
 pub const GRID_CSV_HEADER: &str =
     "trial,start_shoulder_deg,start_elbow_deg,valid,reached,cup_hit,time,fingertip_x,fingertip_y\n";

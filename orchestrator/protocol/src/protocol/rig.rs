@@ -184,6 +184,17 @@ fn calibrated_hint(e: anyhow::Error, cfg: &RunConfig) -> anyhow::Error {
 }
 
 impl Rig {
+    /// The co-simulated system under the rig, to read (its components, their bindings).
+    pub fn system(&self) -> &System {
+        &self.sys
+    }
+
+    /// The system to step directly (`reach bench` times the learner's step alone): a caller
+    /// that steps a component leaves the rig's communication points to keep.
+    pub fn system_mut(&mut self) -> &mut System {
+        &mut self.sys
+    }
+
     /// Load the system, check both FMUs, wire them and initialize the learner.
     pub fn new(cfg: &RunConfig) -> Result<Rig> {
         Rig::new_with(cfg, &[])

@@ -6,12 +6,12 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
-use super::paper::{PAPER_LEAD_ELBOW_S, PAPER_LEAD_SHOULDER_S};
 use super::scene::{f, Ctx};
 use crate::analysis::{self, Lead};
 use crate::figures::{Figure, Geometry, Line, Panel, BLUE, ORANGE};
 use crate::protocol::DT;
 use crate::runfolder::TrajRow;
+use reach_protocol::paper::{PAPER_LEAD_ELBOW_S, PAPER_LEAD_SHOULDER_S};
 
 /// Largest shift searched for the leads, samples (0.3 s).
 pub const LEAD_MAX_SHIFT: usize = 30;

@@ -181,9 +181,9 @@ pub const SCREEN_COLUMNS: &[&str] = &[
 use std::collections::BTreeMap;
 
 use super::ep::EpMeasures;
-use crate::report::paper::FIG7_ABILITIES;
 use crate::runfolder::{Condition, Summary};
-use crate::world::WorldFile;
+use reach_protocol::paper::FIG7_ABILITIES;
+use reach_protocol::world::WorldFile;
 
 /// What a trained run's measures are made of: its evaluations, its summary, its setting's
 /// world check and the co-simulations of its trained learner (Figs. 7 and 8) and the EP

@@ -6,9 +6,9 @@ use std::fmt::Write as _;
 use anyhow::Result;
 
 use super::cosims::Sims;
-use super::paper::{PAPER_EYE_XY, POSTURE_90_90_DEG};
 use super::scene::Ctx;
 use crate::figures::{Figure, Line, Marker, Points, DARK, GREEN, RED};
+use reach_protocol::paper::{PAPER_EYE_XY, POSTURE_90_90_DEG};
 
 /// workspace.csv, geometry.json, workspace.png/svg.
 pub fn draw(ctx: &Ctx, sims: &Sims) -> Result<()> {

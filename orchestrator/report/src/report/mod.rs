@@ -18,7 +18,6 @@ pub mod inputs;
 pub mod knowledge;
 pub mod learning_curve;
 pub mod numbers;
-pub mod paper;
 pub mod phenomena;
 pub mod places;
 pub mod scene;
@@ -31,7 +30,6 @@ use anyhow::Result;
 
 pub use doc::Doc;
 pub use numbers::{CondNumbers, ReportNumbers};
-pub use paper::{condition_label, PAPER_TIMES};
 
 use crate::claims;
 use crate::runfolder::write_json;
@@ -70,7 +68,7 @@ pub fn write_report(dir: &Path) -> Result<ReportOut> {
     phenomena::measure(&mut n, &inp, &sims);
     n.fig8_south = sims.fig8.as_deref().zip(sims.geometry.as_ref()).map(|(r, g)| fig8::passes_south(r, g));
     if let Some(w) = &sims.world {
-        w.write(dir)?;
+        crate::world::write(w, dir)?;
         n.world = Some(numbers::WorldNumbers::of(w, inp.conds.get("trained")));
     }
     places::draw(&ctx)?;

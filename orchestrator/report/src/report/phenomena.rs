@@ -11,11 +11,11 @@ use super::doc::Doc;
 use super::inputs::RunInputs;
 use super::knowledge::SIDE;
 use super::numbers::ReportNumbers;
-use super::paper::*;
 use crate::claims::{self, Judged, Verdict};
 use crate::protocol::Ranges;
 use crate::runfolder::trajectory::Sample;
 use crate::runfolder::TrajRow;
+use reach_protocol::paper::*;
 
 /// A handle touch counts as near the ring-finger tip within this distance of the handle's
 /// surface (top view), m.

@@ -1,4 +1,4 @@
-//! Where a command's messages go, chosen once in the CLI glue ([`Ctx::from_cli`]) and
+//! Where a command's messages go, chosen once in the CLI glue (`reach`'s `Cli::ctx`) and
 //! handed down: progress bars and messages on stderr when it is a terminal, messages
 //! only when it is not (a log), nothing but errors (and a command's one result line on
 //! stdout) with `--quiet`.
@@ -69,10 +69,4 @@ pub struct Ctx {
     pub out: Output,
     /// `--fmu-log`: the FMUs' logging on.
     pub fmu_log: bool,
-}
-
-impl Ctx {
-    pub fn from_cli(cli: &crate::cli::Cli) -> Ctx {
-        Ctx { out: Output::new(cli.quiet), fmu_log: cli.fmu_log }
-    }
 }

@@ -4,7 +4,9 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::model::{Geometry, Line, Marker, Plot, Points, Scene, CUP, DARK, GREY};
+use reach_protocol::geometry::Geometry;
+
+use super::model::{Line, Marker, Plot, Points, Scene, CUP, DARK, GREY};
 
 fn circle_pts(c: (f64, f64), r: f64, n: usize) -> Vec<(f64, f64)> {
     (0..=n)

@@ -5,11 +5,11 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
-use super::paper::{FIG7_CYCLES, POSTURE_90_90_DEG};
 use super::scene::Ctx;
 use crate::analysis::{self, Kinematics};
 use crate::figures::{Figure, Marker, Panel, Points, BLUE, RED};
 use crate::runfolder::TrajRow;
+use reach_protocol::paper::{FIG7_CYCLES, POSTURE_90_90_DEG};
 
 /// fig7.csv, fig7_spread.csv, fig7.png/svg. Returns (ability, RMS spread, m).
 pub fn draw(ctx: &Ctx, kin: &Kinematics, runs: &[(f64, Vec<TrajRow>)]) -> Result<Vec<(f64, f64)>> {

@@ -10,7 +10,7 @@
 //!   evaluations of the paper (before, after the third contact, trained) stay at the system's
 //!   place. Without a region nothing changes: the paper's one place, byte-identical files.
 //! - [`check_region`]: the region's probe places through the world check
-//!   ([`crate::world::check`]): a place with no valid start, or where the hand cannot reach
+//!   ([`crate::world::measure`]): a place with no valid start, or where the hand cannot reach
 //!   the handle, is refused before anything runs.
 //! - [`PlaceSet`] (`--eval-places`, default [`CupRegion::default_eval`]) and
 //!   [`evaluate_run`]: the 64-start evaluation at each place of the set, learning off, with
@@ -48,7 +48,7 @@ pub fn home(rig: &mut Rig) -> Result<Option<Place>> {
 /// The world check with the cup at `p` (the rig's place restored after).
 pub fn world_at(rig: &mut Rig, p: Place) -> Result<crate::world::WorldFile> {
     let saved = rig.place.replace(p);
-    let w = crate::world::check(rig, crate::world::RESOLUTION_DEG);
+    let w = crate::world::measure(rig, crate::world::RESOLUTION_DEG);
     rig.place = saved;
     w
 }

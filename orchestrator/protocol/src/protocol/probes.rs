@@ -8,8 +8,8 @@ use ssp::Value;
 use super::rig::Rig;
 use super::trial::{Drive, Recorder, TrialSpec};
 use super::{contract, RunConfig};
-use crate::figures::Geometry;
-use crate::report::paper::{FIG7_ABILITIES, FIG7_CYCLES, POSTURE_90_90_DEG};
+use crate::geometry::Geometry;
+use crate::paper::{FIG7_ABILITIES, FIG7_CYCLES, POSTURE_90_90_DEG};
 use crate::runfolder::{LearnerMoment, TrajRow};
 
 /// The saved learner of each moment.

@@ -14,10 +14,10 @@ use anyhow::Result;
 use super::doc::Doc;
 use super::inputs::RunInputs;
 use super::numbers::{FieldNumbers, ReportNumbers};
-use super::paper::{condition_label, POSTURE_90_90_DEG};
 use super::scene::{f, Ctx};
 use crate::protocol::probes::{load_moment, MOMENTS};
 use plotters::style::RGBColor;
+use reach_protocol::paper::{condition_label, POSTURE_90_90_DEG};
 
 use crate::figures::{arrow, heat_color, Figure, Line, Marker, Panel, Points, DARK, GREY, RED};
 use crate::protocol::Rig;
@@ -405,7 +405,7 @@ pub fn section(d: &mut Doc, n: &ReportNumbers) {
     d.h(3, "What the learner knows at each evaluation");
     d.p("Read through FMI: each saved learner state restored into the learner FMU, learning off, one step per posture of the arm map's 21 x 21 units with the converged gaze, EP_d (`ep_desired_*`, before the noise) and `value` read back; the plant started at the mean EP_d tells where the fingertip is and whether the arm touches the cup (figures ep_field and value_map).");
     let mut rows = Vec::new();
-    for (name, _) in crate::report::PAPER_TIMES {
+    for (name, _) in reach_protocol::paper::PAPER_TIMES {
         let Some(k) = n.knowledge.get(name) else { continue };
         rows.push(vec![
             condition_label(name).to_owned(),
