@@ -6,7 +6,7 @@ pub enum ModelError {
     /// A configuration field is out of its domain.
     #[error("invalid ArmPlant parameter `{field}` = {value}: {reason}")]
     InvalidConfig {
-        /// The field name (as in [`ArmConfig`] and the FMU variable table).
+        /// The field name (as in [`ArmConfig`](crate::config::ArmConfig) and the FMU variable table).
         field: &'static str,
         /// The offending value.
         value: f64,

@@ -7,7 +7,7 @@
 //! complete (FMI 3.0: Step Mode), terminated, and the state after a model failure (FMI 2.0:
 //! error; FMI 3.0: Terminated, entered through an `fmi3Error`). They differ in one rule
 //! that matters here: FMI 3.0 allows the getters in Instantiated (start values). The
-//! masks of [`allowed`] encode both.
+//! masks of the `allowed` module encode both.
 //!
 //! Conventions (documented in docs/fmi.md, "The FMI export layer"), the same in both versions:
 //! - a call the standard forbids in the current state, or a call with bad arguments

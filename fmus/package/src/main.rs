@@ -61,7 +61,7 @@ struct Args {
     /// Only these FMUs (model identifiers, e.g. ArmPlant); default: all.
     #[arg(long = "only", value_name = "MODEL")]
     only: Vec<String>,
-    /// Output directory (default: <target dir>/fmu); FMI 3.0 FMUs go to <DIR>/fmi3.
+    /// Output directory (default: fmu/ in the target directory); FMI 3.0 FMUs go to its fmi3/.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Skip `cargo build` (package already built libraries).

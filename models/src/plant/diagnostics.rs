@@ -35,13 +35,13 @@ impl ArmPlant {
     }
 
     /// Diagnostics: how many physics substeps the last [`Self::step`] used (at least
-    /// `substeps` per 0.01 s; more on impact steps, see [`crate::impact`]).
+    /// `substeps` per 0.01 s; more on impact steps, see the `impact` module).
     pub fn last_substeps(&self) -> u32 {
         self.last_substeps
     }
 
     /// Which hand parts intersect the handle at the current poses: 0 wrist, 1 palm, 2..=5 the
-    /// fingers in the order of [`FINGER_OFFSETS`] (index, middle, ring, little). The same exact
+    /// fingers in the order of [`FINGER_OFFSETS`](crate::config::FINGER_OFFSETS) (index, middle, ring, little). The same exact
     /// tests as `handle_contact` (for analyses such as Fig. 6's "touches with the fingertips").
     pub fn handle_touching_parts(&self) -> Vec<usize> {
         let w = &self.world;
@@ -76,7 +76,7 @@ impl ArmPlant {
         v
     }
 
-    /// Finger joint deflections, rad (empty for the rigid hand); order of [`FINGER_OFFSETS`].
+    /// Finger joint deflections, rad (empty for the rigid hand); order of [`FINGER_OFFSETS`](crate::config::FINGER_OFFSETS).
     pub fn finger_deflections(&self) -> Vec<f64> {
         let mut v = Vec::new();
         if let Some((mb, _)) = self.world.multibody_joints.get(self.h.shoulder_joint) {

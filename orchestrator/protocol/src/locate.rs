@@ -39,7 +39,7 @@ pub fn default_system() -> Result<PathBuf> {
 
 /// Folders searched (by file name) for an FMU whose source path does not exist:
 /// `$CARGO_TARGET_DIR/fmu` and the `fmu` folder of the target folder holding the
-/// `reach` executable (target/<profile>/reach -> target/fmu).
+/// `reach` executable (`target/<profile>/reach` -> `target/fmu`).
 pub fn fmu_dirs() -> Vec<PathBuf> {
     let mut out = Vec::new();
     if let Some(t) = std::env::var_os("CARGO_TARGET_DIR") {

@@ -2,6 +2,10 @@
 //! every `reach <command> --help` is true. Defaults that differ between subcommands
 //! (`--cycles`) are applied by the subcommand (the fields are `Option`s).
 
+// The doc comments of this module are `--help` text (clap): `<DIR>`-style placeholders are meant
+// literally there, not HTML.
+#![allow(rustdoc::invalid_html_tags)]
+
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};

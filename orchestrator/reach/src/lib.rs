@@ -16,7 +16,7 @@
 //! | --- | --- |
 //! | [`cli`], [`commands`] | the command line and one function per subcommand |
 //! | [`sweep`] | `reach sweep`: parameter grids x seeds, locally or on Slurm (`reach train --seeds N` is a sweep without a grid) |
-//! | [`bench`] | `reach bench` |
+//! | [`mod@bench`] | `reach bench` |
 
 pub mod bench;
 pub mod cli;

@@ -13,7 +13,7 @@
 //! | [`value`] | typed values and `--set COMPONENT.NAME=VALUE` arguments |
 //! | [`model`] | the system: components, connectors, connections, bindings, parameter precedence |
 //! | [`read`] | parsing `.ssd` / `.ssv` text, structural checks |
-//! | [`write`] | writing `.ssd` / `.ssv` XML |
+//! | [`mod@write`] | writing `.ssd` / `.ssv` XML |
 //! | [`archive`] | `.ssp` zip archives |
 //! | [`error`] | [`SspError`], naming the file in every message |
 

@@ -10,8 +10,8 @@
 //! | module | concept |
 //! | --- | --- |
 //! | [`measure`] | the closed loop, the plant replaying it, the learner alone, the dense path, multi-seed scaling |
-//! | [`reference`] | the NumPy+fmpy reference loop as a child process |
-//! | [`machine`] | the machine and the process: CPU, cores, peak RSS, the learner's SIMD level |
+//! | [`mod@reference`] | the NumPy+fmpy reference loop as a child process |
+//! | [`mod@machine`] | the machine and the process: CPU, cores, peak RSS, the learner's SIMD level |
 //! | [`table`] | the printed table |
 
 pub mod machine;

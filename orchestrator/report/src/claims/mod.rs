@@ -7,7 +7,7 @@
 //! | --- | --- |
 //! | [`measures`] | [`Measures`]: one run's numbers by name (the columns of `sweep.csv`) |
 //! | [`ep`] | EP variability and the EP clusters of Fig. 5 from a trained evaluation |
-//! | [`judge`] | a setting judged over its seeds: each claim's verdict, the objective's key, the screen's key, the verdicts per claim of the paper |
+//! | [`mod@judge`] | a setting judged over its seeds: each claim's verdict, the objective's key, the screen's key, the verdicts per claim of the paper |
 //! | [`protocol`] | the departures from the printed protocol and the settings that contradict the paper's text |
 
 pub mod ep;
