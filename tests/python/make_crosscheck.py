@@ -33,8 +33,8 @@ README = """# ArmPlant ({tool} {version})
 
 A planar two-joint iCub-like arm (rapier3d multibody) with PD muscles
 T = kp (EP - q) - kd qdot, a compliant hand, a cup with a handle on the table and an eye
-with a foveation reflex: the plant of the reaching model of Caligiore, Parisi and
-Baldassarre (2010), exported as an FMI {fmi} co-simulation FMU from Rust by the reach-fmi
+with a foveation reflex: the plant of the reaching model of Caligiore, Guglielmelli,
+Borghi, Parisi and Baldassarre (ICDL 2010), exported as an FMI {fmi} co-simulation FMU from Rust by the reach-fmi
 project's export layer (which exports the same model as FMI 2.0 and FMI 3.0).
 
 - Inputs: ep_shoulder, ep_elbow (rad), piecewise constant in {model}_in.csv: the arm swings

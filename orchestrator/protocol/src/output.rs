@@ -42,6 +42,12 @@ impl Output {
         }
     }
 
+    /// A warning on stderr, `warning: ` first: shown even when quiet (`--quiet` keeps errors
+    /// and warnings).
+    pub fn warn(self, msg: impl Display) {
+        eprintln!("warning: {msg}");
+    }
+
     /// A command's result line: on stderr as `verbose`, or on stdout as `quiet` (the one
     /// line a quiet run prints).
     pub fn result(self, verbose: impl Display, quiet: impl Display) {

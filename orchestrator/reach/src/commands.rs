@@ -63,22 +63,7 @@ fn world_check(a: WorldArgs, ctx: Ctx) -> Result<()> {
 
 /// A UTC time stamp `YYYYMMDD-HHMMSS` for default output folders.
 pub fn utc_stamp() -> String {
-    let secs =
-        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0) as i64;
-    let days = secs.div_euclid(86_400);
-    let rem = secs.rem_euclid(86_400);
-    // civil from days (H. Hinnant)
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let y = yoe + era * 400;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = if m <= 2 { y + 1 } else { y };
-    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, (rem / 60) % 60, rem % 60)
+    jiff::Timestamp::now().strftime("%Y%m%d-%H%M%S").to_string()
 }
 
 fn default_out(out: &Option<PathBuf>, kind: &str) -> PathBuf {
@@ -101,21 +86,21 @@ fn sources(f: &FmuArgs) -> Sources {
     rig::sources(f.plant.as_deref(), f.learner.as_deref())
 }
 
-fn print_summary(s: &Summary, out: &Path) {
-    eprintln!(
+fn print_summary(s: &Summary, dir: &Path, out: Output) {
+    out.say(format_args!(
         "trained {} cycles in {} trials ({} contacts, {} invalid start postures redrawn) in {:.1} s ({:.1} s of it evaluating): {:.0} training cycles/s",
         s.cycles, s.trials, s.contacts, s.invalid_draws, s.elapsed_s, s.evaluation_s, s.cycles_per_s
-    );
+    ));
     for e in &s.evaluations {
-        eprintln!(
+        out.say(format_args!(
             "  {:<17} ability {:.3} at cycle {:>7}: mean time to reach {:.2} s, {} of {} valid postures hit the cup",
             e.condition, e.ability, e.at_cycle, e.mean_time_s, e.cup_hits, e.valid_postures
-        );
+        ));
     }
     if s.reward_without_handle_contact > 0 {
-        eprintln!("  warning: {} steps had reward != handle_contact", s.reward_without_handle_contact);
+        out.warn(format_args!("{} steps had reward != handle_contact", s.reward_without_handle_contact));
     }
-    eprintln!("results in {}", out.display());
+    out.say(format_args!("results in {}", dir.display()));
 }
 
 fn print_report(md: &Path, html: &Path, out: Output) {
@@ -135,9 +120,7 @@ fn train(a: TrainArgs, ctx: Ctx) -> Result<()> {
         let trainer = Trainer::resume(dir, ctx.out)?;
         ctx.out.say(format_args!("resuming {}", dir.display()));
         let s = trainer.run()?;
-        if !ctx.out.is_quiet() {
-            print_summary(&s, dir);
-        }
+        print_summary(&s, dir, ctx.out);
         return if a.no_report { Ok(()) } else { report_of(dir, ctx.out) };
     }
     let mut cfg = config(&a.system, a.cycles.unwrap_or(PAPER_CYCLES), a.seed.unwrap_or(1), ctx.fmu_log);
@@ -183,9 +166,7 @@ fn train(a: TrainArgs, ctx: Ctx) -> Result<()> {
     let out = default_out(&a.out, "train");
     ctx.out.say(format_args!("reach train: {} cycles, seed {}, into {}", cfg.cycles, cfg.seed, out.display()));
     let s = Trainer::start(cfg, &out, ctx.out)?.run()?;
-    if !ctx.out.is_quiet() {
-        print_summary(&s, &out);
-    }
+    print_summary(&s, &out, ctx.out);
     if a.no_report {
         Ok(())
     } else {
@@ -228,7 +209,7 @@ fn simulate_one(a: SimulateArgs, ctx: Ctx) -> Result<()> {
         logging_on: ctx.fmu_log,
     })?;
     if let Some(t) = r.ended_at {
-        eprintln!("note: {} ended the simulation at t = {t} s (before the stop time)", a.fmu.display());
+        ctx.out.say(format_args!("note: {} ended the simulation at t = {t} s (before the stop time)", a.fmu.display()));
     }
     ctx.out.say(format_args!("wrote {} rows to {}", r.rows, a.output.display()));
     Ok(())
@@ -250,7 +231,9 @@ fn run_system(a: RunArgs, ctx: Ctx) -> Result<()> {
     })?;
     drop(opened);
     if let Some((c, t)) = &r.ended {
-        eprintln!("note: component '{c}' ended the simulation in the step from t = {t} s; the rows up to t = {t} s are written");
+        ctx.out.say(format_args!(
+            "note: component '{c}' ended the simulation in the step from t = {t} s; the rows up to t = {t} s are written"
+        ));
     }
     ctx.out.say(format_args!("wrote {} rows to {}", r.rows, a.output.display()));
     Ok(())

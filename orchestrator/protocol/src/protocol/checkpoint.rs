@@ -18,6 +18,8 @@ use fmu_host::files;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
+use crate::output::Output;
+
 use super::config::RunConfig;
 use crate::runfolder::Condition;
 
@@ -272,8 +274,8 @@ pub fn read_checkpoint(dir: &Path, ck: &Path) -> Result<(CheckpointHeader, Vec<u
 }
 
 /// The checkpoint to resume from: `checkpoint.bin`, or, if it is missing, truncated or
-/// corrupt, `checkpoint.prev.bin` (with a warning on stderr naming the file and fault).
-pub fn load_checkpoint(dir: &Path) -> Result<(PathBuf, CheckpointHeader, Vec<u8>)> {
+/// corrupt, `checkpoint.prev.bin` (with a warning to `sink` naming the file and fault).
+pub fn load_checkpoint(dir: &Path, sink: Output) -> Result<(PathBuf, CheckpointHeader, Vec<u8>)> {
     let cur = dir.join(CHECKPOINT);
     let prev = dir.join(CHECKPOINT_PREV);
     if !cur.exists() && !prev.exists() {
@@ -282,23 +284,23 @@ pub fn load_checkpoint(dir: &Path) -> Result<(PathBuf, CheckpointHeader, Vec<u8>
     let mut faults = Vec::new();
     for ck in [&cur, &prev] {
         if !ck.exists() {
-            eprintln!("warning: {} is missing", ck.display());
+            sink.warn(format_args!("{} is missing", ck.display()));
             faults.push(format!("{} is missing", ck.display()));
             continue;
         }
         match read_checkpoint(dir, ck) {
             Ok((h, state)) => {
                 if !faults.is_empty() {
-                    eprintln!(
-                        "warning: resuming from the previous checkpoint {} (cycle {}) instead",
+                    sink.warn(format_args!(
+                        "resuming from the previous checkpoint {} (cycle {}) instead",
                         ck.display(),
                         h.progress.cycles_done
-                    );
+                    ));
                 }
                 return Ok((ck.clone(), h, state));
             }
             Err(e) => {
-                eprintln!("warning: {e:#}");
+                sink.warn(format_args!("{e:#}"));
                 faults.push(format!("{e:#}"));
             }
         }

@@ -270,13 +270,13 @@ impl Trainer {
             // Killed between creating the folder and the cycle-0 checkpoint: nothing was
             // computed yet, so starting again with the recorded settings is the same run.
             let cfg = RunFile::read(dir)?.config;
-            eprintln!(
-                "warning: {} has no checkpoint (the run stopped before its first one): starting it again from cycle 0",
+            sink.warn(format_args!(
+                "{} has no checkpoint (the run stopped before its first one): starting it again from cycle 0",
                 dir.display()
-            );
+            ));
             return Self::start_in(cfg, dir, sink, true);
         }
-        let (ck, header, state) = checkpoint::load_checkpoint(dir)?;
+        let (ck, header, state) = checkpoint::load_checkpoint(dir, sink)?;
         let cfg = header.config.clone();
         let mut rig = Rig::new(&cfg)?;
         for (role, f, then) in

@@ -15,6 +15,7 @@
 //! JSON files are written with their keys in alphabetical order (through
 //! `serde_json::Value`), whatever the field order of the type.
 
+pub mod cells;
 pub mod trajectory;
 
 use std::collections::BTreeMap;
@@ -24,6 +25,7 @@ use anyhow::{bail, Context, Result};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+pub use cells::number as csv_number;
 pub use fmu_host::files::write_atomic;
 pub use trajectory::TrajRow;
 

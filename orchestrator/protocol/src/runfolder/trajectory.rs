@@ -6,6 +6,7 @@ use std::path::Path;
 
 use anyhow::{anyhow, Context, Result};
 
+use super::cells::number;
 use super::write_atomic;
 
 /// One sample of a trial: the plant's outputs and the EPs issued at them (NaN where none
@@ -28,14 +29,6 @@ pub struct TrajRow {
 /// The CSV header (angles in rad except the start posture's).
 pub const HEADER: &str = "trial,start_shoulder_deg,start_elbow_deg,time,shoulder,elbow,fingertip_x,fingertip_y,fingertip_z,ep_shoulder,ep_elbow,ep_desired_shoulder,ep_desired_elbow,cup_contact,handle_contact,reward";
 
-fn num(x: f64) -> String {
-    if x.is_nan() {
-        String::new()
-    } else {
-        format!("{x}")
-    }
-}
-
 /// Append the rows of trial `trial` to CSV text.
 pub fn push_rows(out: &mut String, trial: usize, start_deg: (f64, f64), rows: &[TrajRow]) {
     for r in rows {
@@ -44,19 +37,19 @@ pub fn push_rows(out: &mut String, trial: usize, start_deg: (f64, f64), rows: &[
             "{trial},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             start_deg.0,
             start_deg.1,
-            num(r.time),
-            num(r.shoulder),
-            num(r.elbow),
-            num(r.tip[0]),
-            num(r.tip[1]),
-            num(r.tip[2]),
-            num(r.ep[0]),
-            num(r.ep[1]),
-            num(r.ep_desired[0]),
-            num(r.ep_desired[1]),
+            number(r.time),
+            number(r.shoulder),
+            number(r.elbow),
+            number(r.tip[0]),
+            number(r.tip[1]),
+            number(r.tip[2]),
+            number(r.ep[0]),
+            number(r.ep[1]),
+            number(r.ep_desired[0]),
+            number(r.ep_desired[1]),
             r.cup_contact as u8,
             r.handle_contact as u8,
-            num(r.reward)
+            number(r.reward)
         );
     }
 }

@@ -359,13 +359,11 @@ pub fn measure_scaling(cfg: &RunConfig, cycles: u64, opts: &ScalingOptions, out:
     let mut rows: Vec<ScalingRow> = Vec::new();
     for &threads in &opts.threads {
         let threads = threads.max(1);
-        if !out.is_quiet() {
-            eprintln!(
-                "scaling: {} seeds x {cycles} cycles on {threads} thread{} ...",
-                opts.seeds,
-                if threads == 1 { "" } else { "s" }
-            );
-        }
+        out.say(format_args!(
+            "scaling: {} seeds x {cycles} cycles on {threads} thread{} ...",
+            opts.seeds,
+            if threads == 1 { "" } else { "s" }
+        ));
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()

@@ -134,17 +134,13 @@ pub fn run(cfg: &RunConfig, opts: &Options) -> Result<Report> {
             guid: rig.learner().guid.clone(),
         },
     };
-    if !out.is_quiet() {
-        eprintln!("closed loop: {} cycles ...", opts.cycles);
-    }
+    out.say(format_args!("closed loop: {} cycles ...", opts.cycles));
     let unlike_reference = reference_mismatch(&rig);
     let run = measure_loop(&mut rig, cfg, opts.cycles)?;
     rig.terminate()?;
     drop(rig);
     let steps = dense_steps(opts.cycles);
-    if !out.is_quiet() {
-        eprintln!("dense learner (dense_updates=true): {steps} steps ...");
-    }
+    out.say(format_args!("dense learner (dense_updates=true): {steps} steps ..."));
     let (dense_us, dense_steps_done, dense_missing) = match measure_dense(cfg, steps)? {
         Ok(d) => (Some(d.learner_dense_us), Some(d.steps), None),
         Err(why) => (None, None, Some(why)),

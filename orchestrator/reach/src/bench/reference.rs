@@ -115,14 +115,12 @@ pub fn run_reference(
         .ok_or_else(|| format!("{REFERENCE_SCRIPT} not found above the current folder or the reach executable"))?;
     let repo = script.ancestors().nth(3).map(Path::to_owned);
     let py = python(opts.python.as_deref(), repo.as_deref());
-    if !out.is_quiet() {
-        eprintln!(
-            "reference: {} {} cycles with {} (a few ms per cycle) ...",
-            REFERENCE_SCRIPT,
-            opts.cycles,
-            py.display()
-        );
-    }
+    out.say(format_args!(
+        "reference: {} {} cycles with {} (a few ms per cycle) ...",
+        REFERENCE_SCRIPT,
+        opts.cycles,
+        py.display()
+    ));
     let t0 = Instant::now();
     let out = Command::new(&py)
         .arg(&script)

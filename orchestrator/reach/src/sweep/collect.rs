@@ -9,7 +9,7 @@ use super::plan::{Plan, Run};
 use super::spec::{Mode, SweepSpec};
 use crate::analysis::{self, MeanCi};
 use crate::claims::{self, measures, Measures, SCREEN_COLUMNS, TRAIN_COLUMNS};
-use crate::runfolder::{EvalFile, Summary};
+use crate::runfolder::{csv_number, EvalFile, Summary};
 use crate::screen::ScreenFile;
 use crate::world::WorldFile;
 
@@ -95,14 +95,6 @@ pub fn read_run(spec: &SweepSpec, plan: &Plan, run: &Run) -> RunRow {
     row
 }
 
-fn num(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        String::new()
-    }
-}
-
 /// A CSV field: quoted when it holds a comma, quote or line break.
 fn field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
@@ -138,7 +130,7 @@ pub fn sweep_csv(spec: &SweepSpec, plan: &Plan, rows: &[RunRow]) -> String {
         let mut cells: Vec<String> = vec![field(&plan.settings[r.run.setting].label())];
         cells.extend(grid_values(spec, plan, r.run.setting).into_iter().map(|v| field(&v)));
         cells.push(r.run.seed.to_string());
-        cells.extend(cols.iter().map(|c| num(r.m.get(c).expect("a column is a measure"))));
+        cells.extend(cols.iter().map(|c| csv_number(r.m.get(c).expect("a column is a measure"))));
         cells.push(r.status.to_owned());
         cells.push(field(&r.error));
         let _ = writeln!(s, "{}", cells.join(","));
@@ -199,7 +191,7 @@ pub fn summary_csv(spec: &SweepSpec, plan: &Plan, sums: &[SettingSummary]) -> St
         cells.extend(grid_values(spec, plan, k).into_iter().map(|v| field(&v)));
         cells.push(sum.n.to_string());
         for (_, c) in &sum.cis {
-            cells.extend([num(c.mean), num(c.lo), num(c.hi)]);
+            cells.extend([csv_number(c.mean), csv_number(c.lo), csv_number(c.hi)]);
         }
         let _ = writeln!(s, "{}", cells.join(","));
     }
@@ -242,7 +234,8 @@ pub fn screen_ranking_csv(plan: &Plan, rows: &[RunRow]) -> (String, Vec<(usize, 
     head.extend(["departures".into(), "contradictions".into(), "seeds".into()]);
     let _ = writeln!(s, "{}", head.join(","));
     for (rank, (k, j)) in judged.iter().enumerate() {
-        let mut cells = vec![(rank + 1).to_string(), field(&plan.settings[*k].label()), num(j.score()), num(j.j)];
+        let mut cells =
+            vec![(rank + 1).to_string(), field(&plan.settings[*k].label()), csv_number(j.score()), csv_number(j.j)];
         cells.extend(j.constraints.iter().chain(&j.numbers).map(|v| measures::flag(v.holds).to_string()));
         cells.push(field(&j.departures.join(" ")));
         cells.push(field(&j.contradictions.join(" ")));

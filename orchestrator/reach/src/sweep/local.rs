@@ -28,12 +28,12 @@ pub fn run(spec: &SweepSpec, plan: &Plan, runs: &[Run], threads: usize, out: Out
                 if rec.status == Status::Failed {
                     failed.fetch_add(1, Ordering::Relaxed);
                     pb.suspend(|| {
-                        eprintln!(
+                        out.warn(format_args!(
                             "run {} seed {} failed: {}",
                             plan.settings[r.setting].label(),
                             r.seed,
                             rec.error.as_deref().unwrap_or("")
-                        )
+                        ))
                     });
                 }
                 pb.inc(1);

@@ -189,7 +189,12 @@ pub fn task(dir: &Path, k: usize, out: Output) -> Result<()> {
         .collect();
     for (run, r) in runs.iter().zip(&records) {
         let status = if r.status == exec::Status::Ok { "ok" } else { "failed" };
-        eprintln!("task {k}: {} seed {}: {status} in {:.1} s", plan.settings[run.setting].label(), run.seed, r.wall_s);
+        out.say(format_args!(
+            "task {k}: {} seed {}: {status} in {:.1} s",
+            plan.settings[run.setting].label(),
+            run.seed,
+            r.wall_s
+        ));
     }
     if !failed.is_empty() {
         bail!("task {k}: {} of {} runs failed:\n  - {}", failed.len(), runs.len(), failed.join("\n  - "));

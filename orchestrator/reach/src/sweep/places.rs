@@ -14,7 +14,7 @@ use crate::analysis::{self, MeanCi};
 use crate::figures::{self, heat_color, Figure, Line, Marker, Panel, Points, DARK, RED};
 use crate::protocol::places::{PlaceResult, PlacesFile};
 use crate::report::Doc;
-use crate::runfolder::write_atomic;
+use crate::runfolder::{csv_number, write_atomic};
 
 /// A held-out place at most this far from a place trained on is "near", m (on the study's
 /// 3 cm grid: the places between a square's corners, 3 and 4.2 cm, and the first ring
@@ -81,14 +81,6 @@ pub fn measures(f: &PlacesFile) -> [f64; PLACE_MEASURES.len()] {
         frac(&held, &|p| p.after.cup_hits),
         held.len() as f64,
     ]
-}
-
-fn num(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        String::new()
-    }
 }
 
 fn fmt_ci(c: &MeanCi, digits: usize) -> String {
@@ -209,7 +201,7 @@ pub fn collect(plan: &Plan, dir: &Path) -> Result<Option<PathBuf>> {
             "\"{}\",{},{}",
             label.replace('"', "\"\""),
             run.seed,
-            m.iter().map(|x| num(*x)).collect::<Vec<_>>().join(",")
+            m.iter().map(|x| csv_number(*x)).collect::<Vec<_>>().join(",")
         );
         per_run.push((run.setting, f.is_some(), m));
     }
@@ -238,7 +230,10 @@ pub fn collect(plan: &Plan, dir: &Path) -> Result<Option<PathBuf>> {
             "\"{}\",{},{}",
             s.label().replace('"', "\"\""),
             ms.len(),
-            cis.iter().map(|c| format!("{},{},{}", num(c.mean), num(c.lo), num(c.hi))).collect::<Vec<_>>().join(",")
+            cis.iter()
+                .map(|c| format!("{},{},{}", csv_number(c.mean), csv_number(c.lo), csv_number(c.hi)))
+                .collect::<Vec<_>>()
+                .join(",")
         );
         rows.push(vec![
             format!("`{}`", s.label()),

@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
+use super::canvas::{f, traj_xy, Canvas};
 use super::numbers::ReportNumbers;
-use super::scene::{f, traj_xy, Ctx};
 use crate::figures::{cycle_color, BarSeries, Figure, Line, Marker, Panel, Points, BLUE, DARK, GREY};
 use crate::protocol::evaluation::EvalRun;
 use reach_protocol::paper::{condition_label, PAPER_TIMES};
@@ -76,7 +76,7 @@ fn bars(n: &ReportNumbers) -> Panel {
 }
 
 /// fig3a.csv, fig3b.csv, fig3.png/svg.
-pub fn draw(ctx: &Ctx, n: &ReportNumbers, after3: Option<&Vec<EvalRun>>) -> Result<()> {
+pub fn draw(ctx: &Canvas, n: &ReportNumbers, after3: Option<&Vec<EvalRun>>) -> Result<()> {
     let mut csv =
         String::from("condition,paper_mean_time_s,mean_time_s,cup_hits,valid_postures,timeouts,ability,at_cycle\n");
     for (name, paper) in PAPER_TIMES {

@@ -5,12 +5,12 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
+use super::canvas::{f, Canvas};
 use super::inputs::RunInputs;
-use super::scene::{f, Ctx};
 use crate::figures::{Figure, Line, Marker, Points, BLUE, DARK, RED};
 
 /// fig4.csv, fig4.png/svg.
-pub fn draw(ctx: &Ctx, inp: &RunInputs) -> Result<()> {
+pub fn draw(ctx: &Canvas, inp: &RunInputs) -> Result<()> {
     let by_trial = inp.trained_by_trial();
     let mut csv =
         String::from("trial,start_shoulder_deg,start_elbow_deg,cup_hit,reached,time,fingertip_x,fingertip_y\n");

@@ -8,8 +8,8 @@ use std::fmt::Write as _;
 use anyhow::Result;
 use plotters::style::RGBColor;
 
+use super::canvas::{f, Canvas};
 use super::inputs::RunInputs;
-use super::scene::{f, Ctx};
 use crate::analysis::Kinematics;
 use crate::figures::{Figure, Line, Marker, Panel, Points, BLUE, DARK, ORANGE, PURPLE};
 use crate::runfolder::trajectory::Sample;
@@ -48,7 +48,7 @@ fn density(view: (f64, f64, f64, f64), pts: &[(f64, f64)], nb: usize) -> (String
 }
 
 /// The trial of panel (c), its CSV and panel.
-fn one_trial(ctx: &Ctx, kin: &Kinematics, k: usize, rows: &[Sample]) -> (String, Panel) {
+fn one_trial(ctx: &Canvas, kin: &Kinematics, k: usize, rows: &[Sample]) -> (String, Panel) {
     let mut csv = String::from(
         "trial,time,fingertip_x,fingertip_y,ep_desired_shoulder_deg,ep_desired_elbow_deg,ep_tip_x,ep_tip_y\n",
     );
@@ -82,7 +82,7 @@ fn one_trial(ctx: &Ctx, kin: &Kinematics, k: usize, rows: &[Sample]) -> (String,
 }
 
 /// fig5.csv, fig5b_density.csv, fig5c.csv, fig5.png/svg.
-pub fn draw(ctx: &Ctx, inp: &RunInputs, kin: &Kinematics) -> Result<()> {
+pub fn draw(ctx: &Canvas, inp: &RunInputs, kin: &Kinematics) -> Result<()> {
     let by_trial = inp.trained_by_trial();
     let mut csv = String::from(
         "trial,time,ep_desired_shoulder_deg,ep_desired_elbow_deg,ep_tip_x,ep_tip_y,fingertip_x,fingertip_y\n",

@@ -7,14 +7,14 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
+use super::canvas::{f, Canvas};
 use super::fig3::{grid_csv, grid_lines};
-use super::scene::{f, Ctx};
 use crate::figures::{Figure, Marker, Panel, Points, Scene, BLUE, RED};
 use crate::protocol::evaluation::EvalRun;
 
 /// The zoom of panel (a): around the cup and the handle (wherever `handle_angle` puts
 /// it), or the whole scene without a cup.
-fn zoom(ctx: &Ctx) -> Scene {
+fn zoom(ctx: &Canvas) -> Scene {
     match ctx.scene.geometry {
         Some(g) => {
             let h = g.handle_centre();
@@ -33,7 +33,7 @@ fn zoom(ctx: &Ctx) -> Scene {
 }
 
 /// fig6.csv, fig6b.csv, fig6.png/svg.
-pub fn draw(ctx: &Ctx, grids: &BTreeMap<String, Vec<EvalRun>>) -> Result<()> {
+pub fn draw(ctx: &Canvas, grids: &BTreeMap<String, Vec<EvalRun>>) -> Result<()> {
     let mut csv = String::from("condition,trial,start_shoulder_deg,start_elbow_deg,valid,reached,cup_hit,final_x,final_y,touch_part,touch_fingertip\n");
     let mut finals: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
     // the trained touches by a fingertip, apart (when the plant reports the part)

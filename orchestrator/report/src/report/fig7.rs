@@ -5,14 +5,14 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
-use super::scene::Ctx;
+use super::canvas::Canvas;
 use crate::analysis::{self, Kinematics};
 use crate::figures::{Figure, Marker, Panel, Points, BLUE, RED};
 use crate::runfolder::TrajRow;
 use reach_protocol::paper::{FIG7_CYCLES, POSTURE_90_90_DEG};
 
 /// fig7.csv, fig7_spread.csv, fig7.png/svg. Returns (ability, RMS spread, m).
-pub fn draw(ctx: &Ctx, kin: &Kinematics, runs: &[(f64, Vec<TrajRow>)]) -> Result<Vec<(f64, f64)>> {
+pub fn draw(ctx: &Canvas, kin: &Kinematics, runs: &[(f64, Vec<TrajRow>)]) -> Result<Vec<(f64, f64)>> {
     let mut csv = String::from("ability,cycle,fingertip_x,fingertip_y,shoulder_deg,elbow_deg\n");
     let mut spread_csv = String::from("ability,points,rms_spread_m,rms_spread_joint_deg\n");
     let mut panels = Vec::new();

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
-use super::scene::{f, Ctx};
+use super::canvas::{f, Canvas};
 use crate::analysis::{self, Lead};
 use crate::figures::{Figure, Geometry, Line, Panel, BLUE, ORANGE};
 use crate::protocol::DT;
@@ -70,7 +70,7 @@ fn series(rows: &[TrajRow], j: usize, lead: &Leads, paper: f64) -> Panel {
 }
 
 /// fig8.csv, fig8_lead.json, fig8.png/svg (no figure without a trial).
-pub fn draw(ctx: &Ctx, rows: Option<&[TrajRow]>) -> Result<Leads> {
+pub fn draw(ctx: &Canvas, rows: Option<&[TrajRow]>) -> Result<Leads> {
     let mut csv = String::from("time,ep_desired_shoulder_deg,shoulder_deg,ep_desired_elbow_deg,elbow_deg,ep_shoulder_deg,ep_elbow_deg,reward\n");
     let mut l = Leads::default();
     if let Some(rows) = rows {

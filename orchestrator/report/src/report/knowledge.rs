@@ -11,10 +11,10 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
+use super::canvas::{f, Canvas};
 use super::doc::Doc;
 use super::inputs::RunInputs;
 use super::numbers::{FieldNumbers, ReportNumbers};
-use super::scene::{f, Ctx};
 use crate::protocol::probes::{load_moment, MOMENTS};
 use plotters::style::RGBColor;
 use reach_protocol::paper::{condition_label, POSTURE_90_90_DEG};
@@ -256,7 +256,7 @@ fn title(name: &str, n: &FieldNumbers) -> String {
 }
 
 /// ep_field.csv, ep_field.png/svg: an arrow from each posture to its EP_d, per moment.
-pub fn draw_ep_field(ctx: &Ctx, k: &Knowledge) -> Result<()> {
+pub fn draw_ep_field(ctx: &Canvas, k: &Knowledge) -> Result<()> {
     let csv = k.csv("ep_desired_shoulder_deg,ep_desired_elbow_deg", |m, i| {
         format!("{},{}", f(m.ep_desired[i][0].to_degrees()), f(m.ep_desired[i][1].to_degrees()))
     });
@@ -306,7 +306,7 @@ pub fn draw_ep_field(ctx: &Ctx, k: &Knowledge) -> Result<()> {
 }
 
 /// value_map.csv, value_map.png/svg: the critic's value at each posture, per moment.
-pub fn draw_value_map(ctx: &Ctx, k: &Knowledge) -> Result<()> {
+pub fn draw_value_map(ctx: &Canvas, k: &Knowledge) -> Result<()> {
     let csv = k.csv("value", |m, i| f(m.value[i]));
     ctx.write("value_map.csv", &csv)?;
     let mut panels = Vec::new();

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use anyhow::Result;
 use plotters::style::RGBColor;
 
-use super::scene::Ctx;
+use super::canvas::Canvas;
 use crate::analysis;
 use crate::figures::{Figure, Line, Marker, Panel, Points, BLUE};
 use crate::protocol::DT;
@@ -13,7 +13,7 @@ use crate::runfolder::TrialRow;
 
 /// learning_curve.csv, learning_curve.png/svg. A timeout counts `timeout` cycles; the
 /// last trial, cut by the training budget, is left out.
-pub fn draw(ctx: &Ctx, trials: &[TrialRow], timeout: u32) -> Result<()> {
+pub fn draw(ctx: &Canvas, trials: &[TrialRow], timeout: u32) -> Result<()> {
     let mut times = Vec::new();
     let mut ends = Vec::new();
     let mut cum = 0u64;

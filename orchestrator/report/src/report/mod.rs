@@ -5,6 +5,7 @@
 //! ([`numbers`]), draw each figure with its CSV (one module per figure), and write
 //! report.json, report.md and report.html ([`text`]).
 
+pub mod canvas;
 pub mod cosims;
 pub mod doc;
 pub mod dynamics;
@@ -20,7 +21,6 @@ pub mod learning_curve;
 pub mod numbers;
 pub mod phenomena;
 pub mod places;
-pub mod scene;
 pub mod text;
 pub mod workspace;
 
@@ -47,7 +47,7 @@ pub fn write_report(dir: &Path) -> Result<ReportOut> {
     let sims = cosims::run(&inp)?;
     let cfg = &inp.run.config;
     let edge = sims.kinematics.workspace_edge(sims.ranges.shoulder, sims.ranges.elbow, 90);
-    let ctx = scene::scene(dir, sims.geometry, edge);
+    let ctx = canvas::canvas(dir, sims.geometry, edge);
     let mut n = ReportNumbers::new(cfg.seed, cfg.cycles, &inp.conds, &inp.moments, sims.kinematics, sims.geometry);
 
     fig3::draw(&ctx, &n, sims.grids.get("after_3_contacts"))?;

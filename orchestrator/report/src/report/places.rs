@@ -9,8 +9,8 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
+use super::canvas::{f, Canvas};
 use super::doc::Doc;
-use super::scene::{f, Ctx};
 use crate::figures::{heat_color, Figure, Line, Marker, Panel, Points, CUP, DARK, GREY, RED};
 use crate::protocol::places::{CupRegion, PlaceResult, PlacesFile, PLACES_FILE};
 
@@ -82,7 +82,7 @@ fn outline(r: &CupRegion) -> Option<Vec<(f64, f64)>> {
 }
 
 /// places.png / places.svg and places_map.csv when the run has places.json; `false` if not.
-pub fn draw(ctx: &Ctx) -> Result<bool> {
+pub fn draw(ctx: &Canvas) -> Result<bool> {
     let path = ctx.dir.join(PLACES_FILE);
     if !path.is_file() {
         return Ok(false);

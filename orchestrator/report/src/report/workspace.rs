@@ -5,13 +5,13 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 
+use super::canvas::Canvas;
 use super::cosims::Sims;
-use super::scene::Ctx;
 use crate::figures::{Figure, Line, Marker, Points, DARK, GREEN, RED};
 use reach_protocol::paper::{PAPER_EYE_XY, POSTURE_90_90_DEG};
 
 /// workspace.csv, geometry.json, workspace.png/svg.
-pub fn draw(ctx: &Ctx, sims: &Sims) -> Result<()> {
+pub fn draw(ctx: &Canvas, sims: &Sims) -> Result<()> {
     let kin = &sims.kinematics;
     let (s, e) = (POSTURE_90_90_DEG.0.to_radians(), POSTURE_90_90_DEG.1.to_radians());
     let mut arm = vec![(0.0, 0.0), kin.elbow(s)];

@@ -1,5 +1,5 @@
-//! What every figure of a report shares: the run folder to write into, the top view of
-//! the workspace, CSV text helpers.
+//! What every figure of a report shares (its canvas): the run folder to write into, the top
+//! view of the workspace, CSV text helpers.
 
 use std::path::{Path, PathBuf};
 
@@ -8,13 +8,13 @@ use anyhow::{Context, Result};
 use crate::figures::{self, Figure, Line, Panel, Points, Scene};
 use crate::runfolder::{write_atomic, TrajRow};
 
-/// The figures' common context.
-pub struct Ctx {
+/// The figures' common canvas: where they go and the workspace they are drawn over.
+pub struct Canvas {
     pub dir: PathBuf,
     pub scene: Scene,
 }
 
-impl Ctx {
+impl Canvas {
     /// A top view with these lines and points.
     pub fn scene_panel(&self, title: &str, lines: Vec<Line>, points: Vec<Points>) -> Panel {
         Panel::Scene {
@@ -42,14 +42,8 @@ impl Ctx {
     }
 }
 
-/// A number for a CSV cell: empty when not finite.
-pub fn f(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        String::new()
-    }
-}
+/// A number for a CSV cell (the run folder's one rule).
+pub use crate::runfolder::csv_number as f;
 
 /// The fingertip path of a trajectory.
 pub fn traj_xy(rows: &[TrajRow]) -> Vec<(f64, f64)> {
@@ -58,8 +52,8 @@ pub fn traj_xy(rows: &[TrajRow]) -> Vec<(f64, f64)> {
 
 /// The scene of a report: the working-space edge, the cup (if known) and a view around
 /// the edge with 3 cm margins.
-pub fn scene(dir: &Path, geometry: Option<figures::Geometry>, edge: Vec<(f64, f64)>) -> Ctx {
+pub fn canvas(dir: &Path, geometry: Option<figures::Geometry>, edge: Vec<(f64, f64)>) -> Canvas {
     let (x0, x1) = edge.iter().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
     let (y0, y1) = edge.iter().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
-    Ctx { dir: dir.to_owned(), scene: Scene { geometry, edge, view: (x0 - 0.03, x1 + 0.03, y0 - 0.03, y1 + 0.03) } }
+    Canvas { dir: dir.to_owned(), scene: Scene { geometry, edge, view: (x0 - 0.03, x1 + 0.03, y0 - 0.03, y1 + 0.03) } }
 }
