@@ -68,6 +68,9 @@ pub enum Command {
     /// arm map and the 64-start evaluation at A = 0.9, per state; dynamics.csv and
     /// dynamics.png in the run folder
     Dynamics(DynamicsArgs),
+    /// The interface contract as JSON on stdout: each role's (plant, learner) required
+    /// variables and its optional ones, with causality and type (docs/design.md, section 2)
+    Contract,
 }
 
 #[derive(Args, Debug)]

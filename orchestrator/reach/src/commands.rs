@@ -40,6 +40,10 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sweep(a) => sweep_run(a, ctx.out),
         Command::World(a) => world_check(a, ctx),
         Command::Dynamics(a) => dynamics(a, ctx.out),
+        Command::Contract => {
+            println!("{}", serde_json::to_string_pretty(&crate::protocol::contract::to_json())?);
+            Ok(())
+        }
     }
 }
 

@@ -55,6 +55,41 @@ pub const LEARNER: [Expect; 14] = [
     expect("surprise", Output, Real),
 ];
 
+/// The contract as JSON (`reach contract`): per role, its required variables and its
+/// optional ones with what is left out without each; causalities and types in FMI 2.0's
+/// spelling (`input`, `Real`). Tools in other languages read it instead of copying it.
+pub fn to_json() -> serde_json::Value {
+    let var = |e: &Expect| serde_json::json!({ "name": e.name, "causality": causality_name(e.causality), "type": e.ty.as_str() });
+    let role = |required: &[Expect], optional: &[Optional]| {
+        serde_json::json!({
+            "required": required.iter().map(var).collect::<Vec<_>>(),
+            "optional": optional
+                .iter()
+                .map(|o| {
+                    let mut v = var(&o.var);
+                    v["without"] = o.without.into();
+                    v
+                })
+                .collect::<Vec<_>>(),
+        })
+    };
+    serde_json::json!({
+        "plant": role(&PLANT, &PLANT_OPTIONAL),
+        "learner": role(&LEARNER, &LEARNER_OPTIONAL),
+    })
+}
+
+fn causality_name(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+        Causality::Independent => "independent",
+    }
+}
+
 /// An optional variable and what is left out without it.
 pub struct Optional {
     pub var: Expect,

@@ -6,6 +6,14 @@ bindings (``.ssv`` files or inline ``ParameterValues``) in document order, then 
 system's bindings (names ``<component>.<variable>``), then ``set`` overrides
 (``COMPONENT.NAME=VALUE``, like ``reach --set``). Values are read from the files at run
 time, never copied here: the default system's calibration may change.
+
+What the Rust reader refuses is refused here too, with its reason (``SspError``, a
+``ValueError``): an SSP version other than 1.x, nested systems, signal dictionaries,
+components that are not FMUs or share a name, connections with transformations, parameter
+bindings of another type, with both or neither of a source and inline values, or with a
+``ParameterMapping``, and values that do not parse as their type. tests/python/test_gym_asks_rust.py
+checks both readers against each other on every shipped system (the effective parameters
+Rust writes with ``reach export-ssp --ssv``) and on each refusal.
 """
 
 from __future__ import annotations
@@ -19,7 +27,19 @@ from typing import Iterable, Mapping, Union
 SetArgs = Union[None, Mapping[str, object], Iterable[str]]
 
 # The systems shipped in the repository, by name (folders of systems/).
-NAMED_SYSTEMS = ("paper", "paper-stated", "mirrored")
+NAMED_SYSTEMS = ("paper", "paper-v2", "paper-stated", "mirrored")
+
+PARAMETER_SET_TYPE = "application/x-ssp-parameter-set"
+FMU_TYPE = "application/x-fmu-sharedlibrary"
+TRANSFORMATIONS = ("LinearTransformation", "BooleanMappingTransformation",
+                   "IntegerMappingTransformation", "EnumerationMappingTransformation")
+
+
+class SspError(ValueError):
+    """A system the Rust reader refuses (the message names the file and the reason)."""
+
+    def __init__(self, path, why: str):
+        super().__init__(f"{path}: {why}")
 
 
 def repo_root() -> Path:
@@ -73,31 +93,49 @@ def _child(node, name):
     return None
 
 
-def _value(node) -> object:
-    """The typed value of an ``ssv:Parameter``'s child (Real, Integer, Boolean, String)."""
+def _value(path, node) -> object:
+    """The typed value of an ``ssv:Parameter``'s child (Real, Integer, Enumeration, Boolean,
+    String), parsed as the Rust reader parses it."""
+    name = node.get("name")
     for c in node:
         kind = _local(c.tag)
+        if kind not in ("Real", "Integer", "Enumeration", "Boolean", "String"):
+            continue
         v = c.get("value")
-        if kind == "Real":
-            return float(v)
-        if kind == "Integer":
-            return int(v)
+        if v is None:
+            raise SspError(path, f"parameter {name!r}: <ssv:{kind}> without value")
+        try:
+            if kind == "Real":
+                return float(v.strip())
+            if kind in ("Integer", "Enumeration"):
+                return int(v.strip())
+        except ValueError:
+            raise SspError(path, f"parameter {name!r}: {v!r} is not {'a number' if kind == 'Real' else 'an integer'}") from None
         if kind == "Boolean":
-            return v.strip().lower() in ("true", "1")
-        if kind in ("String", "Enumeration"):
-            return v
-    raise ValueError(f"parameter {node.get('name')!r} has no value")
+            b = v.strip()
+            if b not in ("true", "1", "false", "0"):
+                raise SspError(path, f"parameter {name!r}: {v!r} is not a Boolean")
+            return b in ("true", "1")
+        return v
+    raise SspError(path, f"parameter {name!r} has no value element")
 
 
-def _parameter_set(root) -> list[tuple[str, object]]:
+def _parameter_set(path, root) -> list[tuple[str, object]]:
+    if _local(root.tag) != "ParameterSet":
+        raise SspError(path, f"expected <ssv:ParameterSet>, found <{_local(root.tag)}>")
     params = _child(root, "Parameters")
     if params is None:
         return []
-    return [(p.get("name"), _value(p)) for p in _children(params, "Parameter")]
+    out = []
+    for p in _children(params, "Parameter"):
+        if p.get("name") is None:
+            raise SspError(path, "<ssv:Parameter> without a name")
+        out.append((p.get("name"), _value(path, p)))
+    return out
 
 
 def read_ssv(path: Path) -> list[tuple[str, object]]:
-    return _parameter_set(ET.parse(path).getroot())
+    return _parameter_set(path, ET.parse(path).getroot())
 
 
 def _resolve(base: Path, uri: str) -> Path:
@@ -109,19 +147,29 @@ def _resolve(base: Path, uri: str) -> Path:
     return p if p.is_absolute() else base / p
 
 
-def _bindings(base: Path, node) -> list[tuple[str, list[tuple[str, object]]]]:
+def _bindings(path: Path, base: Path, node) -> list[tuple[str, list[tuple[str, object]]]]:
     """(prefix, parameters) of each ParameterBinding under ``node``."""
     out = []
     if node is None:
         return out
     for b in _children(node, "ParameterBinding"):
+        kind = b.get("type")
+        if kind is not None and kind != PARAMETER_SET_TYPE:
+            raise SspError(path, f"ParameterBinding of unsupported type {kind!r}")
         prefix = b.get("prefix", "")
         src = b.get("source")
         inline = _child(b, "ParameterValues")
+        if src is not None and inline is not None:
+            raise SspError(path, "ParameterBinding has both a source and inline ParameterValues")
+        if src is None and inline is None:
+            raise SspError(path, "ParameterBinding has neither a source nor inline ParameterValues")
         if src is not None:
-            out.append((prefix, read_ssv(_resolve(base, src))))
-        elif inline is not None and len(inline):
-            out.append((prefix, _parameter_set(inline[0])))
+            params = read_ssv(_resolve(base, src))
+        else:
+            params = _parameter_set(path, inline[0]) if len(inline) else []
+        if _child(b, "ParameterMapping") is not None:
+            raise SspError(path, "ParameterMapping is not supported")
+        out.append((prefix, params))
     return out
 
 
@@ -186,17 +234,47 @@ def read_system(system: Union[str, os.PathLike] = "paper", set: SetArgs = None) 
     base = path.parent
     root = ET.parse(path).getroot()
     if _local(root.tag) != "SystemStructureDescription":
-        raise ValueError(f"{path}: not an SSP system structure")
+        raise SspError(path, f"not an SSP system structure: root element is <{_local(root.tag)}>")
+    version = root.get("version")
+    if version is None:
+        raise SspError(path, "missing version attribute")
+    if not version.startswith("1."):
+        raise SspError(path, f"unsupported SSP version {version!r} (need 1.0)")
     sysnode = _child(root, "System")
+    if sysnode is None:
+        raise SspError(path, "no <ssd:System> element")
+    sys_bindings = _bindings(path, base, _child(sysnode, "ParameterBindings"))
     comps = {}
     elements = _child(sysnode, "Elements")
-    for e in _children(elements, "Component") if elements is not None else []:
+    for e in list(elements) if elements is not None else []:
+        kind = _local(e.tag)
+        if kind == "System":
+            raise SspError(path, "nested systems are not supported")
+        if kind == "SignalDictionaryReference":
+            raise SspError(path, "signal dictionaries are not supported")
+        if kind != "Component":
+            continue
+        name = e.get("name")
+        if name is None:
+            raise SspError(path, "<ssd:Component> without a name")
+        if e.get("source") is None:
+            raise SspError(path, f"component {name!r} has no source")
+        ctype = e.get("type", FMU_TYPE)
+        if ctype != FMU_TYPE:
+            raise SspError(path, f"component {name!r}: type {ctype!r} is not supported (only FMUs)")
+        if name in comps:
+            raise SspError(path, f"two components are named {name!r}")
         params: list = []
-        for prefix, ps in _bindings(base, _child(e, "ParameterBindings")):
+        for prefix, ps in _bindings(path, base, _child(e, "ParameterBindings")):
             for n, v in ps:
                 _put(params, n[len(prefix):] if prefix and n.startswith(prefix) else n, v)
-        comps[e.get("name")] = Component(e.get("name"), _resolve(base, e.get("source")), params)
-    for prefix, ps in _bindings(base, _child(sysnode, "ParameterBindings")):
+        comps[name] = Component(name, _resolve(base, e.get("source")), params)
+    conns = _child(sysnode, "Connections")
+    for c in _children(conns, "Connection") if conns is not None else []:
+        if any(_child(c, t) is not None for t in TRANSFORMATIONS):
+            raise SspError(path, f"connection {c.get('startElement')}.{c.get('startConnector')} -> "
+                                 f"{c.get('endElement')}.{c.get('endConnector')}: transformations are not supported")
+    for prefix, ps in sys_bindings:
         for n, v in ps:
             n = n[len(prefix):] if prefix and n.startswith(prefix) else n
             comp, dot, var = n.partition(".")
