@@ -6,6 +6,7 @@ export-ssp --ssv` writes (Rust's SystemStructure::all_parameters); and every sys
 reader refuses, reach_gym refuses too, for the same reason. The plant contract env.py checks
 is `reach contract`'s."""
 
+import csv
 import json
 import math
 import re
@@ -166,3 +167,20 @@ def test_the_plant_contract_is_rusts():
     rust = json.loads(out)["plant"]["required"]
     kinds = {"Real": "real", "Boolean": "bool", "Integer": "int"}
     assert env.CONTRACT == {v["name"]: (v["causality"], kinds[v["type"]]) for v in rust}
+
+
+def test_the_inversion_lead_port_gives_rusts_leads_on_a_real_trial():
+    """reach_gym.evaluate's Fig. 8 measure on the trained trial of a real run (systems/paper-v2,
+    seed 1: the report's fig8.csv) gives the leads the Rust report wrote (fig8_lead.json;
+    orchestrator/report/tests/fig8_lead.rs holds Rust's algorithm to the same file)."""
+    from reach_gym.evaluate import inversion_lead
+    data = ROOT / "tests" / "data" / "fig8-paper-v2-seed1"
+    with open(data / "fig8.csv", newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["ep_desired_shoulder_deg"] != ""]
+    rust = json.loads((data / "fig8_lead.json").read_text())
+    for joint in ("shoulder", "elbow"):
+        ep = [math.radians(float(r[f"ep_desired_{joint}_deg"])) for r in rows]
+        q = [math.radians(float(r[f"{joint}_deg"])) for r in rows]
+        want = rust[f"inversion_lead_{joint}_s"]
+        assert want is not None, f"the trial has Fig. 8's {joint} inversion"
+        assert inversion_lead(ep, q) == want, joint
