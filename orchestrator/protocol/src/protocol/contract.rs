@@ -9,6 +9,7 @@
 //!   warning naming what is left out, one of the wrong type is an error.
 
 use fmu_host::interface::{expect, mismatches, Expect};
+use fmu_host::var::causality_str;
 use fmu_host::Causality::{self, Input, Output, Parameter};
 use fmu_host::VarType::{Boolean, Integer, Real};
 use fmu_host::{Fmu, VarType};
@@ -59,7 +60,7 @@ pub const LEARNER: [Expect; 14] = [
 /// optional ones with what is left out without each; causalities and types in FMI 2.0's
 /// spelling (`input`, `Real`). Tools in other languages read it instead of copying it.
 pub fn to_json() -> serde_json::Value {
-    let var = |e: &Expect| serde_json::json!({ "name": e.name, "causality": causality_name(e.causality), "type": e.ty.as_str() });
+    let var = |e: &Expect| serde_json::json!({ "name": e.name, "causality": causality_str(&e.causality), "type": e.ty.as_str() });
     let role = |required: &[Expect], optional: &[Optional]| {
         serde_json::json!({
             "required": required.iter().map(var).collect::<Vec<_>>(),
@@ -77,17 +78,6 @@ pub fn to_json() -> serde_json::Value {
         "plant": role(&PLANT, &PLANT_OPTIONAL),
         "learner": role(&LEARNER, &LEARNER_OPTIONAL),
     })
-}
-
-fn causality_name(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-        Causality::Independent => "independent",
-    }
 }
 
 /// An optional variable and what is left out without it.
