@@ -147,6 +147,68 @@ pub fn c1_fails(w: &WorldFile) -> Vec<String> {
 mod tests {
     use super::*;
 
+    /// The world files kept in docs/results (the pipeline's own verdicts, written by the world
+    /// check of their day).
+    fn kept_worlds() -> Vec<(std::path::PathBuf, WorldFile)> {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
+        let mut out = Vec::new();
+        let mut stack = vec![root];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(&d).unwrap().flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p.file_name().is_some_and(|n| n == "world.json") {
+                    let w: WorldFile = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+                    out.push((p, w));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn c1_is_the_verdict_the_kept_world_checks_wrote() {
+        let worlds = kept_worlds();
+        assert!(worlds.len() > 50, "{} world files", worlds.len());
+        let mut judged = 0;
+        for (p, w) in &worlds {
+            if w.aim_line.is_none() {
+                continue; // before objective v3: another C1
+            }
+            assert_eq!(c1_fails(w), w.c1_fails, "{}", p.display());
+            assert_eq!(w.c1, w.c1_fails.is_empty());
+            judged += 1;
+        }
+        // (every kept world of objective v3 holds C1; each_c1_condition_fails_on_its_own
+        // has the failures)
+        assert!(judged > 40, "{judged} world files of objective v3");
+    }
+
+    #[test]
+    fn each_c1_condition_fails_on_its_own() {
+        let (_, w) = kept_worlds().into_iter().find(|(_, w)| w.c1 && w.aim_line.is_some()).unwrap();
+        assert!(c1_fails(&w).is_empty());
+        let one = |f: &dyn Fn(&mut WorldFile)| {
+            let mut v = w.clone();
+            f(&mut v);
+            let fails = c1_fails(&v);
+            assert_eq!(fails.len(), 1, "{fails:?}");
+            fails[0].clone()
+        };
+        assert_eq!(one(&|v| v.forced_starts = 3), "3 forced starts (at most 2)");
+        assert!(c1_fails(&WorldFile { forced_starts: 2, ..w.clone() }).is_empty(), "2 forced starts are allowed");
+        assert!(one(&|v| v.hand_left_of_cup = false).starts_with("the hand at 90/90 deg (x = "));
+        assert_eq!(one(&|v| v.handle_right_of_cup = false), "the handle is not on the cup's right");
+        assert!(one(&|v| v.segment_crosses_cup = false).contains("misses the cup"));
+        assert_eq!(one(&|v| v.start_90_90.valid = false), "from 90/90 deg: the posture touches the cup or the handle");
+        assert_eq!(one(&|v| v.start_90_90.forced = true), "from 90/90 deg: no cup-free path to the handle");
+        // without cup parameters nothing about the cup is judged, but C1 fails
+        let mut v = w.clone();
+        v.geometry = None;
+        assert_eq!(c1_fails(&v), vec!["the plant has no cup parameters".to_owned()]);
+    }
+
     #[test]
     fn j_is_the_mean_squared_relative_error() {
         assert_eq!(j(1.79, 1.40, 0.47, 13.0 / 64.0), 0.0);
