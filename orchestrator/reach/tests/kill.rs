@@ -176,9 +176,12 @@ fn sigkill_at_random_moments_then_resume_gives_identical_results() {
         let mut child = cmd.spawn().unwrap();
         let alive = match round {
             // Before its first checkpoint a run cannot be resumed: start counting there.
-            0 => wait_for(&mut child, t0, progress(0)) && sleep_alive(&mut child, rng.ms(100, 1500)),
+            // (a short delay: on a fast machine 1.5 s covered most of the 20,000 cycles, and the
+            // later rounds found no checkpoint write left to kill)
+            0 => wait_for(&mut child, t0, progress(0)) && sleep_alive(&mut child, rng.ms(20, 300)),
             1 | 3 => {
-                let min = if round == 1 { 3000 } else { 9000 } + rng.next() % 4000;
+                // past the cycle it resumed at, so that round 2 and 3 have checkpoints ahead
+                let min = (if round == 1 { 3000 } else { 9000 } + rng.next() % 4000).max(at + 2000);
                 wait_for(&mut child, t0, progress(min)) && sleep_alive(&mut child, rng.ms(0, 150))
             }
             // The temp file appears at the start of the write; the write then lasts
@@ -190,7 +193,7 @@ fn sigkill_at_random_moments_then_resume_gives_identical_results() {
         if !alive {
             let o = child.wait_with_output().unwrap();
             assert!(o.status.success(), "round {round} failed:\n{}", stderr(&o));
-            assert!(round >= 4, "round {round} ended before its kill");
+            assert!(round >= 4, "round {round} ended before its kill (it resumed at cycle {at}; {log:?})");
             log.push(format!("round {round}: finished before the kill"));
             break;
         }
