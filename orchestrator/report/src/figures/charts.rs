@@ -4,8 +4,8 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::model::{BarSeries, Line, Plot, Points, DARK, GREY};
-use super::scene::{bounds, draw_lines, draw_points, overlay};
+use super::model::{BarSeries, Line, Plot, Points, DARK};
+use super::scene::{bounds, draw_legend, draw_lines, draw_points, overlay};
 
 pub(super) fn draw_series<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -108,15 +108,7 @@ pub(super) fn draw_bars<DB: DrawingBackend>(
                 .p()?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(GREY)
-        .label_font(("sans-serif", 11))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .p()?;
-    Ok(())
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 /// A shaded band between lo and hi over x, then lines and points over it.
@@ -150,14 +142,7 @@ pub(super) fn draw_band<DB: DrawingBackend>(
     draw_lines(&mut chart, lines, &mut legend)?;
     draw_points(&mut chart, points, &mut legend)?;
     if legend {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(GREY)
-            .label_font(("sans-serif", 11))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .p()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
     Ok(())
 }

@@ -182,6 +182,22 @@ pub(super) fn bounds(lines: &[Line], points: &[Points]) -> (f64, f64, f64, f64) 
     (x0, x1, y0, y1)
 }
 
+/// The legend of a chart's labelled series at `at`, in the one style of every figure.
+pub(super) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    at: SeriesLabelPosition,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(GREY)
+        .label_font(("sans-serif", 11))
+        .position(at)
+        .draw()
+        .p()?;
+    Ok(())
+}
+
 /// Lines and points over a chart, their legend (if any is labelled) at `legend_at`, and
 /// the note at `(note_x, 26)` pixels.
 pub(super) fn overlay<'a, DB: DrawingBackend + 'a>(
@@ -195,14 +211,7 @@ pub(super) fn overlay<'a, DB: DrawingBackend + 'a>(
     draw_lines(chart, lines, &mut legend)?;
     draw_points(chart, points, &mut legend)?;
     if legend {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(GREY)
-            .label_font(("sans-serif", 11))
-            .position(legend_at)
-            .draw()
-            .p()?;
+        draw_legend(chart, legend_at)?;
     }
     if let Some(n) = note {
         area.draw(&Text::new(n.clone(), (note_x, 26), ("sans-serif", 12).into_font().color(&DARK))).p()?;
