@@ -160,13 +160,25 @@ def test_what_rust_refuses_reach_gym_refuses(change, why, tmp_path):
         ssp.read_system(ssd)
 
 
-def test_the_plant_contract_is_rusts():
-    """env.CONTRACT (what check_contract refuses a plant without) is `reach contract`'s plant."""
-    from reach_gym import env
+@pytest.mark.parametrize("role", ["plant", "learner"])
+def test_the_contract_is_rusts(role):
+    """env.CONTRACT and learner.CONTRACT (what reach_gym refuses an FMU without) are `reach
+    contract`'s required variables of the plant and the learner."""
+    from reach_gym import env, learner
     out = subprocess.run([str(reach_binary()), "contract"], check=True, capture_output=True, text=True).stdout
-    rust = json.loads(out)["plant"]["required"]
+    rust = json.loads(out)[role]["required"]
     kinds = {"Real": "real", "Boolean": "bool", "Integer": "int"}
-    assert env.CONTRACT == {v["name"]: (v["causality"], kinds[v["type"]]) for v in rust}
+    ours = env.CONTRACT if role == "plant" else learner.CONTRACT
+    assert ours == {v["name"]: (v["causality"], kinds[v["type"]]) for v in rust}
+
+
+def test_a_learner_without_the_contract_is_refused_naming_what_is_missing():
+    """The plant FMU as the learner: every learner variable it lacks is named."""
+    from conftest import fmu_path
+    from reach_gym.learner import PaperLearner
+    from reach_gym import FMUError
+    with pytest.raises(FMUError, match=r"does not meet the learner contract.*ability: missing.*value: missing"):
+        PaperLearner(learner=fmu_path("ArmPlant"))
 
 
 def test_the_inversion_lead_port_gives_rusts_leads_on_a_real_trial():

@@ -28,9 +28,31 @@ from dataclasses import dataclass
 
 from . import ssp
 from .env import DT, ReachEnv
-from .fmu import FMU
+from .fmu import FMU, FMUError
 
 LEARNER_INPUTS = ["shoulder", "elbow", "gaze_pan", "gaze_tilt", "reward"]
+
+# What the protocol needs of a learner (`reach contract`'s learner role; tests/python/
+# test_gym_asks_rust.py checks this table against it).
+CONTRACT = {
+    **{n: ("input", "real") for n in LEARNER_INPUTS},
+    "trial_start": ("input", "bool"), "ability": ("input", "real"), "learning": ("input", "bool"),
+    **{n: ("output", "real") for n in ("ep_shoulder", "ep_elbow", "ep_desired_shoulder", "ep_desired_elbow",
+                                       "value", "surprise")},
+}
+
+
+def check_contract(learner: FMU) -> None:
+    """Refuse a learner lacking a contract variable, listing every mismatch (like ``reach``)."""
+    bad = []
+    for name, (causality, kind) in CONTRACT.items():
+        v = learner.var.get(name)
+        if v is None:
+            bad.append(f"{name}: missing")
+        elif v.causality != causality or learner.kind(name) != kind:
+            bad.append(f"{name}: {v.causality} {v.type}, expected {causality} {kind}")
+    if bad:
+        raise FMUError(f"{learner.path.name} does not meet the learner contract (docs/design.md 2.2): " + "; ".join(bad))
 
 
 class PaperLearner:
@@ -41,6 +63,7 @@ class PaperLearner:
         path = learner or ssp.component_fmu(self.system, "learner")
         self.fmu = FMU(path, instance_name="learner")
         f = self.fmu
+        check_contract(f)
         params = [(n, f.typed(n, v)) for n, v in self.system.components["learner"].parameters]
         if f.has("seed"):
             params.append(("seed", int(seed) % (2**31 - 1)))
