@@ -79,7 +79,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import ssp
-from .fmu import FMU, FMUError
+from .fmu import FMU, FMUError, check_contract as check_variables
 
 DT = 0.01
 TIMEOUT = 600
@@ -117,15 +117,7 @@ class InvalidPosture(ValueError):
 
 def check_contract(plant: FMU) -> None:
     """Refuse a plant lacking a contract variable, listing every mismatch (like ``reach``)."""
-    bad = []
-    for name, (causality, kind) in CONTRACT.items():
-        v = plant.var.get(name)
-        if v is None:
-            bad.append(f"{name}: missing")
-        elif v.causality != causality or plant.kind(name) != kind:
-            bad.append(f"{name}: {v.causality} {v.type}, expected {causality} {kind}")
-    if bad:
-        raise FMUError(f"{plant.path.name} does not meet the plant contract (docs/design.md 2.1): " + "; ".join(bad))
+    check_variables(plant, CONTRACT, "plant", "2.1")
 
 
 def learner_ranges(system: Optional[ssp.System]) -> dict:

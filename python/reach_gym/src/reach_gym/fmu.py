@@ -181,3 +181,17 @@ class FMU:
             self.close()
         except Exception:
             pass
+
+
+def check_contract(fmu: FMU, contract: dict, role: str, section: str) -> None:
+    """Refuse an FMU lacking a variable of ``contract`` ({name: (causality, kind)}), listing
+    every mismatch (like ``reach``); ``role`` and ``section`` name the contract (design.md)."""
+    bad = []
+    for name, (causality, kind) in contract.items():
+        v = fmu.var.get(name)
+        if v is None:
+            bad.append(f"{name}: missing")
+        elif v.causality != causality or fmu.kind(name) != kind:
+            bad.append(f"{name}: {v.causality} {v.type}, expected {causality} {kind}")
+    if bad:
+        raise FMUError(f"{fmu.path.name} does not meet the {role} contract (docs/design.md {section}): " + "; ".join(bad))

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 from . import ssp
 from .env import DT, ReachEnv
-from .fmu import FMU, FMUError
+from .fmu import FMU, check_contract
 
 LEARNER_INPUTS = ["shoulder", "elbow", "gaze_pan", "gaze_tilt", "reward"]
 
@@ -42,18 +42,6 @@ CONTRACT = {
 }
 
 
-def check_contract(learner: FMU) -> None:
-    """Refuse a learner lacking a contract variable, listing every mismatch (like ``reach``)."""
-    bad = []
-    for name, (causality, kind) in CONTRACT.items():
-        v = learner.var.get(name)
-        if v is None:
-            bad.append(f"{name}: missing")
-        elif v.causality != causality or learner.kind(name) != kind:
-            bad.append(f"{name}: {v.causality} {v.type}, expected {causality} {kind}")
-    if bad:
-        raise FMUError(f"{learner.path.name} does not meet the learner contract (docs/design.md 2.2): " + "; ".join(bad))
-
 
 class PaperLearner:
     """The ReachLearner FMU (or any learner FMU of design.md 2.2) driven through fmpy."""
@@ -63,7 +51,7 @@ class PaperLearner:
         path = learner or ssp.component_fmu(self.system, "learner")
         self.fmu = FMU(path, instance_name="learner")
         f = self.fmu
-        check_contract(f)
+        check_contract(f, CONTRACT, "learner", "2.2")
         params = [(n, f.typed(n, v)) for n, v in self.system.components["learner"].parameters]
         if f.has("seed"):
             params.append(("seed", int(seed) % (2**31 - 1)))
